@@ -1,9 +1,10 @@
 //! `rollerscrew`: the bond-graph planetary roller screw (PRS) model and a frequency-domain
 //! stiffness analyser.
 //!
-//! Data flows one way: [`params`] -> [`model`] -> solvers and analyses ([`solver`], [`statics`],
-//! [`experiments`], [`linear`], [`optimise`]) -> results -> [`report`]. Physics never formats and
-//! plotting never computes physics.
+//! Data flows one way (docs/architecture.md): [`params`] -> physics ([`geometry`], [`contact`],
+//! [`friction`]) -> [`model`] -> solvers ([`solver`], [`statics`]) -> analyses ([`experiments`],
+//! [`linear`], [`optimise`]) -> the design-review campaign ([`review`]) -> [`report`] -> [`cli`].
+//! Physics never formats and plotting never computes physics.
 
 pub mod contact;
 pub mod error;
@@ -19,5 +20,6 @@ pub mod linear;
 pub mod model;
 pub mod optimise;
 pub mod report;
+pub mod review;
 pub mod solver;
 pub mod statics;

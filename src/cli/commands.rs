@@ -1,8 +1,7 @@
 //! One function per command: run the analysis, return its JSON object and a human summary.
 
 use crate::error::{Error, Result};
-use crate::experiments::{default_options, step};
-use crate::model::Model;
+use crate::experiments::step;
 use crate::params::Params;
 use serde_json::{json, Map, Value};
 
@@ -44,10 +43,6 @@ pub fn kinematics(p: &Params, omega: f64) -> Result<Out> {
 
 /// `step`.
 pub fn step(p: &Params, omega: f64, load: f64, t_end: f64, ramp: f64) -> Result<Out> {
-    if omega == 0.0 {
-        return Err(Error::bad("--omega", "0 gives no step"));
-    }
-    let model = Model::new(p, 0);
     let setup = step::StepSetup {
         omega,
         load_n: load,
@@ -55,7 +50,7 @@ pub fn step(p: &Params, omega: f64, load: f64, t_end: f64, ramp: f64) -> Result<
         ramp_s: ramp,
         samples: 2001,
     };
-    let r = step::run(&model, &setup, &default_options(&model))?;
+    let r = step::study(p, &setup)?;
     let m = object(json!({
         "omega": omega,
         "load": load,
@@ -79,24 +74,7 @@ pub fn step(p: &Params, omega: f64, load: f64, t_end: f64, ramp: f64) -> Result<
 
 /// `friction`.
 pub fn friction(p: &Params, omega: f64, load: f64, t_end: Option<f64>) -> Result<Out> {
-    if omega == 0.0 {
-        return Err(Error::bad("--omega", "0 gives no sliding"));
-    }
-    if p.inputs.slide_roll == 0.0 {
-        return Err(Error::bad(
-            "slide_roll",
-            "0 gives no sliding at the screw-roller contact",
-        ));
-    }
-    let model = Model::new(p, 0);
-    let r = crate::experiments::friction::run(
-        &model,
-        omega,
-        load,
-        t_end,
-        4.0,
-        &default_options(&model),
-    )?;
+    let r = crate::experiments::friction::study(p, omega, load, t_end, 4.0)?;
     let m = object(json!({
         "omega": omega,
         "load": load,
@@ -138,7 +116,6 @@ pub fn stiffness(
     max_cycles: usize,
 ) -> Result<Out> {
     use crate::experiments::stiffness as st;
-    let model = Model::new(p, 0);
     let setup = st::StiffnessSetup {
         amplitude_n: amplitude,
         mean_n: mean,
@@ -147,24 +124,20 @@ pub fn stiffness(
     };
     let pb = progress(freqs.len() as u64, false);
     pb.set_message("stiffness");
-    let pts = st::sweep(&model, freqs, &setup, &default_options(&model), Some(&pb))?;
+    let sw = st::study(p, freqs, &setup, Some(&pb))?;
     pb.finish_and_clear();
-    // Headline numbers from converged points only: a cycle-limit point is a last-cycle value of a
-    // motion without periodic steady state.
-    let converged: Vec<st::StiffnessPoint> = pts.iter().filter(|q| q.converged).copied().collect();
-    let peak = st::refined_peak(&converged);
-    let max_k = converged.iter().map(|p| p.k).fold(f64::NAN, f64::max);
+    let pts = &sw.points;
     let m = object(json!({
         "amplitude": amplitude,
         "mean_load": mean,
         "points": pts,
-        "peak_f": peak.map(|p| p.0),
-        "peak_k": peak.map(|p| p.1),
-        "max_k": max_k,
-        "unconverged": pts.len() - converged.len(),
+        "peak_f": sw.peak.map(|p| p.0),
+        "peak_k": sw.peak.map(|p| p.1),
+        "max_k": sw.max_k,
+        "unconverged": sw.unconverged,
     }));
     let mut s = String::from("f (Hz)      k (N/um)  k_el (N/um)  phase (rad)  cycles\n");
-    for q in &pts {
+    for q in pts {
         s += &format!(
             "{:<10.1}  {:>8.2}  {:>11.2}  {:>11.4}  {}{}\n",
             q.f,
@@ -203,52 +176,32 @@ pub fn errors(p: &Params, load: f64, samples: usize) -> Result<Out> {
     Ok((m, s))
 }
 
-/// The operating point under `mean` (N), screw held or (omega != 0, rad/s) at steady sliding:
-/// equilibrium, linear model, static stiffness.
-pub fn operating_point(
-    model: &Model,
-    mean: f64,
-    omega: f64,
-) -> Result<(
-    crate::statics::Equilibrium,
-    crate::linear::jacobian::Linearisation,
-    f64,
-)> {
-    let eq = crate::statics::solve(model, mean, 0.0)?;
-    let k_static = crate::statics::static_stiffness(model, &eq)?;
-    let lin = if omega != 0.0 {
-        let (y, theta_in) = crate::statics::steady_sliding(model, mean, omega)?;
-        crate::linear::jacobian::linearise(model, &y, theta_in, [mean, omega])
-    } else {
-        crate::linear::jacobian::linearise(model, &eq.y, 0.0, [mean, 0.0])
-    };
-    for k in &lin.kinks {
+/// One warning line on stderr per state whose Jacobian stencil sat on a contact kink.
+fn warn_kinks(kinks: &[String]) {
+    for k in kinks {
         eprintln!("rollerscrew: warning: the Jacobian stencil of {k} sits on a contact kink");
     }
-    Ok((eq, lin, k_static))
 }
 
 /// `linearise`.
 pub fn linearise(p: &Params, mean: f64, omega: f64) -> Result<Out> {
-    use crate::linear::{modes, transfer, IN_FORCE, OUT_DEFORMATION};
-    let model = Model::new(p, 0);
-    let (_, lin, k_eq) = operating_point(&model, mean, omega)?;
-    let modal = modes::analyse(&model, &lin)?;
-    let g0 = transfer::static_gain(&lin, OUT_DEFORMATION, IN_FORCE)?;
+    let a = crate::linear::operating::analyse(p, mean, omega)?;
+    warn_kinks(&a.point.lin.kinks);
+    let modal = &a.modal;
     let m = object(json!({
         "mean_load": mean,
         "omega": omega,
         "modes": modal.modes,
         "zero_eigenvalues": modal.zero_eigenvalues,
         "eigenvalues": modal.eigenvalues,
-        "static_stiffness": 1.0 / g0,
-        "static_stiffness_equilibrium": k_eq,
-        "kinks": lin.kinks,
+        "static_stiffness": a.static_stiffness(),
+        "static_stiffness_equilibrium": a.point.static_stiffness,
+        "kinks": a.point.lin.kinks,
     }));
     let mut s = format!(
         "static stiffness 1/G(0) = {:.4e} N/m (equilibrium solver {:.4e} N/m)\n  f (Hz)      zeta     dominant states\n",
-        1.0 / g0,
-        k_eq
+        a.static_stiffness(),
+        a.point.static_stiffness
     );
     for md in &modal.modes {
         let dom: Vec<String> = md
@@ -267,36 +220,22 @@ pub fn linearise(p: &Params, mean: f64, omega: f64) -> Result<Out> {
 
 /// `compare`.
 pub fn compare(p: &Params, freqs: &[f64], amplitude: f64, mean: f64) -> Result<Out> {
-    use crate::experiments::stiffness as st;
-    use crate::linear::{transfer, IN_FORCE, OUT_DEFORMATION};
-    let model = Model::new(p, 0);
-    let (_, lin, _) = operating_point(&model, mean, 0.0)?;
-    let setup = st::StiffnessSetup {
-        amplitude_n: amplitude,
-        mean_n: mean,
-        ..Default::default()
-    };
     let pb = progress(freqs.len() as u64, false);
     pb.set_message("compare");
-    let nl = st::sweep(&model, freqs, &setup, &default_options(&model), Some(&pb))?;
+    let c = crate::linear::compare::compare(p, freqs, amplitude, mean, Some(&pb));
     pb.finish_and_clear();
-    let pts: Vec<Value> = nl
-        .iter()
-        .map(|q| {
-            let g = transfer::frequency_response(&lin, OUT_DEFORMATION, IN_FORCE, q.f);
-            json!({"f": q.f, "k_linear": 1.0 / g.norm(), "k_nonlinear": q.k, "phase_linear": g.arg(), "phase_nonlinear": q.phase, "converged": q.converged})
-        })
-        .collect();
+    let c = c?;
+    warn_kinks(&c.kinks);
     let mut s = String::from("f (Hz)      k_linear (N/um)  k_nonlinear (N/um)\n");
-    for q in &pts {
+    for q in &c.points {
         s += &format!(
             "{:<10.1}  {:>15.3}  {:>18.3}\n",
-            q["f"].as_f64().unwrap_or(0.0),
-            q["k_linear"].as_f64().unwrap_or(0.0) * 1e-6,
-            q["k_nonlinear"].as_f64().unwrap_or(0.0) * 1e-6
+            q.f,
+            q.k_linear * 1e-6,
+            q.k_nonlinear * 1e-6
         );
     }
-    let m = object(json!({"amplitude": amplitude, "mean_load": mean, "points": pts}));
+    let m = object(json!({"amplitude": amplitude, "mean_load": mean, "points": c.points}));
     Ok((m, s))
 }
 

@@ -5,6 +5,7 @@
 use crate::error::{Error, Result};
 use crate::model::drive::{Drive, Force, Speed};
 use crate::model::{Driven, Model};
+use crate::params::Params;
 use crate::solver::{dopri5, Control, Options, Stats};
 use crate::statics;
 
@@ -154,6 +155,36 @@ pub fn settling_time(t: &[f64], v: &[f64], target: f64, band: f64) -> f64 {
             t[i] + s.clamp(0.0, 1.0) * (t[i + 1] - t[i])
         }
     }
+}
+
+/// The `friction` command: a step of screw speed `omega` (rad/s) under `load_n` (N) on the model
+/// of `p` (error stream 0), lasting `t_end` (s) or `horizon` predicted response times. A zero
+/// speed or slide-roll ratio gives no sliding and is bad input.
+pub fn study(
+    p: &Params,
+    omega: f64,
+    load_n: f64,
+    t_end: Option<f64>,
+    horizon: f64,
+) -> Result<FrictionResult> {
+    if omega == 0.0 {
+        return Err(Error::bad("--omega", "0 gives no sliding"));
+    }
+    if p.inputs.slide_roll == 0.0 {
+        return Err(Error::bad(
+            "slide_roll",
+            "0 gives no sliding at the screw-roller contact",
+        ));
+    }
+    let model = Model::new(p, 0);
+    run(
+        &model,
+        omega,
+        load_n,
+        t_end,
+        horizon,
+        &super::default_options(&model),
+    )
 }
 
 #[cfg(test)]

@@ -1,10 +1,11 @@
 //! Experiment 1 of the paper: a step (or ramp) of screw speed under a constant axial load; the
 //! nut velocity against the rigid-body reference.
 
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::model::drive::{Drive, Force, Speed};
 use crate::model::rigid::Rigid;
 use crate::model::{Driven, Model};
+use crate::params::Params;
 use crate::solver::{dopri5, Control, Options, Stats};
 use crate::statics;
 
@@ -150,4 +151,14 @@ pub fn run(model: &Model, setup: &StepSetup, opts: &Options) -> Result<StepResul
         rms_difference: rms,
         stats,
     })
+}
+
+/// The `step` command: the step of `setup` on the model of `p` (error stream 0) with the default
+/// integrator options. A zero speed gives no step and is bad input.
+pub fn study(p: &Params, setup: &StepSetup) -> Result<StepResult> {
+    if setup.omega == 0.0 {
+        return Err(Error::bad("--omega", "0 gives no step"));
+    }
+    let model = Model::new(p, 0);
+    run(&model, setup, &super::default_options(&model))
 }

@@ -6,6 +6,7 @@
 use crate::error::Result;
 use crate::model::drive::{Drive, Force, Speed};
 use crate::model::{Driven, Model};
+use crate::params::Params;
 use crate::solver::{dopri5, Control, Options, Stats};
 use crate::statics;
 use num_complex::Complex64;
@@ -258,6 +259,45 @@ pub fn log_range(f_lo: f64, f_hi: f64, n: usize) -> Vec<f64> {
             _ => (f_lo.ln() + (f_hi / f_lo).ln() * i as f64 / (n - 1) as f64).exp(),
         })
         .collect()
+}
+
+/// A sweep with its headline numbers, taken over the converged points only: a cycle-limit
+/// point is a last-cycle value of a motion without periodic steady state.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Sweep {
+    /// Every point, in the order of the frequencies given.
+    pub points: Vec<StiffnessPoint>,
+    /// Refined maximum (f in Hz, k in N/m) of the converged points; `None` at an end.
+    pub peak: Option<(f64, f64)>,
+    /// Largest k of the converged points (N/m); NaN when none converged.
+    pub max_k: f64,
+    /// Number of points that hit the cycle limit.
+    pub unconverged: usize,
+}
+
+/// The `stiffness` command: a sweep at `freqs` (Hz) on the model of `p` (error stream 0) with the
+/// default integrator options.
+pub fn study(
+    p: &Params,
+    freqs: &[f64],
+    setup: &StiffnessSetup,
+    progress: Option<&indicatif::ProgressBar>,
+) -> Result<Sweep> {
+    let model = Model::new(p, 0);
+    let points = sweep(
+        &model,
+        freqs,
+        setup,
+        &super::default_options(&model),
+        progress,
+    )?;
+    let converged: Vec<StiffnessPoint> = points.iter().filter(|q| q.converged).copied().collect();
+    Ok(Sweep {
+        peak: refined_peak(&converged),
+        max_k: converged.iter().map(|p| p.k).fold(f64::NAN, f64::max),
+        unconverged: points.len() - converged.len(),
+        points,
+    })
 }
 
 #[cfg(test)]

@@ -152,3 +152,49 @@ pub fn analyse(model: &Model, lin: &Linearisation) -> Result<Modal> {
         eigenvalues: lams.iter().map(|l| [l.re, l.im]).collect(),
     })
 }
+
+/// Share of each mode's kinetic energy in the screw rotation, for the modes of `modal` (matched
+/// by natural frequency to the eigenvalues of `lin`).
+pub fn rotational_shares(model: &Model, lin: &Linearisation, modal: &Modal) -> Result<Vec<f64>> {
+    let evd = lin
+        .a
+        .eigen()
+        .map_err(|e| Error::Statics(format!("eigen-decomposition failed: {e:?}")))?;
+    let lams: Vec<faer::c64> = evd.S().column_vector().iter().copied().collect();
+    let u = evd.U();
+    let mut momenta = vec![
+        (state::P_S, model.rotation.j_eq),
+        (state::P_AS, model.axial.m_s),
+        (state::P_N, model.axial.m_n),
+    ];
+    for k in 0..model.rollers {
+        momenta.push((state::p_r(k), model.m_r));
+    }
+    let share_of = |j: usize| {
+        let ke: Vec<f64> = momenta
+            .iter()
+            .map(|&(i, m)| u[(i, j)].norm_sqr() / m)
+            .collect();
+        let total: f64 = ke.iter().sum();
+        if total > 0.0 {
+            ke[0] / total
+        } else {
+            0.0
+        }
+    };
+    Ok(modal
+        .modes
+        .iter()
+        .map(|md| {
+            let w = 2.0 * std::f64::consts::PI * md.f;
+            let j = (0..lams.len())
+                .filter(|&j| lams[j].im >= 0.0)
+                .min_by(|&a, &b| {
+                    (lams[a].norm() - w)
+                        .abs()
+                        .total_cmp(&(lams[b].norm() - w).abs())
+                });
+            j.map_or(f64::NAN, share_of)
+        })
+        .collect())
+}

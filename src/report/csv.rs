@@ -1,7 +1,7 @@
 //! The CSV behind every figure and table (SI units, named in the headers).
 
-use super::study::Study;
 use super::ParamRow;
+use crate::review::Study;
 
 /// A CSV table under construction.
 struct Table {
@@ -55,7 +55,7 @@ fn step_csv(r: &crate::experiments::step::StepResult) -> String {
     t.text
 }
 
-fn friction_csv(runs: &[super::study::FrictionRun], zoom: bool) -> String {
+fn friction_csv(runs: &[crate::review::FrictionRun], zoom: bool) -> String {
     let mut t = Table::new(&["omega_rad_per_s", "slide_roll", "t_s", "friction_force_n"]);
     for r in runs {
         let x = if zoom { &r.zoom } else { &r.run };
@@ -351,7 +351,7 @@ pub fn all(study: &Study, params: &[ParamRow]) -> Vec<(String, String)> {
     let mut d = Table::new(&["grade", "sd_m", "load_n", "draw", "ratio"]);
     for c in &study.errors {
         let g = crate::params::GRADES.iter().position(|x| x.0 == c.grade);
-        let paper = super::study::PAPER_TABLE3
+        let paper = crate::review::PAPER_TABLE3
             .iter()
             .find(|(l, _)| (*l - c.study.load).abs() < 1e-9)
             .and_then(|(_, r)| g.map(|g| r[g]));
@@ -489,7 +489,7 @@ pub fn all(study: &Study, params: &[ParamRow]) -> Vec<(String, String)> {
     }
     out.push(("parameters.csv".into(), t.text));
 
-    let mut t = Table::new(&super::study::COMPARISON_COLUMNS);
+    let mut t = Table::new(&crate::review::COMPARISON_COLUMNS);
     for c in &study.comparisons {
         t.row(&[
             c.experiment.clone(),

@@ -1,7 +1,7 @@
 //! index.html: one self-contained page (inline style, figures referenced by relative path).
 
-use super::study::Study;
 use super::ParamRow;
+use crate::review::Study;
 use std::fmt::Write;
 
 fn esc(s: &str) -> String {
@@ -272,7 +272,7 @@ pub fn index(s: &Study, params: &[ParamRow], runtime_s: f64) -> String {
     table(
         &mut o,
         "comparison",
-        &super::study::COMPARISON_COLUMNS,
+        &crate::review::COMPARISON_COLUMNS,
         &rows,
     );
 

@@ -1,19 +1,18 @@
 //! The design-review report (`report [--out DIR]`): one self-contained `index.html`, an SVG per
 //! figure, the CSV behind every figure and `summary.json`.
 //!
-//! Data flows one way: [`study`] runs the analyses on the library and returns result structs;
-//! [`figures`], [`bond_graph`], [`html`] and [`csv`] only format them; [`io`] writes the
-//! directory whole or not at all.
+//! Data flows one way: [`crate::review`] runs the analyses on the library and returns a
+//! [`Study`] of plain result structs; [`figures`], [`html`] and [`csv`] only format it; [`io`]
+//! writes the directory whole or not at all. Nothing here simulates or solves.
 
-pub mod bond_graph;
 pub mod csv;
 pub mod figures;
 pub mod html;
 pub mod io;
-pub mod study;
 
 use crate::error::{Error, Result};
 use crate::params::Params;
+use crate::review::{self, FrictionRun, Settings, Study};
 use indicatif::ProgressBar;
 use serde_json::{json, Map, Value};
 use std::path::Path;
@@ -167,14 +166,14 @@ fn value_text(v: &Value) -> String {
 }
 
 /// The resolved parameter set as table rows (every config key, then derived quantities).
-pub fn parameter_rows(p: &Params) -> Vec<ParamRow> {
+pub fn parameter_rows(p: &Params, states: usize) -> Vec<ParamRow> {
     let inputs = serde_json::to_value(p.to_inputs()).unwrap_or(Value::Null);
     let derived: Map<String, Value> = [
         ("k2_eff", json!(p.k2_eff)),
         ("m_nut_total", json!(p.m_nut_total)),
         ("shear_modulus", json!(p.shear_modulus_pa)),
         ("rollers_times_threads", json!(p.rollers() * p.threads())),
-        ("states", json!(crate::model::state::dim(p.rollers()))),
+        ("states", json!(states)),
     ]
     .into_iter()
     .map(|(k, v)| (k.to_string(), v))
@@ -222,11 +221,11 @@ fn finite(v: f64) -> Value {
 }
 
 /// summary.json: the headline numbers.
-pub fn summary(s: &study::Study, figures: &[String], runtime_s: f64) -> Value {
+pub fn summary(s: &Study, figures: &[String], runtime_s: f64) -> Value {
     let mut m = s.params.echo().to_map();
     m.insert("step_rel_error".into(), finite(s.step.full.rel_error));
     m.insert("step_rise_time".into(), finite(s.step.full.rise_time));
-    let fr = |runs: &[study::FrictionRun], k: fn(&study::FrictionRun) -> f64| -> Value {
+    let fr = |runs: &[FrictionRun], k: fn(&FrictionRun) -> f64| -> Value {
         Value::Object(
             runs.iter()
                 .map(|r| (key(k(r)), finite(r.run.response_time)))
@@ -332,33 +331,37 @@ pub fn summary(s: &study::Study, figures: &[String], runtime_s: f64) -> Value {
 /// Extra progress units for writing the outputs.
 const OUTPUT_UNITS: u64 = 3;
 
-/// Runs the report for `params` into `out` (built aside and swapped in at the end); returns the
+/// The report command: checks `out`, runs the design-review campaign of [`crate::review`] for
+/// `params`, and renders it into `out` (built aside and swapped in at the end); returns the
 /// summary. `pb` shows progress (hidden when quiet or not a terminal).
 pub fn generate(params: &Params, out: &Path, pb: &ProgressBar) -> Result<Value> {
     let t0 = Instant::now();
-    let settings = study::Settings::default();
+    let settings = Settings::default();
     let staging = io::Staging::new(out)?;
     pb.set_length(settings.work_units(params) + OUTPUT_UNITS);
     pb.set_position(0);
-    let st = study::run(params, &settings, pb)?;
+    let st = review::run(params, &settings, pb)?;
+    write(&st, staging, t0, pb)
+}
+
+/// Renders a finished study into `staging` and swaps it in: figures, CSV, index.html and
+/// summary.json. `t0` is when the run started (for the runtime it reports).
+pub fn write(st: &Study, staging: io::Staging, t0: Instant, pb: &ProgressBar) -> Result<Value> {
+    let params = &st.params;
     pb.set_message("figures");
-    let mut figs = figures::all(&st)?;
-    figs.push(figures::Figure {
-        file: "bond_graph.svg".into(),
-        svg: bond_graph::svg(&st.bond_graph)?,
-    });
+    let figs = figures::all(st)?;
     pb.inc(1);
     pb.set_message("writing");
     for f in &figs {
         staging.write(&f.file, f.svg.as_bytes())?;
     }
-    let rows = parameter_rows(params);
-    for (name, text) in csv::all(&st, &rows) {
+    let rows = parameter_rows(params, st.states);
+    for (name, text) in csv::all(st, &rows) {
         staging.write(&name, text.as_bytes())?;
     }
     pb.inc(1);
     let runtime = t0.elapsed().as_secs_f64();
-    let html = html::index(&st, &rows, runtime);
+    let html = html::index(st, &rows, runtime);
     let names: Vec<String> = figs.iter().map(|f| f.file.clone()).collect();
     for n in &names {
         if !html.contains(&format!("src=\"{n}\"")) {
@@ -369,7 +372,7 @@ pub fn generate(params: &Params, out: &Path, pb: &ProgressBar) -> Result<Value> 
         }
     }
     staging.write("index.html", html.as_bytes())?;
-    let sum = summary(&st, &names, runtime);
+    let sum = summary(st, &names, runtime);
     let text =
         serde_json::to_string_pretty(&sum).map_err(|e| Error::bad("report", e.to_string()))?;
     staging.write("summary.json", format!("{text}\n").as_bytes())?;

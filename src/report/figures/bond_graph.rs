@@ -3,9 +3,10 @@
 //! power bonds as lines with half-arrows, switched junctions marked. The layout is computed from
 //! the element list alone (kinds, regions, rollers, bonds), so the drawing follows the model.
 
-use super::figures::{centred, render, PALETTE};
+use super::{centred, render, Figure, PALETTE};
 use crate::error::Result;
 use crate::model::bond_graph::{BondGraph, BondKind, Element, Kind, Region};
+use crate::review::Study;
 use plotters::prelude::*;
 use std::collections::BTreeMap;
 
@@ -571,4 +572,12 @@ pub fn svg(g: &BondGraph) -> Result<String> {
         Ok(())
     })?;
     Ok(svg)
+}
+
+/// The bond-graph figure of the study's model.
+pub fn figure(study: &Study) -> Result<Figure> {
+    Ok(Figure {
+        file: "bond_graph.svg".into(),
+        svg: svg(&study.bond_graph)?,
+    })
 }

@@ -1,0 +1,207 @@
+//! Plain result structs of the campaign's studies: numbers only, nothing formatted.
+
+use crate::experiments::errors::ErrorStudy;
+use crate::experiments::friction::FrictionResult;
+use crate::experiments::step::StepResult;
+use crate::experiments::stiffness::StiffnessPoint;
+use crate::linear::modes::Modal;
+
+/// Experiment 1: step and ramp of screw speed.
+#[derive(Debug, Clone)]
+pub struct StepStudy {
+    /// Final speed (rad/s).
+    pub omega: f64,
+    /// Load (N).
+    pub load: f64,
+    /// Ramp duration of the ramp variant (s).
+    pub ramp_s: f64,
+    /// Whole run.
+    pub full: StepResult,
+    /// The first `zoom` seconds, finely sampled.
+    pub zoom: StepResult,
+    /// Ramp variant.
+    pub ramp: StepResult,
+    /// Parameters of the runs (no clearance, no errors).
+    pub clearance: f64,
+    /// Machining-error sd of the runs (m).
+    pub sd: f64,
+}
+
+/// One friction run and its finely sampled start.
+#[derive(Debug, Clone)]
+pub struct FrictionRun {
+    /// Screw speed (rad/s).
+    pub omega: f64,
+    /// Slide-roll ratio.
+    pub slide_roll: f64,
+    /// The run over `horizon` predicted response times.
+    pub run: FrictionResult,
+    /// The first `friction_zoom` seconds.
+    pub zoom: FrictionResult,
+}
+
+/// Experiments 2 and 3.
+#[derive(Debug, Clone)]
+pub struct FrictionStudy {
+    /// Load (N).
+    pub load: f64,
+    /// Clearance of the runs (m).
+    pub clearance: f64,
+    /// Speed study.
+    pub speeds: Vec<FrictionRun>,
+    /// Slide-roll study.
+    pub slide_rolls: Vec<FrictionRun>,
+    /// Why the studies are empty (friction switched off in the config), if they are.
+    pub not_applicable: Option<String>,
+}
+
+/// Nonlinear dynamic stiffness of one clearance.
+#[derive(Debug, Clone)]
+pub struct StiffnessCurve {
+    /// Clearance b (m).
+    pub clearance: f64,
+    /// Sweep points, ascending f.
+    pub points: Vec<StiffnessPoint>,
+    /// Refined maximum (f, k), `None` when it sits at an end of the sweep.
+    pub peak: Option<(f64, f64)>,
+    /// Largest k of the sweep (N/m) and its frequency (Hz).
+    pub max_k: (f64, f64),
+    /// The point at `k_at_hz`.
+    pub k_at: StiffnessPoint,
+    /// Frequencies (Hz) whose run failed, with the solver's message; marked in the figure and
+    /// the page, never dropped silently or invented.
+    pub failed: Vec<(f64, String)>,
+}
+
+/// Linearised dynamic stiffness 1/|G(j w)| of x / F_a.
+#[derive(Debug, Clone)]
+pub struct LinearCurve {
+    /// Mean load of the linearisation (N).
+    pub mean_load: f64,
+    /// Frequencies (Hz).
+    pub f: Vec<f64>,
+    /// 1/|G| (N/m) for the first clearance.
+    pub k: Vec<f64>,
+    /// Largest relative difference of 1/|G| between the clearances.
+    pub spread: f64,
+    /// Static stiffness at that load (N/m).
+    pub static_stiffness: f64,
+    /// States whose Jacobian stencil sat on a contact kink.
+    pub kinks: Vec<String>,
+}
+
+/// Experiment 4 with its linearised overlay.
+#[derive(Debug, Clone)]
+pub struct StiffnessStudy {
+    /// F0 (N).
+    pub amplitude: f64,
+    /// Machining-error sd (m).
+    pub sd: f64,
+    /// Cycle limit.
+    pub max_cycles: usize,
+    /// One curve per clearance.
+    pub curves: Vec<StiffnessCurve>,
+    /// Linearised curves, one per mean load.
+    pub linear: Vec<LinearCurve>,
+}
+
+/// Bode data of x / F_a.
+#[derive(Debug, Clone)]
+pub struct BodeStudy {
+    /// Mean load (N).
+    pub mean_load: f64,
+    /// Frequencies (Hz).
+    pub f: Vec<f64>,
+    /// |x / F_a| (m/N).
+    pub magnitude: Vec<f64>,
+    /// arg(x / F_a) (rad).
+    pub phase: Vec<f64>,
+    /// Static compliance G(0) (m/N).
+    pub static_gain: f64,
+}
+
+/// Modal analysis at the operating point.
+#[derive(Debug, Clone)]
+pub struct ModalStudy {
+    /// Mean load (N).
+    pub mean_load: f64,
+    /// Modes, zero eigenvalues, all eigenvalues.
+    pub modal: Modal,
+    /// Share of each mode's kinetic energy in the screw rotation J_eq (same order as the modes).
+    pub rotational_share: Vec<f64>,
+    /// Index of the first axial mode (rotational share below one half).
+    pub first_axial: Option<usize>,
+    /// Static stiffness 1/G(0) (N/m).
+    pub static_stiffness: f64,
+    /// Static stiffness of the equilibrium solver (N/m).
+    pub static_stiffness_equilibrium: f64,
+    /// Jacobian kinks.
+    pub kinks: Vec<String>,
+}
+
+/// One cell of the machining-error study.
+#[derive(Debug, Clone)]
+pub struct ErrorCell {
+    /// Tolerance grade.
+    pub grade: &'static str,
+    /// The study (sd, load, ratios).
+    pub study: ErrorStudy,
+}
+
+/// Load sharing at the operating point.
+#[derive(Debug, Clone)]
+pub struct LoadSharing {
+    /// Load (N).
+    pub load: f64,
+    /// Machining-error sd (m).
+    pub sd: f64,
+    /// Axial force of each roller (N).
+    pub roller_forces: Vec<f64>,
+    /// Per roller, per thread elastic load at the screw-roller contact (N), ascending gap.
+    pub screw: Vec<Vec<f64>>,
+    /// Same at the roller-nut contact (N).
+    pub nut: Vec<Vec<f64>>,
+    /// Per roller, the sorted screw-side gaps (m).
+    pub gaps_screw: Vec<Vec<f64>>,
+    /// Per roller, the sorted nut-side gaps (m).
+    pub gaps_nut: Vec<Vec<f64>>,
+}
+
+/// Metrics of the tornado chart.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Metrics {
+    /// Static stiffness at the operating load (N/m).
+    pub static_stiffness: f64,
+    /// First axial natural frequency at the operating load (Hz).
+    pub first_axial_f: f64,
+    /// Nonlinear dynamic stiffness at `tornado_hz` (N/m).
+    pub k_dyn: f64,
+}
+
+/// One parameter of the tornado chart.
+#[derive(Debug, Clone)]
+pub struct TornadoRow {
+    /// Parameter (config key).
+    pub parameter: &'static str,
+    /// Its resolved value (SI).
+    pub base_value: f64,
+    /// Metrics at (1 - factor) times the value.
+    pub minus: Metrics,
+    /// Metrics at (1 + factor) times the value.
+    pub plus: Metrics,
+}
+
+/// Sensitivity study.
+#[derive(Debug, Clone)]
+pub struct Tornado {
+    /// Relative change.
+    pub factor: f64,
+    /// Operating load (N).
+    pub load: f64,
+    /// Frequency of `k_dyn` (Hz).
+    pub f_hz: f64,
+    /// Baseline metrics.
+    pub base: Metrics,
+    /// One row per parameter.
+    pub rows: Vec<TornadoRow>,
+}

@@ -1,0 +1,338 @@
+//! The studies of each analysis, run on the library into the result structs of
+//! [`super::results`].
+
+use super::results::*;
+use super::settings::Settings;
+use crate::error::{Error, Result};
+use crate::experiments::default_options;
+use crate::experiments::errors as err_study;
+use crate::experiments::friction;
+use crate::experiments::step::{self, StepResult, StepSetup};
+use crate::experiments::stiffness::{self as st, StiffnessPoint, StiffnessSetup};
+use crate::linear::modes::rotational_shares;
+use crate::linear::{operating, transfer, IN_FORCE, OUT_DEFORMATION};
+use crate::model::Model;
+use crate::params::{Inputs, Params, GRADES};
+use crate::statics;
+use indicatif::ProgressBar;
+use rayon::prelude::*;
+
+pub(super) fn resolve(inp: Inputs) -> Result<Params> {
+    Params::resolve(inp)
+}
+
+/// The inputs of `p` with clearance `b` and no preload.
+pub(super) fn with_clearance(p: &Params, b: f64) -> Result<Params> {
+    let mut i = p.inputs.clone();
+    i.preload = 0.0;
+    i.clearance = b;
+    resolve(i)
+}
+
+pub(super) fn modal_study(p: &Params, load: f64) -> Result<ModalStudy> {
+    let a = operating::analyse(p, load, 0.0)?;
+    let model = Model::new(p, 0);
+    let shares = rotational_shares(&model, &a.point.lin, &a.modal)?;
+    let first_axial = shares.iter().position(|&s| s < 0.5);
+    Ok(ModalStudy {
+        mean_load: load,
+        static_stiffness: a.static_stiffness(),
+        static_stiffness_equilibrium: a.point.static_stiffness,
+        kinks: a.point.lin.kinks,
+        modal: a.modal,
+        rotational_share: shares,
+        first_axial,
+    })
+}
+
+pub(super) fn tick(pb: &ProgressBar, msg: &'static str) {
+    pb.set_message(msg);
+    pb.inc(1);
+}
+
+pub(super) fn step_study(p: &Params, s: &Settings, pb: &ProgressBar) -> Result<StepStudy> {
+    let mut i = p.inputs.clone();
+    i.clearance = 0.0;
+    i.sd = 0.0;
+    let q = resolve(i)?;
+    let model = Model::new(&q, 0);
+    let opts = default_options(&model);
+    let setup = StepSetup {
+        omega: s.step_omega,
+        load_n: s.step_load,
+        t_end: s.step_t_end,
+        ramp_s: 0.0,
+        samples: 2001,
+    };
+    let runs: Vec<Result<StepResult>> = [
+        setup,
+        StepSetup {
+            t_end: s.step_zoom,
+            samples: 1001,
+            ..setup
+        },
+        StepSetup {
+            ramp_s: s.step_ramp,
+            ..setup
+        },
+    ]
+    .par_iter()
+    .map(|su| {
+        let r = step::run(&model, su, &opts);
+        tick(pb, "step response");
+        r
+    })
+    .collect();
+    let mut it = runs.into_iter();
+    let (full, zoom, ramp) = (
+        it.next().unwrap()?,
+        it.next().unwrap()?,
+        it.next().unwrap()?,
+    );
+    Ok(StepStudy {
+        omega: s.step_omega,
+        load: s.step_load,
+        ramp_s: s.step_ramp,
+        full,
+        zoom,
+        ramp,
+        clearance: 0.0,
+        sd: 0.0,
+    })
+}
+
+pub(super) fn friction_study(p: &Params, s: &Settings, pb: &ProgressBar) -> Result<FrictionStudy> {
+    if !p.inputs.friction {
+        for _ in 0..2 * (s.friction_speeds.len() + s.slide_rolls.len()) {
+            tick(pb, "friction");
+        }
+        return Ok(FrictionStudy {
+            load: s.friction_load,
+            clearance: p.inputs.clearance,
+            speeds: Vec::new(),
+            slide_rolls: Vec::new(),
+            not_applicable: Some(
+                "friction is switched off in the config (friction = false)".into(),
+            ),
+        });
+    }
+    let mut jobs: Vec<(f64, f64)> = s
+        .friction_speeds
+        .iter()
+        .map(|&w| (w, p.inputs.slide_roll))
+        .collect();
+    jobs.extend(s.slide_rolls.iter().map(|&sr| (s.friction_slide_omega, sr)));
+    let runs: Vec<FrictionRun> = jobs
+        .par_iter()
+        .map(|&(omega, sr)| {
+            let mut i = p.inputs.clone();
+            i.slide_roll = sr;
+            let q = resolve(i)?;
+            let model = Model::new(&q, 0);
+            let opts = default_options(&model);
+            let run = friction::run(
+                &model,
+                omega,
+                s.friction_load,
+                None,
+                s.friction_horizon,
+                &opts,
+            )?;
+            tick(pb, "friction");
+            let zoom = friction::run(
+                &model,
+                omega,
+                s.friction_load,
+                Some(s.friction_zoom),
+                4.0,
+                &opts,
+            )?;
+            tick(pb, "friction");
+            Ok(FrictionRun {
+                omega,
+                slide_roll: sr,
+                run,
+                zoom,
+            })
+        })
+        .collect::<Result<_>>()?;
+    let (speeds, slides) = runs.split_at(s.friction_speeds.len());
+    Ok(FrictionStudy {
+        load: s.friction_load,
+        clearance: p.inputs.clearance,
+        speeds: speeds.to_vec(),
+        slide_rolls: slides.to_vec(),
+        not_applicable: None,
+    })
+}
+
+pub(super) fn stiffness_study(
+    p: &Params,
+    s: &Settings,
+    pb: &ProgressBar,
+) -> Result<StiffnessStudy> {
+    let (lo, hi, n) = s.stiffness_freqs;
+    let mut freqs = st::log_range(lo, hi, n);
+    if !freqs.iter().any(|f| (f - s.k_at_hz).abs() < 1e-9) {
+        freqs.push(s.k_at_hz);
+        freqs.sort_by(f64::total_cmp);
+    }
+    let setup = StiffnessSetup {
+        amplitude_n: s.amplitude,
+        mean_n: 0.0,
+        max_cycles: s.max_cycles,
+        ..Default::default()
+    };
+    pb.set_message("dynamic stiffness");
+    let mut curves = Vec::new();
+    for &b in &s.clearances {
+        let q = with_clearance(p, b)?;
+        let model = Model::new(&q, 0);
+        let outcomes = st::sweep_marked(&model, &freqs, &setup, &default_options(&model), Some(pb));
+        let mut pts = Vec::new();
+        let mut failed = Vec::new();
+        for o in outcomes {
+            match o {
+                st::PointOutcome::Done(q) => pts.push(q),
+                st::PointOutcome::Failed { f, reason } => failed.push((f, reason)),
+            }
+        }
+        // Headline numbers from converged points (a cycle-limit point is a last-cycle value of
+        // a motion without periodic steady state); all points when none converged.
+        let converged: Vec<StiffnessPoint> = pts.iter().filter(|q| q.converged).copied().collect();
+        let basis = if converged.is_empty() {
+            &pts
+        } else {
+            &converged
+        };
+        let (max, f_max) = basis
+            .iter()
+            .max_by(|a, b| a.k.total_cmp(&b.k))
+            .map(|q| (q.k, q.f))
+            .ok_or_else(|| Error::bad("report", "every stiffness point failed"))?;
+        let k_at = pts
+            .iter()
+            .find(|q| (q.f - s.k_at_hz).abs() < 1e-9)
+            .copied()
+            .unwrap_or(StiffnessPoint {
+                f: s.k_at_hz,
+                k: f64::NAN,
+                k_elastic: f64::NAN,
+                k_pp: f64::NAN,
+                phase: f64::NAN,
+                converged: false,
+                cycles: 0,
+                steps: 0,
+            });
+        curves.push(StiffnessCurve {
+            clearance: b,
+            peak: st::refined_peak(basis),
+            max_k: (max, f_max),
+            k_at,
+            failed,
+            points: pts,
+        });
+    }
+    // Linearised curves: the clearance-free operating points under each mean load.
+    let lf = st::log_range(lo, hi, s.linear_points);
+    let mut linear = Vec::new();
+    for &mean in &s.linear_means {
+        let per_b: Vec<(Vec<f64>, f64, Vec<String>)> = s
+            .clearances
+            .iter()
+            .map(|&b| {
+                let q = with_clearance(p, b)?;
+                let model = Model::new(&q, 0);
+                let op = operating::at(&model, mean, 0.0)?;
+                let (lin, k) = (op.lin, op.static_stiffness);
+                let ks = lf
+                    .iter()
+                    .map(|&f| {
+                        1.0 / transfer::frequency_response(&lin, OUT_DEFORMATION, IN_FORCE, f)
+                            .norm()
+                    })
+                    .collect();
+                tick(pb, "linearised stiffness");
+                Ok((ks, k, lin.kinks))
+            })
+            .collect::<Result<_>>()?;
+        let first = &per_b[0].0;
+        let spread = per_b
+            .iter()
+            .flat_map(|(ks, _, _)| ks.iter().zip(first).map(|(a, b)| (a / b - 1.0).abs()))
+            .fold(0.0, f64::max);
+        let mut kinks: Vec<String> = per_b.iter().flat_map(|x| x.2.clone()).collect();
+        kinks.dedup();
+        linear.push(LinearCurve {
+            mean_load: mean,
+            f: lf.clone(),
+            k: first.clone(),
+            spread,
+            static_stiffness: per_b[0].1,
+            kinks,
+        });
+    }
+    Ok(StiffnessStudy {
+        amplitude: s.amplitude,
+        sd: p.inputs.sd,
+        max_cycles: s.max_cycles,
+        curves,
+        linear,
+    })
+}
+
+pub(super) fn bode_study(p: &Params, s: &Settings) -> Result<BodeStudy> {
+    let model = Model::new(p, 0);
+    let lin = operating::at(&model, s.operating_load, 0.0)?.lin;
+    let (lo, hi, n) = s.bode_freqs;
+    let f = st::log_range(lo, hi, n);
+    let b = transfer::bode(&lin, OUT_DEFORMATION, IN_FORCE, &f);
+    Ok(BodeStudy {
+        mean_load: s.operating_load,
+        magnitude: b.iter().map(|x| x.1).collect(),
+        phase: b.iter().map(|x| x.2).collect(),
+        f,
+        static_gain: transfer::static_gain(&lin, OUT_DEFORMATION, IN_FORCE)?,
+    })
+}
+
+pub(super) fn error_study(p: &Params, s: &Settings, pb: &ProgressBar) -> Result<Vec<ErrorCell>> {
+    let mut cells = Vec::new();
+    for &(grade, sd) in GRADES.iter() {
+        let mut i = p.inputs.clone();
+        i.sd = sd;
+        let q = resolve(i)?;
+        for &load in &s.error_loads {
+            let study = err_study::study(&q, load, s.error_draws)?;
+            tick(pb, "machining errors");
+            cells.push(ErrorCell { grade, study });
+        }
+    }
+    Ok(cells)
+}
+
+pub(super) fn load_sharing(p: &Params, s: &Settings) -> Result<LoadSharing> {
+    let model = Model::new(p, 0);
+    let eq = statics::solve(&model, s.operating_load, 0.0)?;
+    let src = eq.sources();
+    let mut screw = Vec::new();
+    let mut nut = Vec::new();
+    for k in 0..model.rollers {
+        let (a, b) = model.thread_loads(&eq.y, &src, k);
+        screw.push(a);
+        nut.push(b);
+    }
+    Ok(LoadSharing {
+        load: s.operating_load,
+        sd: p.inputs.sd,
+        roller_forces: eq.roller_forces.clone(),
+        screw,
+        nut,
+        gaps_screw: (0..model.rollers)
+            .map(|k| model.roller_gaps_screw(k).to_vec())
+            .collect(),
+        gaps_nut: (0..model.rollers)
+            .map(|k| model.roller_gaps_nut(k).to_vec())
+            .collect(),
+    })
+}
