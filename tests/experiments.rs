@@ -229,7 +229,14 @@ fn friction_run(omega: f64, s: f64) -> (friction::FrictionResult, f64, f64, f64)
     });
     let load = 1600.0;
     let model = Model::new(&p, 0);
-    let r = friction::run(&model, omega, load, None, 4.0, &default_options(&model)).unwrap();
+    let r = friction::run(
+        &model,
+        omega,
+        load,
+        friction::Length::Physics { horizon: 4.0 },
+        &default_options(&model),
+    )
+    .unwrap();
     // Independent prediction from the inputs: F_nk = F / (N sin alpha cos lambda_S),
     // v_SR = s L omega / 2pi, response ~ 3 mu_c F_nk / (k0 v_SR).
     let i = &p.inputs;

@@ -84,7 +84,14 @@ fn preloaded_friction_settles_with_the_preload_normal_force() {
         })
         .unwrap();
         let m = Model::new(&p, 0);
-        friction::run(&m, 62.8, 1600.0, None, 4.0, &default_options(&m)).unwrap()
+        friction::run(
+            &m,
+            62.8,
+            1600.0,
+            friction::Length::Physics { horizon: 4.0 },
+            &default_options(&m),
+        )
+        .unwrap()
     };
     let (a, b) = (run(1000.0), run(5000.0));
     for r in [&a, &b] {

@@ -42,19 +42,12 @@ pub fn kinematics(p: &Params, omega: f64) -> Result<Out> {
 }
 
 /// `step`.
-pub fn step(p: &Params, omega: f64, load: f64, t_end: f64, ramp: f64) -> Result<Out> {
-    let setup = step::StepSetup {
-        omega,
-        load_n: load,
-        t_end,
-        ramp_s: ramp,
-        samples: 2001,
-    };
-    let r = step::study(p, &setup)?;
+pub fn step(p: &Params, omega: f64, load: f64, t_end: Option<f64>, ramp: f64) -> Result<Out> {
+    let r = step::study(p, omega, load, t_end, ramp, 2001)?;
     let m = object(json!({
         "omega": omega,
         "load": load,
-        "t_end": t_end,
+        "t_end": r.t_end,
         "ramp": ramp,
         "steady_mean_velocity": r.steady_mean_velocity,
         "kinematic_velocity": r.kinematic_velocity,
@@ -113,19 +106,19 @@ pub fn stiffness(
     freqs: &[f64],
     amplitude: f64,
     mean: f64,
-    max_cycles: usize,
+    max_cycles: Option<usize>,
 ) -> Result<Out> {
     use crate::experiments::stiffness as st;
     let setup = st::StiffnessSetup {
         amplitude_n: amplitude,
         mean_n: mean,
-        max_cycles,
         ..Default::default()
     };
     let pb = progress(freqs.len() as u64, false);
     pb.set_message("stiffness");
-    let sw = st::study(p, freqs, &setup, Some(&pb))?;
+    let sw = st::study(p, freqs, &setup, max_cycles, Some(&pb));
     pb.finish_and_clear();
+    let sw = sw?;
     let pts = &sw.points;
     let m = object(json!({
         "amplitude": amplitude,
@@ -222,7 +215,7 @@ pub fn linearise(p: &Params, mean: f64, omega: f64) -> Result<Out> {
 pub fn compare(p: &Params, freqs: &[f64], amplitude: f64, mean: f64) -> Result<Out> {
     let pb = progress(freqs.len() as u64, false);
     pb.set_message("compare");
-    let c = crate::linear::compare::compare(p, freqs, amplitude, mean, Some(&pb));
+    let c = crate::experiments::compare::compare(p, freqs, amplitude, mean, Some(&pb));
     pb.finish_and_clear();
     let c = c?;
     warn_kinks(&c.kinks);
@@ -252,6 +245,16 @@ pub fn report(p: &Params, out: &std::path::Path, quiet: bool) -> Result<Out> {
     let r = crate::report::generate(p, out, &pb);
     pb.finish_and_clear();
     let summary = r?;
+    // One stderr line per analysis that did not settle; the report is written all the same.
+    if let Some(list) = summary["warnings"].as_array() {
+        for w in list {
+            eprintln!(
+                "rollerscrew: warning: {}: {}",
+                w["analysis"].as_str().unwrap_or("?"),
+                w["reason"].as_str().unwrap_or("?")
+            );
+        }
+    }
     let s = format!(
         "report written to {} in {:.1} s",
         out.display(),

@@ -63,9 +63,10 @@ enum Command {
         /// Axial load (N; suffix N, kN).
         #[arg(long, allow_hyphen_values = true)]
         load: String,
-        /// Simulated time (s).
-        #[arg(allow_hyphen_values = true, long = "t-end", default_value = "0.05")]
-        t_end: String,
+        /// Simulated time (s); default: the ramp plus 20 ringing decay times of the operating
+        /// point (docs/model.md, run lengths).
+        #[arg(allow_hyphen_values = true, long = "t-end")]
+        t_end: Option<String>,
         /// Speed ramp duration (s).
         #[arg(allow_hyphen_values = true, long, default_value = "0")]
         ramp: String,
@@ -78,7 +79,8 @@ enum Command {
         /// Axial load (N; suffix N, kN).
         #[arg(long, allow_hyphen_values = true)]
         load: String,
-        /// Simulated time (s); default 4 predicted response times.
+        /// Simulated time (s); default 4 response times (the longer of the bristle law and the
+        /// mechanical ringing).
         #[arg(allow_hyphen_values = true, long = "t-end")]
         t_end: Option<String>,
     },
@@ -93,9 +95,10 @@ enum Command {
         /// Mean axial force (N; suffix N, kN).
         #[arg(allow_hyphen_values = true, long = "mean-load", default_value = "0")]
         mean_load: String,
-        /// Cycle limit per frequency.
-        #[arg(allow_hyphen_values = true, long = "max-cycles", default_value = "400")]
-        max_cycles: String,
+        /// Cycle limit per frequency; default: 14 ringing decay times of the held screw at
+        /// each frequency, plus 12 cycles.
+        #[arg(allow_hyphen_values = true, long = "max-cycles")]
+        max_cycles: Option<String>,
     },
     /// Linearise around the static equilibrium under a mean load: modes and static stiffness.
     Linearise {
@@ -338,10 +341,7 @@ fn run(cli: &Cli) -> Result<()> {
             if ramp < 0.0 {
                 return Err(Error::bad("--ramp", format!("{ramp} must not be negative")));
             }
-            let t_end = duration_flag(t_end)?;
-            if ramp >= 0.5 * t_end {
-                return Err(Error::bad("--ramp", "must be shorter than half of --t-end"));
-            }
+            let t_end = t_end.as_deref().map(duration_flag).transpose()?;
             commands::step(
                 &params,
                 speed_flag(omega)?,
@@ -369,7 +369,10 @@ fn run(cli: &Cli) -> Result<()> {
                 &freqs,
                 amp,
                 force_flag("--mean-load", mean_load)?,
-                count("--max-cycles", max_cycles)?,
+                max_cycles
+                    .as_deref()
+                    .map(|s| count("--max-cycles", s))
+                    .transpose()?,
             )?
         }
         Command::Linearise { mean_load, omega } => commands::linearise(

@@ -37,14 +37,29 @@ pub fn predicted_response_time(model: &Model, normal_per_roller_n: f64, omega: f
     Some(3.0 * f.lugre.time_constant(v, normal_per_roller_n) * f.lugre.mu_c / f.lugre.stribeck(v))
 }
 
-/// Runs a step of screw speed `omega` (rad/s) under load `load_n` (N); the run lasts
-/// `horizon` (>= 3) times the predicted response time unless `t_end` is given.
+/// How long a friction run lasts.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Length {
+    /// `horizon` (>= 3) times the longer of the predicted response time and the ringing's
+    /// entry into the band ([`super::duration::friction_t_end`]); the force must settle.
+    Physics {
+        /// Multiple of the response time.
+        horizon: f64,
+    },
+    /// A given simulated time (s); the force must settle within it.
+    Given(f64),
+    /// The start-up window of the physics-length run ([`super::duration::friction_zoom`]);
+    /// the force need not settle within it (its response time is then NaN).
+    Zoom,
+}
+
+/// Runs a step of screw speed `omega` (rad/s) under load `load_n` (N) for the [`Length`]
+/// `length`.
 pub fn run(
     model: &Model,
     omega: f64,
     load_n: f64,
-    t_end: Option<f64>,
-    horizon: f64,
+    length: Length,
     opts: &Options,
 ) -> Result<FrictionResult> {
     if model.friction.is_none() {
@@ -68,7 +83,21 @@ pub fn run(
         / model.rollers as f64
         * model.normal_per_axial_screw;
     let predicted = predicted_response_time(model, normal_per_roller, omega).unwrap_or(f64::NAN);
-    let t_end = t_end.unwrap_or(horizon.max(3.0) * predicted);
+    let physics = |horizon: f64| -> Result<f64> {
+        let ts = crate::linear::timescales::sliding(model, load_n, omega)?;
+        Ok(super::duration::friction_t_end(&ts, predicted, horizon))
+    };
+    let t_end = match length {
+        Length::Given(t) => t,
+        Length::Physics { horizon } => physics(horizon)?,
+        Length::Zoom => {
+            let ts = crate::linear::timescales::sliding(model, load_n, omega)?;
+            super::duration::friction_zoom(
+                &ts,
+                super::duration::friction_t_end(&ts, predicted, 4.0),
+            )
+        }
+    };
     if !(t_end.is_finite() && t_end > 0.0) {
         return Err(Error::bad(
             "--omega",
@@ -114,7 +143,7 @@ pub fn run(
         .iter()
         .cloned()
         .fold(0.0, |a: f64, b: f64| if b.abs() > a.abs() { b } else { a });
-    if response.is_nan() {
+    if response.is_nan() && length != Length::Zoom {
         return Err(Error::bad(
             "--t-end",
             format!("the friction force has not settled into its 5 % band by t = {t_end:.4} s; give a longer run"),
@@ -158,8 +187,8 @@ pub fn settling_time(t: &[f64], v: &[f64], target: f64, band: f64) -> f64 {
 }
 
 /// The `friction` command: a step of screw speed `omega` (rad/s) under `load_n` (N) on the model
-/// of `p` (error stream 0), lasting `t_end` (s) or `horizon` predicted response times. A zero
-/// speed or slide-roll ratio gives no sliding and is bad input.
+/// of `p` (error stream 0), lasting `t_end` (s) or `horizon` response times
+/// ([`Length::Physics`]). A zero speed or slide-roll ratio gives no sliding and is bad input.
 pub fn study(
     p: &Params,
     omega: f64,
@@ -177,12 +206,15 @@ pub fn study(
         ));
     }
     let model = Model::new(p, 0);
+    let length = match t_end {
+        Some(t) => Length::Given(t),
+        None => Length::Physics { horizon },
+    };
     run(
         &model,
         omega,
         load_n,
-        t_end,
-        horizon,
+        length,
         &super::default_options(&model),
     )
 }

@@ -1,5 +1,7 @@
 //! The paper's numerical experiments as analyses over the model.
 
+pub mod compare;
+pub mod duration;
 pub mod errors;
 pub mod friction;
 pub mod step;

@@ -2,6 +2,7 @@
 //! nut velocity against the rigid-body reference.
 
 use crate::error::{Error, Result};
+use crate::linear::timescales::Timescales;
 use crate::model::drive::{Drive, Force, Speed};
 use crate::model::rigid::Rigid;
 use crate::model::{Driven, Model};
@@ -25,7 +26,7 @@ pub struct StepSetup {
 }
 
 /// Result of a step run.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct StepResult {
     /// Sample times (s).
     pub t: Vec<f64>,
@@ -47,6 +48,8 @@ pub struct StepResult {
     pub rise_time: f64,
     /// RMS of v_nut - v_rigid over the run (m/s).
     pub rms_difference: f64,
+    /// Simulated time (s).
+    pub t_end: f64,
     /// Integrator work.
     pub stats: Stats,
 }
@@ -149,16 +152,46 @@ pub fn run(model: &Model, setup: &StepSetup, opts: &Options) -> Result<StepResul
         rel_error: (steady - kinematic).abs() / kinematic.abs(),
         rise_time,
         rms_difference: rms,
+        t_end: setup.t_end,
         stats,
     })
 }
 
-/// The `step` command: the step of `setup` on the model of `p` (error stream 0) with the default
-/// integrator options. A zero speed gives no step and is bad input.
-pub fn study(p: &Params, setup: &StepSetup) -> Result<StepResult> {
-    if setup.omega == 0.0 {
+/// Time scales of the steady-sliding operating point a step of `omega` (rad/s) under `load_n`
+/// (N) ends in.
+pub fn timescales(model: &Model, omega: f64, load_n: f64) -> Result<Timescales> {
+    crate::linear::timescales::sliding(model, load_n, omega)
+}
+
+/// The `step` command: a step (or ramp over `ramp_s`) of screw speed `omega` (rad/s) under
+/// `load_n` (N) on the model of `p` (error stream 0), sampled at `samples` points, lasting
+/// `t_end` (s) or, without it, as long as the ringing of the operating point needs
+/// ([`super::duration::step_t_end`]). A zero speed gives no step and is bad input.
+pub fn study(
+    p: &Params,
+    omega: f64,
+    load_n: f64,
+    t_end: Option<f64>,
+    ramp_s: f64,
+    samples: usize,
+) -> Result<StepResult> {
+    if omega == 0.0 {
         return Err(Error::bad("--omega", "0 gives no step"));
     }
     let model = Model::new(p, 0);
-    run(&model, setup, &super::default_options(&model))
+    let t_end = match t_end {
+        Some(t) => t,
+        None => super::duration::step_t_end(&timescales(&model, omega, load_n)?, ramp_s),
+    };
+    if ramp_s >= 0.5 * t_end {
+        return Err(Error::bad("--ramp", "must be shorter than half of --t-end"));
+    }
+    let setup = StepSetup {
+        omega,
+        load_n,
+        t_end,
+        ramp_s,
+        samples,
+    };
+    run(&model, &setup, &super::default_options(&model))
 }

@@ -23,8 +23,12 @@ pub struct StiffnessSetup {
     pub tol: f64,
     /// Cycles integrated at least before convergence is tested.
     pub min_cycles: usize,
-    /// Cycle limit; reached limits are reported, not hidden.
+    /// Cycle limit; reached limits are reported, not hidden. Used as given when
+    /// `ringing_s` is `None`.
     pub max_cycles: usize,
+    /// Ringing decay time of the held-screw operating point (s); when given, each point's cycle
+    /// limit follows from it ([`super::duration::stiffness_cycles`]) instead of `max_cycles`.
+    pub ringing_s: Option<f64>,
     /// Samples per cycle for the projection.
     pub samples_per_cycle: usize,
 }
@@ -37,6 +41,7 @@ impl Default for StiffnessSetup {
             tol: 1e-3,
             min_cycles: 2,
             max_cycles: 400,
+            ringing_s: None,
             samples_per_cycle: 256,
         }
     }
@@ -88,7 +93,22 @@ pub fn first_harmonic(x: &[f64]) -> Complex64 {
         * (2.0 / m)
 }
 
-/// Runs one frequency point `f_hz` (Hz) from the static equilibrium under the mean force.
+/// Whether the linear model about the mean force holds over the whole load cycle, so that a
+/// point may start on its linear periodic response instead of at rest: the set of loaded flanks
+/// does not change over the cycle. That is the case when the force |F_m| +- F0 stays below the
+/// Hertz lift-off 2^(3/2) P of an interference preload P (every flank loaded), or above it
+/// (only the flanks on the load side; for a clearance, P = 0, a load that never reverses).
+/// Elsewhere (a load crossing lift-off or a gap) the run starts at rest.
+pub fn linear_start_holds(model: &Model, setup: &StiffnessSetup) -> bool {
+    let (mean, amp) = (setup.mean_n.abs(), setup.amplitude_n);
+    let lift_off = 2f64.powf(1.5) * model.params.inputs.preload;
+    // The loaded set of flanks stays the same if the force never crosses the lift-off (0 for a
+    // clearance): entirely below it (both flanks of a preload loaded), or entirely above it.
+    (lift_off > 0.0 && mean + amp < lift_off) || mean - amp > lift_off
+}
+
+/// Runs one frequency point `f_hz` (Hz) from the static equilibrium under the mean force, or
+/// from the linear periodic response about it where that holds ([`linear_start_holds`]).
 pub fn point(
     model: &Model,
     f_hz: f64,
@@ -108,6 +128,15 @@ pub fn point(
     let period = 1.0 / f_hz;
     let m = setup.samples_per_cycle;
     let mut y = eq.y.clone();
+    if linear_start_holds(model, setup) {
+        // Start on the linear periodic response, y = y_eq + F0 Im(X) at t = 0, so that only
+        // the nonlinear remainder of the transient has to decay (see `linear_start_holds`).
+        let lin = crate::linear::jacobian::linearise(model, &eq.y, 0.0, [setup.mean_n, 0.0]);
+        let x = crate::linear::transfer::state_response(&lin, crate::linear::IN_FORCE, f_hz);
+        for (yi, xi) in y.iter_mut().zip(&x) {
+            *yi += setup.amplitude_n * xi.im;
+        }
+    }
     let mut x = vec![0.0; m];
     let mut x_el = vec![0.0; m];
     let mut scratch = vec![0.0; model.dim()];
@@ -119,7 +148,11 @@ pub fn point(
     let mut opts = opts.clone();
     opts.h_max = opts.h_max.min(period / 8.0);
     let mut h_next = None;
-    while cycles < setup.max_cycles {
+    let max_cycles = match setup.ringing_s {
+        Some(t) => super::duration::stiffness_cycles(f_hz, t, setup.min_cycles),
+        None => setup.max_cycles,
+    };
+    while cycles < max_cycles {
         let t0 = cycles as f64 * period;
         let mut next = 0usize;
         opts.h_init = h_next;
@@ -275,15 +308,42 @@ pub struct Sweep {
     pub unconverged: usize,
 }
 
+/// Ringing decay time (s) of the held screw under the peak force |F_m| + F0 of `setup`, where
+/// every contact that the cycle loads is engaged: the time scale of a point's transient.
+pub fn held_ringing(model: &Model, setup: &StiffnessSetup) -> Result<f64> {
+    let peak = setup.mean_n.abs() + setup.amplitude_n;
+    Ok(crate::linear::timescales::held(model, peak)?.ringing_s)
+}
+
+/// `setup` with its cycle limits from the physics ([`held_ringing`]) unless it already has them.
+pub fn with_physics_bounds(model: &Model, setup: &StiffnessSetup) -> Result<StiffnessSetup> {
+    Ok(StiffnessSetup {
+        ringing_s: Some(match setup.ringing_s {
+            Some(t) => t,
+            None => held_ringing(model, setup)?,
+        }),
+        ..*setup
+    })
+}
+
 /// The `stiffness` command: a sweep at `freqs` (Hz) on the model of `p` (error stream 0) with the
-/// default integrator options.
+/// default integrator options; `fixed_cycles` replaces the physics-based cycle limit.
 pub fn study(
     p: &Params,
     freqs: &[f64],
     setup: &StiffnessSetup,
+    fixed_cycles: Option<usize>,
     progress: Option<&indicatif::ProgressBar>,
 ) -> Result<Sweep> {
     let model = Model::new(p, 0);
+    let setup = &match fixed_cycles {
+        Some(n) => StiffnessSetup {
+            max_cycles: n,
+            ringing_s: None,
+            ..*setup
+        },
+        None => with_physics_bounds(&model, setup)?,
+    };
     let points = sweep(
         &model,
         freqs,

@@ -1,15 +1,16 @@
 //! Linearisation of the full nonlinear model around an operating point: numerical Jacobian
 //! ([`jacobian`]) at an operating point ([`operating`]), eigen-analysis ([`modes`]), transfer
-//! functions ([`transfer`]) and the linear-against-nonlinear comparison ([`compare`]).
+//! functions ([`transfer`]) and the time scales that set every time run's length
+//! ([`timescales`]).
 //!
 //! The linear state is the model's state augmented with the motor angle theta_in (so that the
 //! motor speed can be an input): x_lin = [y; theta_in], inputs u = [F_a, omega_in], outputs
 //! [axial deformation x, screw speed omega_S, friction force].
 
-pub mod compare;
 pub mod jacobian;
 pub mod modes;
 pub mod operating;
+pub mod timescales;
 pub mod transfer;
 
 /// Input index: axial force F_a (N).

@@ -63,9 +63,13 @@ impl LinearAnalysis {
 /// Linearises the model of `p` (error stream 0) at `mean_n` (N) and `omega` (rad/s) and
 /// analyses its modes.
 pub fn analyse(p: &Params, mean_n: f64, omega: f64) -> Result<LinearAnalysis> {
-    let model = Model::new(p, 0);
-    let point = at(&model, mean_n, omega)?;
-    let modal = modes::analyse(&model, &point.lin)?;
+    analyse_model(&Model::new(p, 0), mean_n, omega)
+}
+
+/// [`analyse`] on a model already built.
+pub fn analyse_model(model: &Model, mean_n: f64, omega: f64) -> Result<LinearAnalysis> {
+    let point = at(model, mean_n, omega)?;
+    let modal = modes::analyse(model, &point.lin)?;
     let static_gain = transfer::static_gain(&point.lin, OUT_DEFORMATION, IN_FORCE)?;
     Ok(LinearAnalysis {
         mean_load: mean_n,

@@ -10,6 +10,18 @@ use faer::{c64, Mat};
 
 /// H_{out,in}(j 2 pi f) at frequency `f_hz` (Hz).
 pub fn frequency_response(lin: &Linearisation, out: usize, input: usize, f_hz: f64) -> c64 {
+    let x = state_response(lin, input, f_hz);
+    let mut h = c64::new(lin.d[(out, input)], 0.0);
+    for (i, xi) in x.iter().enumerate() {
+        h += xi * lin.c[(out, i)];
+    }
+    h
+}
+
+/// The complex amplitude X = (j w I - A)^-1 B_in of every linear state (theta_in last) under a
+/// unit harmonic input `input` at `f_hz` (Hz): the periodic response to u = Im(e^(j w t)) is
+/// Im(X e^(j w t)).
+pub fn state_response(lin: &Linearisation, input: usize, f_hz: f64) -> Vec<c64> {
     let n = lin.a.nrows();
     let w = 2.0 * std::f64::consts::PI * f_hz;
     let m = Mat::<c64>::from_fn(n, n, |i, j| {
@@ -22,11 +34,7 @@ pub fn frequency_response(lin: &Linearisation, out: usize, input: usize, f_hz: f
     });
     let rhs = Mat::<c64>::from_fn(n, 1, |i, _| c64::new(lin.b[(i, input)], 0.0));
     let x = m.partial_piv_lu().solve(&rhs);
-    let mut h = c64::new(lin.d[(out, input)], 0.0);
-    for i in 0..n {
-        h += x[(i, 0)] * lin.c[(out, i)];
-    }
-    h
+    (0..n).map(|i| x[(i, 0)]).collect()
 }
 
 /// Bode data of one channel on a frequency grid: (f, |H|, arg H).

@@ -30,6 +30,12 @@ use serde::Serialize;
 /// about 1e-7 (measured), so fits and finite differences are not polluted by cycle noise.
 pub const POINT_TOL: f64 = 1e-5;
 
+/// Convergence tolerance of the points whose load cycle crosses a gap or the lift-off (where
+/// [`st::linear_start_holds`] fails): the vibro-impact response jitters from cycle to cycle by
+/// more than [`POINT_TOL`], so such points would otherwise always run to their cycle bound; the
+/// experiments' 1e-3 is used there.
+pub const GAP_POINT_TOL: f64 = 1e-3;
+
 /// Points of the 10/3-power mean that defines the life-equivalent load.
 const LIFE_QUADRATURE: usize = 3600;
 
@@ -114,6 +120,14 @@ pub fn band_stiffness(base: &Params, load: &DesignLoad, design: Design) -> Resul
         mean_n: load.mean,
         tol: POINT_TOL,
         ..Default::default()
+    };
+    let setup = st::StiffnessSetup {
+        tol: if st::linear_start_holds(&model, &setup) {
+            POINT_TOL
+        } else {
+            GAP_POINT_TOL
+        },
+        ..st::with_physics_bounds(&model, &setup)?
     };
     let opts = default_options(&model);
     let mut k = Vec::with_capacity(load.freqs.len());

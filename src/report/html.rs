@@ -295,7 +295,7 @@ pub fn index(s: &Study, params: &[ParamRow], runtime_s: f64) -> String {
             n(st.full.kinematic_velocity, 6),
             n(st.full.rel_error, 2),
             n(st.full.rise_time, 3),
-            s.settings.step_zoom * 1e3,
+            n(st.zoom.t_end * 1e3, 3),
             s.modal
                 .modal
                 .modes
@@ -343,7 +343,7 @@ pub fn index(s: &Study, params: &[ParamRow], runtime_s: f64) -> String {
             f.load,
             short(f.clearance * 1e3, 3),
             short(i.sd * 1e6, 3),
-            s.settings.friction_zoom * 1e3
+            n(f.zoom_s * 1e3, 3)
         ),
         &["friction_speed.csv", "friction_speed_zoom.csv", "friction_summary.csv"],
     );

@@ -323,6 +323,7 @@ pub fn summary(s: &Study, figures: &[String], runtime_s: f64) -> Value {
     if let Err(e) = &s.optimum {
         m.insert("optimum_error".into(), json!(e));
     }
+    m.insert("warnings".into(), json!(s.warnings));
     m.insert("figures".into(), json!(figures));
     m.insert("runtime_s".into(), json!(runtime_s));
     Value::Object(m)
@@ -336,11 +337,16 @@ const OUTPUT_UNITS: u64 = 3;
 /// summary. `pb` shows progress (hidden when quiet or not a terminal).
 pub fn generate(params: &Params, out: &Path, pb: &ProgressBar) -> Result<Value> {
     let t0 = Instant::now();
-    let settings = Settings::default();
+    let settings = Settings::for_params(params);
     let staging = io::Staging::new(out)?;
     pb.set_length(settings.work_units(params) + OUTPUT_UNITS);
     pb.set_position(0);
     let st = review::run(params, &settings, pb)?;
+    if std::env::var_os("ROLLERSCREW_TIMINGS").is_some() {
+        for (name, t) in &st.timings_s {
+            eprintln!("rollerscrew: timing: {name} {t:.2} s");
+        }
+    }
     write(&st, staging, t0, pb)
 }
 

@@ -56,14 +56,63 @@ pub struct Study {
     /// The optimiser's design space of both branches (surrogate, limits, nonlinear points),
     /// `None` when the optimiser found no design.
     pub design_space: Option<crate::optimise::space::DesignSpace>,
+    /// The analyses that did not settle or converge within their bounds, with the reason; the
+    /// report is written all the same.
+    pub warnings: Vec<Warning>,
+    /// Wall time of each study (s), for performance work; not part of the report's bytes.
+    pub timings_s: Vec<(String, f64)>,
+}
+
+/// One analysis of the campaign that did not settle or converge within its bound.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Warning {
+    /// The analysis (step, friction, stiffness, tornado, optimiser).
+    pub analysis: String,
+    /// Why, in one line.
+    pub reason: String,
+}
+
+/// The study of `r`, or (when it failed) the study `empty` makes from the reason, which is
+/// also added to `warnings` under `analysis`.
+fn or_empty<T>(
+    r: Result<T>,
+    analysis: &str,
+    warnings: &mut Vec<Warning>,
+    empty: impl FnOnce(String) -> T,
+) -> T {
+    r.unwrap_or_else(|e| {
+        let reason = e.to_string().replace('\n', " ");
+        warnings.push(Warning {
+            analysis: analysis.into(),
+            reason: reason.clone(),
+        });
+        empty(reason)
+    })
 }
 
 /// Runs every analysis of the report for `params`, ticking `pb` once per work unit.
 pub fn run(params: &Params, settings: &Settings, pb: &ProgressBar) -> Result<Study> {
     let s = settings;
-    let step = step_study(params, s, pb)?;
-    let friction = friction_study(params, s, pb)?;
-    let stiffness = stiffness_study(params, s, pb)?;
+    let mut warnings = Vec::new();
+    let mut timings_s = Vec::new();
+    let mut clock = std::time::Instant::now();
+    let mut lap = |name: &str| {
+        timings_s.push((name.to_string(), clock.elapsed().as_secs_f64()));
+        clock = std::time::Instant::now();
+    };
+    let w = &mut warnings;
+    let step = or_empty(step_study(params, s, pb), "step", w, |r| {
+        StepStudy::not_available(s, r)
+    });
+    lap("step");
+    let friction = or_empty(friction_study(params, s, pb), "friction", w, |r| {
+        FrictionStudy::not_available(s, params, r)
+    });
+    lap("friction");
+    let stiffness = or_empty(stiffness_study(params, s, pb), "stiffness", w, |r| {
+        StiffnessStudy::not_available(s, params, r)
+    });
+    lap("stiffness");
     let bode = bode_study(params, s)?;
     tick(pb, "Bode");
     let modal = modal_study(params, s.operating_load)?;
@@ -73,15 +122,31 @@ pub fn run(params: &Params, settings: &Settings, pb: &ProgressBar) -> Result<Stu
     tick(pb, "load sharing");
     let bond_graph = BondGraph::from_model(&Model::new(params, 0));
     tick(pb, "bond graph");
-    let (tornado, optimum) = rayon::join(
-        || tornado::tornado(params, s, pb),
+    lap("statics, linear and errors");
+    let ((tornado, t_tornado), (optimum, t_optimum)) = rayon::join(
         || {
+            let t = std::time::Instant::now();
+            (tornado::tornado(params, s, pb), t.elapsed().as_secs_f64())
+        },
+        || {
+            let t = std::time::Instant::now();
             let r = crate::optimise::optimise(params, true).map_err(|e| e.to_string());
             tick(pb, "optimiser");
-            r
+            (r, t.elapsed().as_secs_f64())
         },
     );
-    let tornado = tornado?;
+    lap("tornado and optimiser (in parallel)");
+    timings_s.push(("tornado".into(), t_tornado));
+    timings_s.push(("optimiser".into(), t_optimum));
+    let tornado = or_empty(tornado, "tornado", &mut warnings, |r| {
+        Tornado::not_available(s, r)
+    });
+    if let Err(reason) = &optimum {
+        warnings.push(Warning {
+            analysis: "optimiser".into(),
+            reason: reason.clone(),
+        });
+    }
     let mut study = Study {
         settings: s.clone(),
         params: params.clone(),
@@ -101,6 +166,8 @@ pub fn run(params: &Params, settings: &Settings, pb: &ProgressBar) -> Result<Stu
             .ok()
             .map(|o| o.design_space(crate::optimise::space::CURVE_POINTS)),
         optimum,
+        warnings,
+        timings_s,
     };
     study.comparisons = paper::comparisons(&study);
     Ok(study)

@@ -1,10 +1,12 @@
 //! Plain result structs of the campaign's studies: numbers only, nothing formatted.
 
+use super::settings::Settings;
 use crate::experiments::errors::ErrorStudy;
 use crate::experiments::friction::FrictionResult;
 use crate::experiments::step::StepResult;
 use crate::experiments::stiffness::StiffnessPoint;
 use crate::linear::modes::Modal;
+use crate::params::Params;
 
 /// Experiment 1: step and ramp of screw speed.
 #[derive(Debug, Clone)]
@@ -25,6 +27,72 @@ pub struct StepStudy {
     pub clearance: f64,
     /// Machining-error sd of the runs (m).
     pub sd: f64,
+    /// Why the runs are missing (they did not settle within their bound), if they are.
+    pub not_available: Option<String>,
+}
+
+impl StepStudy {
+    /// The study of a step that could not be completed, for `reason`.
+    pub fn not_available(s: &Settings, reason: String) -> StepStudy {
+        StepStudy {
+            omega: s.step_omega,
+            load: s.step_load,
+            ramp_s: s.step_ramp,
+            full: StepResult::default(),
+            zoom: StepResult::default(),
+            ramp: StepResult::default(),
+            clearance: 0.0,
+            sd: 0.0,
+            not_available: Some(reason),
+        }
+    }
+}
+
+impl FrictionStudy {
+    /// The study of friction runs that could not be completed, for `reason`.
+    pub fn not_available(s: &Settings, p: &Params, reason: String) -> FrictionStudy {
+        FrictionStudy {
+            load: s.friction_load,
+            clearance: p.inputs.clearance,
+            speeds: Vec::new(),
+            slide_rolls: Vec::new(),
+            zoom_s: 0.0,
+            not_applicable: Some(format!("not completed: {reason}")),
+        }
+    }
+}
+
+impl StiffnessStudy {
+    /// The study of a stiffness sweep that could not be completed, for `reason`.
+    pub fn not_available(s: &Settings, p: &Params, reason: String) -> StiffnessStudy {
+        StiffnessStudy {
+            amplitude: s.amplitude,
+            sd: p.inputs.sd,
+            max_cycles: 0,
+            curves: Vec::new(),
+            linear: Vec::new(),
+            not_available: Some(reason),
+        }
+    }
+}
+
+impl Tornado {
+    /// The sensitivity study that could not be completed, for `reason`.
+    pub fn not_available(s: &Settings, reason: String) -> Tornado {
+        let nan = Metrics {
+            static_stiffness: f64::NAN,
+            first_axial_f: f64::NAN,
+            k_dyn: f64::NAN,
+        };
+        Tornado {
+            factor: s.tornado_factor,
+            load: s.operating_load,
+            f_hz: s.tornado_hz,
+            base: nan,
+            rows: Vec::new(),
+            not_available: Some(reason),
+        }
+    }
 }
 
 /// One friction run and its finely sampled start.
@@ -51,6 +119,8 @@ pub struct FrictionStudy {
     pub speeds: Vec<FrictionRun>,
     /// Slide-roll study.
     pub slide_rolls: Vec<FrictionRun>,
+    /// Longest start-up zoom window of the runs (s), 0 without runs.
+    pub zoom_s: f64,
     /// Why the studies are empty (friction switched off in the config), if they are.
     pub not_applicable: Option<String>,
 }
@@ -103,6 +173,8 @@ pub struct StiffnessStudy {
     pub curves: Vec<StiffnessCurve>,
     /// Linearised curves, one per mean load.
     pub linear: Vec<LinearCurve>,
+    /// Why the sweep is missing, if it is.
+    pub not_available: Option<String>,
 }
 
 /// Bode data of x / F_a.
@@ -204,4 +276,6 @@ pub struct Tornado {
     pub base: Metrics,
     /// One row per parameter.
     pub rows: Vec<TornadoRow>,
+    /// Why the study is missing, if it is.
+    pub not_available: Option<String>,
 }

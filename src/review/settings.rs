@@ -3,17 +3,16 @@
 use super::tornado::TORNADO_PARAMETERS;
 use crate::params::{Params, GRADES};
 
-/// Sizes and operating points of the report's analyses.
+/// Sizes and operating points of the report's analyses. Run lengths are not settings: every
+/// time run takes its length from the configured physics ([`crate::experiments::duration`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Settings {
+    /// Factor applied to the paper's loads for this screw ([`load_scale`]; 1 for the paper's).
+    pub load_scale: f64,
     /// Step: final screw speed (rad/s).
     pub step_omega: f64,
     /// Step: axial load (N).
     pub step_load: f64,
-    /// Step: simulated time (s).
-    pub step_t_end: f64,
-    /// Step: zoom window (s).
-    pub step_zoom: f64,
     /// Ramp variant: ramp duration (s).
     pub step_ramp: f64,
     /// Friction: axial load (N).
@@ -24,8 +23,6 @@ pub struct Settings {
     pub slide_rolls: Vec<f64>,
     /// Friction: speed of the slide-roll study (rad/s).
     pub friction_slide_omega: f64,
-    /// Friction: window of the start-up zoom (s).
-    pub friction_zoom: f64,
     /// Friction runs last this many predicted response times.
     pub friction_horizon: f64,
     /// Dynamic stiffness: clearances (m).
@@ -36,8 +33,6 @@ pub struct Settings {
     pub stiffness_freqs: (f64, f64, usize),
     /// Dynamic stiffness: frequency of the paper's third column (Hz), added to the sweep.
     pub k_at_hz: f64,
-    /// Dynamic stiffness: cycle limit per point.
-    pub max_cycles: usize,
     /// Mean loads of the linearised stiffness curves (N).
     pub linear_means: Vec<f64>,
     /// Points of the linearised stiffness curves.
@@ -59,22 +54,19 @@ pub struct Settings {
 impl Default for Settings {
     fn default() -> Self {
         Settings {
+            load_scale: 1.0,
             step_omega: 62.8,
             step_load: 16_000.0,
-            step_t_end: 0.05,
-            step_zoom: 0.002,
             step_ramp: 0.005,
             friction_load: 1600.0,
             friction_speeds: vec![12.5, 37.68, 62.8],
             slide_rolls: vec![0.1, 0.2, 0.3, 0.4, 0.5],
             friction_slide_omega: 62.8,
-            friction_zoom: 0.05,
             friction_horizon: 4.0,
             clearances: vec![0.01e-3, 0.02e-3, 0.03e-3],
             amplitude: 16_000.0,
             stiffness_freqs: (10.0, 5000.0, 30),
             k_at_hz: 500.0,
-            max_cycles: 400,
             linear_means: vec![1600.0, 16_000.0],
             linear_points: 200,
             operating_load: 16_000.0,
@@ -87,7 +79,46 @@ impl Default for Settings {
     }
 }
 
+/// The paper's screw: N n d_R^2 (m^2) of its Table 1 (5 rollers, 20 threads, d_R = 6.5 mm).
+pub const PAPER_CONTACT_CAPACITY_M2: f64 = 5.0 * 20.0 * 6.5e-3 * 6.5e-3;
+
+/// Factor from the paper's loads to loads of the same severity on the screw of `p`: the ratio of
+/// N n d_R^2 to the paper's. Under a load F each of the N n thread contacts carries F / (N n)
+/// and its Hertz pressure scales as (Q / R^2)^(1/3) with R proportional to d_R, so loads in
+/// proportion to N n d_R^2 give every screw the contact pressure the paper's loads give its own.
+pub fn load_scale(p: &Params) -> f64 {
+    let i = &p.inputs;
+    f64::from(i.rollers) * f64::from(i.threads_per_roller) * i.d_r * i.d_r
+        / PAPER_CONTACT_CAPACITY_M2
+}
+
 impl Settings {
+    /// The report's settings for the screw of `p`: the paper's experiments with every load
+    /// scaled by [`load_scale`] and, when the config has a clearance, the clearances of the
+    /// dynamic-stiffness study at 1/2, 1 and 3/2 of it (the paper's 10, 20, 30 um around its
+    /// 20 um). The paper's own screw gets the paper's settings.
+    pub fn for_params(p: &Params) -> Settings {
+        let d = Settings::default();
+        let k = load_scale(p);
+        let scale = |v: &[f64]| v.iter().map(|x| x * k).collect::<Vec<f64>>();
+        let b = p.inputs.clearance;
+        Settings {
+            load_scale: k,
+            step_load: d.step_load * k,
+            friction_load: d.friction_load * k,
+            clearances: if b > 0.0 {
+                vec![0.5 * b, b, 1.5 * b]
+            } else {
+                d.clearances.clone()
+            },
+            amplitude: d.amplitude * k,
+            linear_means: scale(&d.linear_means),
+            operating_load: d.operating_load * k,
+            error_loads: scale(&d.error_loads),
+            ..d
+        }
+    }
+
     /// Number of progress units [`run`] reports.
     pub fn work_units(&self, params: &Params) -> u64 {
         let sweep = self.stiffness_freqs.2 + 1;

@@ -4,11 +4,11 @@
 use super::results::*;
 use super::settings::Settings;
 use crate::error::{Error, Result};
-use crate::experiments::default_options;
 use crate::experiments::errors as err_study;
 use crate::experiments::friction;
 use crate::experiments::step::{self, StepResult, StepSetup};
 use crate::experiments::stiffness::{self as st, StiffnessPoint, StiffnessSetup};
+use crate::experiments::{default_options, duration};
 use crate::linear::modes::rotational_shares;
 use crate::linear::{operating, transfer, IN_FORCE, OUT_DEFORMATION};
 use crate::model::Model;
@@ -57,22 +57,25 @@ pub(super) fn step_study(p: &Params, s: &Settings, pb: &ProgressBar) -> Result<S
     let q = resolve(i)?;
     let model = Model::new(&q, 0);
     let opts = default_options(&model);
+    let ts = step::timescales(&model, s.step_omega, s.step_load)?;
+    let t_end = duration::step_t_end(&ts, 0.0);
     let setup = StepSetup {
         omega: s.step_omega,
         load_n: s.step_load,
-        t_end: s.step_t_end,
+        t_end,
         ramp_s: 0.0,
         samples: 2001,
     };
     let runs: Vec<Result<StepResult>> = [
         setup,
         StepSetup {
-            t_end: s.step_zoom,
+            t_end: duration::step_zoom(&ts, t_end),
             samples: 1001,
             ..setup
         },
         StepSetup {
             ramp_s: s.step_ramp,
+            t_end: duration::step_t_end(&ts, s.step_ramp),
             ..setup
         },
     ]
@@ -98,6 +101,7 @@ pub(super) fn step_study(p: &Params, s: &Settings, pb: &ProgressBar) -> Result<S
         ramp,
         clearance: 0.0,
         sd: 0.0,
+        not_available: None,
     })
 }
 
@@ -111,6 +115,7 @@ pub(super) fn friction_study(p: &Params, s: &Settings, pb: &ProgressBar) -> Resu
             clearance: p.inputs.clearance,
             speeds: Vec::new(),
             slide_rolls: Vec::new(),
+            zoom_s: 0.0,
             not_applicable: Some(
                 "friction is switched off in the config (friction = false)".into(),
             ),
@@ -134,8 +139,9 @@ pub(super) fn friction_study(p: &Params, s: &Settings, pb: &ProgressBar) -> Resu
                 &model,
                 omega,
                 s.friction_load,
-                None,
-                s.friction_horizon,
+                friction::Length::Physics {
+                    horizon: s.friction_horizon,
+                },
                 &opts,
             )?;
             tick(pb, "friction");
@@ -143,8 +149,7 @@ pub(super) fn friction_study(p: &Params, s: &Settings, pb: &ProgressBar) -> Resu
                 &model,
                 omega,
                 s.friction_load,
-                Some(s.friction_zoom),
-                4.0,
+                friction::Length::Zoom,
                 &opts,
             )?;
             tick(pb, "friction");
@@ -162,6 +167,7 @@ pub(super) fn friction_study(p: &Params, s: &Settings, pb: &ProgressBar) -> Resu
         clearance: p.inputs.clearance,
         speeds: speeds.to_vec(),
         slide_rolls: slides.to_vec(),
+        zoom_s: runs.iter().map(|r| r.zoom.t_end).fold(0.0, f64::max),
         not_applicable: None,
     })
 }
@@ -177,17 +183,23 @@ pub(super) fn stiffness_study(
         freqs.push(s.k_at_hz);
         freqs.sort_by(f64::total_cmp);
     }
-    let setup = StiffnessSetup {
+    let base = StiffnessSetup {
         amplitude_n: s.amplitude,
         mean_n: 0.0,
-        max_cycles: s.max_cycles,
         ..Default::default()
     };
     pb.set_message("dynamic stiffness");
     let mut curves = Vec::new();
+    let mut max_cycles = 0;
     for &b in &s.clearances {
         let q = with_clearance(p, b)?;
         let model = Model::new(&q, 0);
+        let setup = st::with_physics_bounds(&model, &base)?;
+        max_cycles = max_cycles.max(duration::stiffness_cycles(
+            hi,
+            setup.ringing_s.unwrap_or(0.0),
+            setup.min_cycles,
+        ));
         let outcomes = st::sweep_marked(&model, &freqs, &setup, &default_options(&model), Some(pb));
         let mut pts = Vec::new();
         let mut failed = Vec::new();
@@ -275,9 +287,10 @@ pub(super) fn stiffness_study(
     Ok(StiffnessStudy {
         amplitude: s.amplitude,
         sd: p.inputs.sd,
-        max_cycles: s.max_cycles,
+        max_cycles,
         curves,
         linear,
+        not_available: None,
     })
 }
 

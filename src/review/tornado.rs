@@ -75,9 +75,9 @@ pub(super) fn metrics(p: &Params, s: &Settings) -> Result<Metrics> {
     let setup = StiffnessSetup {
         amplitude_n: s.amplitude,
         mean_n: 0.0,
-        max_cycles: s.max_cycles,
         ..Default::default()
     };
+    let setup = st::with_physics_bounds(&model, &setup)?;
     let pt = st::point(&model, s.tornado_hz, &setup, &default_options(&model))?;
     Ok(Metrics {
         static_stiffness: m.static_stiffness_equilibrium,
@@ -120,5 +120,6 @@ pub(super) fn tornado(p: &Params, s: &Settings, pb: &ProgressBar) -> Result<Torn
         f_hz: s.tornado_hz,
         base: out[0],
         rows,
+        not_available: None,
     })
 }

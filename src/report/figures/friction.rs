@@ -5,7 +5,7 @@ use super::*;
 /// Friction force against time for the speeds and for the slide-roll ratios.
 pub fn friction(study: &Study) -> Result<Vec<Figure>> {
     let f = &study.friction;
-    let zoom_ms = study.settings.friction_zoom * 1e3;
+    let zoom_ms = tick_sig(f.zoom_s * 1e3);
     let make = |runs: &[crate::review::FrictionRun],
                 label: &dyn Fn(&crate::review::FrictionRun) -> String,
                 what: &str,

@@ -635,6 +635,43 @@ pub fn centred(size: u32) -> TextStyle<'static> {
     TextStyle::from((FONT, size).into_font()).pos(Pos::new(HPos::Center, VPos::Center))
 }
 
+/// The figure `file` of an analysis that did not settle or converge: its title and the reason,
+/// in place of the chart, so that the page keeps every figure it links.
+pub fn unavailable(file: &str, title: &str, reason: &str) -> Result<Figure> {
+    let svg = render(file, (1000, 300), |root| {
+        root.draw(&Text::new(
+            format!("{title}: not available"),
+            (500, 110),
+            centred(26),
+        ))?;
+        // Long reasons are broken into lines of about 110 characters.
+        let mut lines = vec![String::new()];
+        for word in reason.split_whitespace() {
+            let last = lines.last_mut().expect("one line");
+            if last.len() + word.len() > 110 {
+                lines.push(word.to_string());
+            } else {
+                if !last.is_empty() {
+                    last.push(' ');
+                }
+                last.push_str(word);
+            }
+        }
+        for (i, l) in lines.iter().enumerate() {
+            root.draw(&Text::new(
+                l.clone(),
+                (500, 160 + 24 * i as i32),
+                centred(16),
+            ))?;
+        }
+        Ok(())
+    })?;
+    Ok(Figure {
+        file: file.into(),
+        svg,
+    })
+}
+
 /// Every figure of the report, in page order: one line per figure family.
 pub fn all(study: &Study) -> Result<Vec<Figure>> {
     let mut v = Vec::new();

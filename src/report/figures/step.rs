@@ -4,6 +4,12 @@ use super::*;
 
 /// Step response and its zoom; the ramp variant.
 pub fn step(study: &Study) -> Result<Vec<Figure>> {
+    if let Some(why) = &study.step.not_available {
+        return Ok(vec![
+            unavailable("step_response.svg", "Step response", why)?,
+            unavailable("step_ramp.svg", "Ramp response", why)?,
+        ]);
+    }
     let s = &study.step;
     let pair = |r: &crate::experiments::step::StepResult, title: &str, t_hi_ms: Option<f64>| {
         let mut p = Panel::new(title, "time t (ms)", "nut velocity (m/s)");
@@ -24,7 +30,7 @@ pub fn step(study: &Study) -> Result<Vec<Figure>> {
         p.legend = Legend::LowerRight;
         p
     };
-    let zoom_ms = study.settings.step_zoom * 1e3;
+    let zoom_ms = tick_sig(study.step.zoom.t_end * 1e3);
     let step = grid(
         "step_response.svg",
         (1000, 860),

@@ -4,6 +4,9 @@ use super::*;
 
 /// Dynamic stiffness against frequency, both definitions, with the linearised curves.
 pub fn stiffness(study: &Study) -> Result<Figure> {
+    if let Some(why) = &study.stiffness.not_available {
+        return unavailable("dynamic_stiffness.svg", "Dynamic stiffness", why);
+    }
     let s = &study.stiffness;
     let mut panels = Vec::new();
     for (elastic, title) in [

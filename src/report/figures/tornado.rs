@@ -5,6 +5,9 @@ use crate::review::TornadoRow;
 
 /// Tornado chart of the three metrics.
 pub fn tornado(study: &Study) -> Result<Figure> {
+    if let Some(why) = &study.tornado.not_available {
+        return unavailable("tornado.svg", "Sensitivity", why);
+    }
     let t = &study.tornado;
     type Metric = (&'static str, fn(&crate::review::Metrics) -> f64, f64);
     let metrics: [Metric; 3] = [

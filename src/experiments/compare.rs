@@ -2,11 +2,10 @@
 //! command): 1/|G(j w)| of the screw-held linear model at the mean load beside the time-domain
 //! first-harmonic stiffness under F_m + F0 sin(w t).
 
-use super::operating;
-use super::{transfer, IN_FORCE, OUT_DEFORMATION};
+use super::default_options;
+use super::stiffness::{self as st, StiffnessSetup};
 use crate::error::Result;
-use crate::experiments::default_options;
-use crate::experiments::stiffness::{self as st, StiffnessSetup};
+use crate::linear::{operating, transfer, IN_FORCE, OUT_DEFORMATION};
 use crate::model::Model;
 use crate::params::Params;
 use indicatif::ProgressBar;
@@ -52,6 +51,7 @@ pub fn compare(
         mean_n,
         ..Default::default()
     };
+    let setup = st::with_physics_bounds(&model, &setup)?;
     let nl = st::sweep(&model, freqs, &setup, &default_options(&model), pb)?;
     let points = nl
         .iter()

@@ -1,0 +1,59 @@
+//! Run lengths and work bounds of the time-domain analyses, from the configured physics
+//! ([`crate::linear::timescales`]): no analysis integrates for a constant that only suits the
+//! default assembly. Each rule names the time scale it follows and why.
+
+use crate::linear::timescales::Timescales;
+
+/// A step run lasts twice the ramp plus this many ringing decay times of the steady-sliding
+/// operating point: exp(-10) of the initial ringing is left over the second half, where the
+/// steady mean velocity is taken.
+pub const STEP_DECAYS: f64 = 20.0;
+
+/// The zoom of a step run shows this many periods of the lowest oscillatory mode: the rise
+/// and the first swings.
+pub const STEP_ZOOM_PERIODS: f64 = 3.0;
+
+/// A friction run must also outlast the mechanical ringing: it entering a 5 % band takes
+/// ln(20) = 3 decay times.
+pub const BAND_DECAYS: f64 = 3.0;
+
+/// The zoom of a friction run covers this many ringing decay times (the start-up transient),
+/// at most the whole run.
+pub const FRICTION_ZOOM_DECAYS: f64 = 25.0;
+
+/// A stiffness point may integrate this many ringing decay times of the held-screw operating
+/// point before it is reported at its cycle limit: the first harmonic settles to 1e-3 after
+/// ln(1e3) = 6.9 decay times; twice that is the bound.
+pub const STIFFNESS_DECAYS: f64 = 14.0;
+
+/// Cycles a stiffness point always has beyond its decay bound (the convergence test compares
+/// whole cycles).
+pub const STIFFNESS_SPARE_CYCLES: usize = 10;
+
+/// Simulated time of a step run (s): twice `ramp_s` (so the ramp ends in the first half) plus
+/// [`STEP_DECAYS`] ringing decay times.
+pub fn step_t_end(ts: &Timescales, ramp_s: f64) -> f64 {
+    2.0 * ramp_s + STEP_DECAYS * ts.ringing_s
+}
+
+/// Zoom window of a step run (s).
+pub fn step_zoom(ts: &Timescales, t_end: f64) -> f64 {
+    (STEP_ZOOM_PERIODS * ts.lowest_period_s).min(t_end)
+}
+
+/// Simulated time of a friction run (s): `horizon` times the longer of the bristle response
+/// time `predicted_s` (3 mu_c F_nk / (k0 v_SR)) and the ringing's entry into the band.
+pub fn friction_t_end(ts: &Timescales, predicted_s: f64, horizon: f64) -> f64 {
+    horizon.max(3.0) * predicted_s.max(BAND_DECAYS * ts.ringing_s)
+}
+
+/// Zoom window of a friction run (s).
+pub fn friction_zoom(ts: &Timescales, t_end: f64) -> f64 {
+    (FRICTION_ZOOM_DECAYS * ts.ringing_s).min(t_end)
+}
+
+/// Cycle limit of a stiffness point at `f_hz` whose ringing decays in `ringing_s` (s).
+pub fn stiffness_cycles(f_hz: f64, ringing_s: f64, min_cycles: usize) -> usize {
+    let decay = (STIFFNESS_DECAYS * f_hz * ringing_s).ceil();
+    min_cycles + STIFFNESS_SPARE_CYCLES + if decay.is_finite() { decay as usize } else { 0 }
+}
