@@ -600,8 +600,7 @@ fn sweep(r: &Report) -> Res<String> {
         let axial = r.opt(&["first_axial_mode", "f"]).ok().flatten();
         let _ = write!(
             s,
-            "Points that hit the {}-cycle limit (`*`): {}{}. The other points converged",
-            Settings::default().max_cycles,
+            "Points that hit their cycle limit (`*`, 14 ringing decays of the held screw, docs/model.md A17): {}{}. The other points converged",
             list.join(", "),
             match axial {
                 Some(fa) if limit.iter().all(|p| p.f > fa) =>

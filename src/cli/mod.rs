@@ -31,7 +31,7 @@ pub struct Common {
     /// Internal preload force (N; suffix N, kN); replaces the clearance.
     #[arg(long, global = true, allow_hyphen_values = true)]
     preload: Option<String>,
-    /// Machining-error standard deviation (m, or IT5, IT6, IT7).
+    /// Machining-error standard deviation (m, or IT5 ... IT9).
     #[arg(long, global = true, allow_hyphen_values = true)]
     sd: Option<String>,
     /// Seed of the machining-error generator.

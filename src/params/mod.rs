@@ -15,10 +15,21 @@ use std::f64::consts::PI;
 /// Machining-error standard deviations (m) of the tolerance grades used by the paper.
 pub const GRADES: [(&str, f64); 3] = [("IT5", 0.44e-6), ("IT6", 0.75e-6), ("IT7", 1.1e-6)];
 
+/// Every tolerance grade a config or flag may name: the paper's three ([`GRADES`], its Table 3)
+/// and IT8, IT9 extrapolated (MODEL.md section 4: ISO 286 widens each grade about 1.57 times at
+/// 18-30 mm, 33 and 52 um, and the paper's S_d is about 0.052 of the ISO width).
+pub const ALL_GRADES: [(&str, f64); 5] = [
+    GRADES[0],
+    GRADES[1],
+    GRADES[2],
+    ("IT8", 1.7e-6),
+    ("IT9", 2.7e-6),
+];
+
 /// Parses a machining-error standard deviation: a grade name or a length.
 pub fn parse_error_sd(field: &str, s: &str) -> Result<f64> {
     let t = s.trim();
-    if let Some((_, v)) = GRADES.iter().find(|(g, _)| g.eq_ignore_ascii_case(t)) {
+    if let Some((_, v)) = ALL_GRADES.iter().find(|(g, _)| g.eq_ignore_ascii_case(t)) {
         return Ok(*v);
     }
     crate::units::parse_length(field, t)

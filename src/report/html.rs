@@ -214,6 +214,118 @@ fn design_space_figure(
     );
 }
 
+/// The answer to the design question, before any detail: static stiffness at the operating load,
+/// dynamic stiffness over the sweep at the configured clearance, the first modes, the optimum with
+/// its active limit, and every analysis that did not settle.
+fn design_summary(o: &mut String, s: &Study) {
+    let i = &s.params.inputs;
+    o.push_str("<h2 id=\"design\">Design summary</h2>\n<ul>\n");
+    let _ = writeln!(
+        o,
+        "<li><b>Static stiffness</b> at the operating load {} kN: {} N/µm (dF<sub>a</sub>/dx, torsion, \
+         compression and both contact interfaces in series).</li>",
+        short(s.modal.mean_load * 1e-3, 4),
+        n(s.modal.static_stiffness_equilibrium * 1e-6, 4)
+    );
+    let configured = s.stiffness.curves.iter().min_by(|a, b| {
+        (a.clearance - i.clearance)
+            .abs()
+            .total_cmp(&(b.clearance - i.clearance).abs())
+    });
+    match (&s.stiffness.not_available, configured) {
+        (Some(why), _) => {
+            let _ = writeln!(
+                o,
+                "<li><b>Dynamic stiffness</b>: not available ({}).</li>",
+                esc(why)
+            );
+        }
+        (None, Some(c)) => {
+            let conv: Vec<_> = c.points.iter().filter(|q| q.converged).collect();
+            let lo = conv.iter().min_by(|a, b| a.k.total_cmp(&b.k));
+            let hi = conv.iter().max_by(|a, b| a.k.total_cmp(&b.k));
+            if let (Some(lo), Some(hi)) = (lo, hi) {
+                let _ = writeln!(
+                    o,
+                    "<li><b>Dynamic stiffness</b> under F<sub>0</sub> = {} kN, zero mean, clearance {} mm: from {} N/µm \
+                     at {} Hz to {} N/µm at {} Hz over the converged points of {}-{} Hz ({} of {} converged; \
+                     <a href=\"#fig-stiffness\">figure</a>).</li>",
+                    short(s.stiffness.amplitude * 1e-3, 4),
+                    short(c.clearance * 1e3, 3),
+                    n(lo.k * 1e-6, 4),
+                    n(lo.f, 4),
+                    n(hi.k * 1e-6, 4),
+                    n(hi.f, 4),
+                    short(s.settings.stiffness_freqs.0, 4),
+                    short(s.settings.stiffness_freqs.1, 4),
+                    conv.len(),
+                    c.points.len()
+                );
+            }
+        }
+        (None, None) => {}
+    }
+    let modes: Vec<String> = s
+        .modal
+        .modal
+        .modes
+        .iter()
+        .take(3)
+        .map(|m| {
+            let dom = m
+                .dominant
+                .first()
+                .map_or(String::new(), |d| format!(", {}", esc(&d.0)));
+            format!("{} Hz (zeta {}{dom})", n(m.f, 4), n(m.zeta, 2))
+        })
+        .collect();
+    let _ = writeln!(
+        o,
+        "<li><b>First modes</b> at the operating load: {}.</li>",
+        modes.join("; ")
+    );
+    match &s.optimum {
+        Ok(opt) => {
+            let j = opt.to_json();
+            let f = |k: &str| j.get(k).and_then(|v| v.as_f64()).unwrap_or(f64::NAN);
+            let active: Vec<&str> = j
+                .get("active_constraints")
+                .and_then(|v| v.as_array())
+                .map(|a| a.iter().filter_map(|x| x.as_str()).collect())
+                .unwrap_or_default();
+            let design = if f("preload") > 0.0 {
+                format!("preload {} N", n(f("preload"), 4))
+            } else {
+                format!("clearance {} mm", n(f("clearance") * 1e3, 3))
+            };
+            let _ = writeln!(
+                o,
+                "<li><b>Optimum</b> under <code>[design_limits]</code>: {design}, {} N/µm on the nonlinear model; \
+                 active limit: {}.</li>",
+                n(f("verified_stiffness") * 1e-6, 4),
+                if active.is_empty() { "none".to_string() } else { esc(&active.join(", ")) }
+            );
+        }
+        Err(e) => {
+            let _ = writeln!(
+                o,
+                "<li><b>Optimum</b>: no feasible design ({}).</li>",
+                esc(e)
+            );
+        }
+    }
+    if s.warnings.is_empty() {
+        o.push_str("<li><b>Warnings</b>: none; every analysis settled within its bound.</li>\n");
+    } else {
+        o.push_str("<li><b>Warnings</b>: these analyses did not settle or converge within their bounds:<ul>");
+        for w in &s.warnings {
+            let _ = write!(o, "<li>{}: {}</li>", esc(&w.analysis), esc(&w.reason));
+        }
+        o.push_str("</ul></li>\n");
+    }
+    o.push_str("</ul>\n");
+}
+
 /// The page.
 pub fn index(s: &Study, params: &[ParamRow], runtime_s: f64) -> String {
     let p = &s.params;
@@ -244,37 +356,13 @@ pub fn index(s: &Study, params: &[ParamRow], runtime_s: f64) -> String {
         i.slide_roll
     );
     o.push_str(
-        "<nav><a href=\"#paper\">Paper side by side</a><a href=\"#figures\">Figures</a><a href=\"#modal\">Modes</a>\
-         <a href=\"#tables\">Tables</a><a href=\"#parameters\">Parameters</a><a href=\"#assumptions\">Assumptions</a></nav>\n",
+        "<nav><a href=\"#design\">Design summary</a><a href=\"#figures\">Figures</a><a href=\"#modal\">Modes</a>\
+         <a href=\"#tables\">Tables</a><a href=\"#paper\">Paper side by side</a><a href=\"#parameters\">Parameters</a>\
+         <a href=\"#assumptions\">Assumptions</a></nav>\n",
     );
 
-    // Paper comparison.
-    o.push_str("<h2 id=\"paper\">The paper's results side by side</h2>\n");
-    o.push_str(
-        "<p>The paper's numbers are claims, not truths. Differences are ours minus the paper's, in the unit of the row.</p>\n",
-    );
-    let rows: Vec<Vec<String>> = s
-        .comparisons
-        .iter()
-        .map(|c| {
-            let sig = if c.unit == "Hz" { 4 } else { 3 };
-            vec![
-                esc(&c.experiment),
-                esc(&c.quantity),
-                esc(c.unit),
-                format!("{}", c.paper),
-                c.ours.map_or("none".into(), |v| n(v, sig)),
-                c.difference().map_or("–".into(), |v| n(v, sig)),
-                esc(&c.explanation),
-            ]
-        })
-        .collect();
-    table(
-        &mut o,
-        "comparison",
-        &crate::review::COMPARISON_COLUMNS,
-        &rows,
-    );
+    // The design question first.
+    design_summary(&mut o, s);
 
     // Figures.
     o.push_str("<h2 id=\"figures\">Figures</h2>\n");
@@ -773,6 +861,34 @@ pub fn index(s: &Study, params: &[ParamRow], runtime_s: f64) -> String {
             let _ = writeln!(o, "<p>The optimiser found no design: {}</p>", esc(e));
         }
     }
+
+    // Paper comparison.
+    o.push_str("<h2 id=\"paper\">The paper's results side by side</h2>\n");
+    o.push_str(
+        "<p>The paper's numbers are claims, not truths. Differences are ours minus the paper's, in the unit of the row.</p>\n",
+    );
+    let rows: Vec<Vec<String>> = s
+        .comparisons
+        .iter()
+        .map(|c| {
+            let sig = if c.unit == "Hz" { 4 } else { 3 };
+            vec![
+                esc(&c.experiment),
+                esc(&c.quantity),
+                esc(c.unit),
+                format!("{}", c.paper),
+                c.ours.map_or("none".into(), |v| n(v, sig)),
+                c.difference().map_or("–".into(), |v| n(v, sig)),
+                esc(&c.explanation),
+            ]
+        })
+        .collect();
+    table(
+        &mut o,
+        "comparison",
+        &crate::review::COMPARISON_COLUMNS,
+        &rows,
+    );
 
     // Parameters.
     o.push_str("<h2 id=\"parameters\">Parameters (resolved set)</h2>\n");

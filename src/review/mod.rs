@@ -130,7 +130,8 @@ pub fn run(params: &Params, settings: &Settings, pb: &ProgressBar) -> Result<Stu
         },
         || {
             let t = std::time::Instant::now();
-            let r = crate::optimise::optimise(params, true).map_err(|e| e.to_string());
+            let r =
+                crate::optimise::optimise(params, s.optimiser_verify).map_err(|e| e.to_string());
             tick(pb, "optimiser");
             (r, t.elapsed().as_secs_f64())
         },

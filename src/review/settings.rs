@@ -49,6 +49,8 @@ pub struct Settings {
     pub tornado_factor: f64,
     /// Tornado: frequency of the dynamic-stiffness metric (Hz).
     pub tornado_hz: f64,
+    /// Whether the optimiser verifies its optimum on the nonlinear model (25 neighbours).
+    pub optimiser_verify: bool,
 }
 
 impl Default for Settings {
@@ -75,6 +77,7 @@ impl Default for Settings {
             error_draws: 200,
             tornado_factor: 0.2,
             tornado_hz: 100.0,
+            optimiser_verify: true,
         }
     }
 }

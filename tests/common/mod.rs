@@ -1,0 +1,137 @@
+//! Shared by the example-screw and realistic-range tests (issue 11): the whole report of one
+//! screw on reduced settings, and the physical invariants its results must obey.
+
+use rollerscrew::experiments::{default_options, stiffness as st};
+use rollerscrew::model::Model;
+use rollerscrew::params::Params;
+use rollerscrew::review::{self, Settings};
+use rollerscrew::statics;
+use std::f64::consts::PI;
+use std::path::PathBuf;
+
+/// The report's settings for the screw, with the reduced sizes of a test run.
+pub fn reduced(p: &Params) -> Settings {
+    Settings {
+        stiffness_freqs: (10.0, 2000.0, 4),
+        linear_points: 20,
+        bode_freqs: (10.0, 1e5, 50),
+        error_draws: 40,
+        // The optimiser's 25-neighbour nonlinear verification is benchmarked, not tested here.
+        optimiser_verify: false,
+        ..Settings::for_params(p)
+    }
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("rollerscrew-example-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+/// Runs the whole report of `p` on settings `s` and checks the invariants; `name` labels it.
+pub fn check_screw(name: &str, p: &Params, s: &Settings) {
+    let p = p.clone();
+    let s = s.clone();
+    let pb = indicatif::ProgressBar::hidden();
+    let t0 = std::time::Instant::now();
+    let study = review::run(&p, &s, &pb).unwrap_or_else(|e| panic!("{name}: campaign failed: {e}"));
+    let out = scratch(name);
+    let staging = rollerscrew::report::io::Staging::new(&out).expect("staging");
+    let summary = rollerscrew::report::write(&study, staging, t0, &pb)
+        .unwrap_or_else(|e| panic!("{name}: report failed: {e}"));
+    // A whole report: the page, the summary and every figure it lists.
+    assert!(out.join("index.html").is_file(), "{name}: index.html");
+    for f in summary["figures"].as_array().expect("figures") {
+        assert!(out.join(f.as_str().unwrap()).is_file(), "{name}: {f}");
+    }
+    let warnings = summary["warnings"].as_array().expect("warnings list");
+    for w in warnings {
+        assert!(
+            w["analysis"].is_string() && w["reason"].is_string(),
+            "{name}: {w}"
+        );
+        eprintln!("{name}: warning {}: {}", w["analysis"], w["reason"]);
+    }
+    eprintln!("{name}: report in {:.1} s", t0.elapsed().as_secs_f64());
+
+    let i = &p.inputs;
+    let load = s.operating_load;
+    // Equilibrium carries the load.
+    let ls = &study.load_sharing;
+    let sum: f64 = ls.roller_forces.iter().sum();
+    assert!(
+        (sum - load).abs() <= 1e-9 * load,
+        "{name}: roller forces {sum} N against the load {load} N"
+    );
+    // Kinematics from the paper's formulas: t = d_S/d_R, omega_e = omega t/(2(t+1)),
+    // v = n_S p omega / (2 pi).
+    let omega = 62.8;
+    let t = i.d_s / i.d_r;
+    let v = p.kinematics().velocities(omega);
+    let v_hand = f64::from(i.starts_screw) * i.pitch * omega / (2.0 * PI);
+    assert!((v.v_nut - v_hand).abs() <= 1e-12 * v_hand, "{name}: v_nut");
+    let we = omega * t / (2.0 * (t + 1.0));
+    assert!((v.omega_e - we).abs() <= 1e-9 * we, "{name}: omega_e");
+    if study.step.not_available.is_none() {
+        assert!(
+            (study.step.full.steady_mean_velocity - v_hand).abs() <= 5e-3 * v_hand,
+            "{name}: the step's steady velocity {} against {v_hand}",
+            study.step.full.steady_mean_velocity
+        );
+    }
+    // Static stiffness below every element of the series chain: the torsion spring seen
+    // axially, K1 (2 pi / L)^2, and the screw compression with its bearing.
+    let k_static = study.modal.static_stiffness_equilibrium;
+    let lead = f64::from(i.starts_screw) * i.pitch;
+    let k_torsion_axial = p.k1 * (2.0 * PI / lead).powi(2);
+    assert!(k_static > 0.0, "{name}: static stiffness {k_static}");
+    assert!(
+        k_static < k_torsion_axial,
+        "{name}: above the torsion element"
+    );
+    assert!(k_static < p.k2_eff, "{name}: above the compression element");
+    // Without a preload one flank of each thread carries the load: each interface is at most
+    // N n threads of tangent stiffness 1.5 K^(2/3) Q^(1/3) at the mean thread load Q = F/(N n)
+    // (uneven sharing only lowers the sum, the tangent being concave in Q).
+    if i.preload == 0.0 {
+        let nn = f64::from(i.rollers) * f64::from(i.threads_per_roller);
+        let q = load / nn;
+        for (k, what) in [(p.k_screw, "screw"), (p.k_nut, "nut")] {
+            let k_iface = nn * 1.5 * k.powf(2.0 / 3.0) * q.powf(1.0 / 3.0);
+            assert!(
+                k_static < k_iface,
+                "{name}: above the {what} contacts {k_iface}"
+            );
+        }
+    }
+    // Small amplitude, low frequency: dynamic = static within 1 %. The frequency is a hundredth
+    // of the first mode, at most 10 Hz.
+    let f1 = study.modal.modal.modes.first().map_or(1000.0, |m| m.f);
+    let f = (f1 / 100.0).min(10.0);
+    let model = Model::new(&p, 0);
+    let eq = statics::solve(&model, load, 0.0).expect("equilibrium");
+    let k_eq = statics::static_stiffness(&model, &eq).expect("static stiffness");
+    let setup = st::StiffnessSetup {
+        amplitude_n: 0.01 * load,
+        mean_n: load,
+        ..Default::default()
+    };
+    let setup = st::with_physics_bounds(&model, &setup).expect("time scales");
+    let pt = st::point(&model, f, &setup, &default_options(&model)).expect("point");
+    assert!(
+        (pt.k / k_eq - 1.0).abs() < 0.01,
+        "{name}: dynamic {} against static {k_eq} at {f} Hz",
+        pt.k
+    );
+    // Table 3 ratios never below 1.
+    for c in &study.errors {
+        assert!(
+            c.study.ratio_min >= 1.0 - 1e-12,
+            "{name}: {} {} N ratio {}",
+            c.grade,
+            c.study.load,
+            c.study.ratio_min
+        );
+    }
+    let _ = std::fs::remove_dir_all(&out);
+}
