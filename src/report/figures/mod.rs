@@ -693,6 +693,22 @@ mod tests {
     use super::*;
 
     #[test]
+    fn an_unavailable_figure_states_its_reason() {
+        let reason = "the friction force has not settled into its 5 % band by t = 0.5 s, \
+                      after 4 response times of 3 mu_c F_nk / (k0 v_SR) and the ringing of the nut";
+        let f = unavailable("friction_speed.svg", "Friction", reason).unwrap();
+        assert_eq!(f.file, "friction_speed.svg");
+        assert!(f.svg.contains("Friction: not available"));
+        // Every word of the reason is on the figure, wrapped over lines.
+        for w in reason.split_whitespace() {
+            assert!(f.svg.contains(w), "{w}");
+        }
+        if let Ok(dir) = std::env::var("ROLLERSCREW_FIGURE_DIR") {
+            std::fs::write(std::path::Path::new(&dir).join(&f.file), &f.svg).unwrap();
+        }
+    }
+
+    #[test]
     fn clip_y_cuts_at_the_edges() {
         let pts = [(0.0, -1.0), (1.0, 1.0), (2.0, 3.0), (3.0, 1.0), (4.0, 0.5)];
         let runs = clip_y(&pts, 0.0, 2.0);
