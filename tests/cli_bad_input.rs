@@ -160,7 +160,7 @@ config_cases! {
     clearance_absurd: "clearance = 1.0\n" => &["clearance"];
     preload_negative_no_clearance: "clearance = 0.0\npreload = -5.0\n" => &["preload"], reasons &["negative"];
     sd_negative: "sd = -1e-7\n" => &["sd"], reasons &["negative"];
-    sd_unknown_grade: "sd = \"IT9\"\n" => &["sd"];
+    sd_unknown_grade: "sd = \"IT10\"\n" => &["sd"];
     slide_roll_one: "slide_roll = 1.0\n" => &["slide_roll"];
     slide_roll_above_one: "slide_roll = 1.5\n" => &["slide_roll"];
     rollers_zero: "rollers = 0\n" => &["rollers"];

@@ -3,6 +3,9 @@
 //! Every expectation is derived here from the physics or from the formulation restated in the
 //! test (feasibility, Hertz scaling, finite differences), never copied from the code's output.
 
+#[path = "common/limits.rs"]
+mod limits;
+
 use rollerscrew::model::Model;
 use rollerscrew::optimise::conic::{life_load_ceiling, BranchProblem};
 use rollerscrew::optimise::limits::DesignLimits;
@@ -40,35 +43,6 @@ fn branch<'a>(a: &'a BranchReport, b: &'a BranchReport, which: Branch) -> &'a Br
     }
 }
 
-/// The formulation restated from docs/optimiser.md: is preload `p` (N) admissible?
-fn preload_admissible(p: f64, s: &Surrogates, lim: &DesignLimits, prm: &Params) -> bool {
-    let nn = (prm.rollers() * prm.threads()) as f64;
-    let k_max = prm.k_screw.max(prm.k_nut);
-    let torque = s.drag.t0 + s.drag.tau_p * p;
-    let p_life = lim.dynamic_load_rating * (1e6 / lim.min_life).powf(0.3);
-    let f_eq = s.load.equivalent;
-    let peak = lim.mean_load.abs() + lim.load_amplitude;
-    p > 0.0
-        && torque <= lim.max_drag_torque
-        && torque * lim.speed <= lim.max_drag_power
-        && p <= lim.preload_ceiling_ratio * lim.dynamic_load_rating
-        && f_eq.max(p + 0.5 * f_eq) <= p_life
-        && p >= nn * k_max * (lim.error_quantile * prm.inputs.sd).powf(1.5)
-        && p >= lim.lift_off_margin * peak / 2f64.powf(1.5)
-}
-
-/// The formulation restated: is clearance `b` (m) admissible?
-fn clearance_admissible(b: f64, s: &Surrogates, lim: &DesignLimits, prm: &Params) -> bool {
-    let p_life = lim.dynamic_load_rating * (1e6 / lim.min_life).powf(0.3);
-    b >= 0.0
-        && b >= lim.min_clearance
-        && b >= lim.error_quantile * prm.inputs.sd
-        && 4.0 * b <= lim.max_lost_motion
-        && s.drag.t0 <= lim.max_drag_torque
-        && s.drag.t0 * lim.speed <= lim.max_drag_power
-        && s.load.equivalent <= p_life
-}
-
 #[test]
 fn no_design_of_a_dense_grid_beats_the_optimum_on_the_surrogate() {
     let prm = default_params();
@@ -85,7 +59,7 @@ fn no_design_of_a_dense_grid_beats_the_optimum_on_the_surrogate() {
     let mut counted = [0usize; 2];
     for j in 0..n {
         let p = 20_000.0 * (j as f64 + 0.5) / n as f64;
-        if preload_admissible(p, s, &lim, &prm) {
+        if limits::preload_admissible(p, s, &lim, &prm) {
             counted[0] += 1;
             let c = s.preloaded.compliance(p);
             assert!(
@@ -98,7 +72,7 @@ fn no_design_of_a_dense_grid_beats_the_optimum_on_the_surrogate() {
             );
         }
         let b = 20e-6 * (j as f64 + 0.5) / n as f64;
-        if clearance_admissible(b, s, &lim, &prm) {
+        if limits::clearance_admissible(b, s, &lim, &prm) {
             counted[1] += 1;
             let c = s.clearance.compliance(b);
             assert!(
@@ -116,8 +90,18 @@ fn no_design_of_a_dense_grid_beats_the_optimum_on_the_surrogate() {
         "too few admissible grid designs: {counted:?}"
     );
     // The optimum itself is admissible under the restated formulation (to solver accuracy).
-    assert!(preload_admissible(p_opt * (1.0 - 1e-7), s, &lim, &prm));
-    assert!(clearance_admissible(b_opt * (1.0 + 1e-7), s, &lim, &prm));
+    assert!(limits::preload_admissible(
+        p_opt * (1.0 - 1e-7),
+        s,
+        &lim,
+        &prm
+    ));
+    assert!(limits::clearance_admissible(
+        b_opt * (1.0 + 1e-7),
+        s,
+        &lim,
+        &prm
+    ));
     // The disjunction: the chosen branch is the stiffer one.
     assert!(c_best <= solution(&r.other).compliance);
 }
@@ -134,8 +118,8 @@ fn no_neighbour_beats_the_optimum_on_the_nonlinear_model_by_more_than_2_percent(
     assert!(v.neighbours.len() >= 25);
     for c in &v.neighbours {
         let ok = match r.best.branch {
-            Branch::Preloaded => preload_admissible(c.design.preload, s, &lim, &prm),
-            Branch::Clearance => clearance_admissible(c.design.clearance, s, &lim, &prm),
+            Branch::Preloaded => limits::preload_admissible(c.design.preload, s, &lim, &prm),
+            Branch::Clearance => limits::clearance_admissible(c.design.clearance, s, &lim, &prm),
         };
         assert!(ok, "inadmissible neighbour {:?}", c.design);
     }
@@ -150,8 +134,14 @@ fn no_neighbour_beats_the_optimum_on_the_nonlinear_model_by_more_than_2_percent(
         for sign in [-1.0, 1.0] {
             let x = x_opt * (1.0 + sign * 0.008 * j as f64);
             let (d, ok) = match r.best.branch {
-                Branch::Preloaded => (Design::preloaded(x), preload_admissible(x, s, &lim, &prm)),
-                Branch::Clearance => (Design::clearance(x), clearance_admissible(x, s, &lim, &prm)),
+                Branch::Preloaded => (
+                    Design::preloaded(x),
+                    limits::preload_admissible(x, s, &lim, &prm),
+                ),
+                Branch::Clearance => (
+                    Design::clearance(x),
+                    limits::clearance_admissible(x, s, &lim, &prm),
+                ),
             };
             if ok && designs.len() < 25 {
                 designs.push(d);

@@ -7,6 +7,9 @@
 //! crate is used (the equilibrium solver, the Jacobian, the integrator, the binary) it is the
 //! thing under test, and the oracle is a second, independent method.
 
+#[path = "common/limits.rs"]
+mod limits;
+
 use nalgebra::{DMatrix, DVector, SymmetricEigen};
 use rollerscrew::linear::{operating, IN_OMEGA};
 use rollerscrew::model::drive::{Drive, Force, Sources, Speed};
@@ -1145,37 +1148,6 @@ use rollerscrew::optimise::limits::DesignLimits;
 use rollerscrew::optimise::surrogate::{self, Surrogates};
 use rollerscrew::optimise::{optimise, solve_branches, Branch, Design};
 
-/// The formulation of docs/optimiser.md restated (as in tests/optimise.rs): is preload `p`
-/// admissible? Drag torque and power, preload ceiling, life (10/3 rule), error floor
-/// P >= N n K_max (q sd)^1.5, lift-off P >= margin F_peak / 2^1.5.
-fn preload_ok(p: f64, s: &Surrogates, lim: &DesignLimits, prm: &Params) -> bool {
-    let nn = (prm.rollers() * prm.threads()) as f64;
-    let k_max = prm.k_screw.max(prm.k_nut);
-    let torque = s.drag.t0 + s.drag.tau_p * p;
-    let p_life = lim.dynamic_load_rating * (1e6 / lim.min_life).powf(0.3);
-    let f_eq = s.load.equivalent;
-    let peak = lim.mean_load.abs() + lim.load_amplitude;
-    p > 0.0
-        && torque <= lim.max_drag_torque
-        && torque * lim.speed <= lim.max_drag_power
-        && p <= lim.preload_ceiling_ratio * lim.dynamic_load_rating
-        && f_eq.max(p + 0.5 * f_eq) <= p_life
-        && p >= nn * k_max * (lim.error_quantile * prm.inputs.sd).powf(1.5)
-        && p >= lim.lift_off_margin * peak / 2f64.powf(1.5)
-}
-
-/// Restated: is clearance `b` admissible? b >= b_min, b >= q sd, lost motion 4 b <= limit,
-/// drag and life of the unpreloaded screw.
-fn clearance_ok(b: f64, s: &Surrogates, lim: &DesignLimits, prm: &Params) -> bool {
-    let p_life = lim.dynamic_load_rating * (1e6 / lim.min_life).powf(0.3);
-    b >= lim.min_clearance
-        && b >= lim.error_quantile * prm.inputs.sd
-        && 4.0 * b <= lim.max_lost_motion
-        && s.drag.t0 <= lim.max_drag_torque
-        && s.drag.t0 * lim.speed <= lim.max_drag_power
-        && s.load.equivalent <= p_life
-}
-
 #[test]
 fn optimum_beats_a_two_variable_nonlinear_grid_and_its_dual_matches_central_differences() {
     let t0 = std::time::Instant::now();
@@ -1219,9 +1191,9 @@ fn optimum_beats_a_two_variable_nonlinear_grid_and_its_dual_matches_central_diff
                 continue;
             }
             let ok = if pp > 0.0 {
-                preload_ok(pp, s, &lim, &prm)
+                limits::preload_admissible(pp, s, &lim, &prm)
             } else {
-                clearance_ok(b, s, &lim, &prm)
+                limits::clearance_admissible(b, s, &lim, &prm)
             };
             if ok {
                 designs.push(if pp > 0.0 {
@@ -1238,7 +1210,7 @@ fn optimum_beats_a_two_variable_nonlinear_grid_and_its_dual_matches_central_diff
     let across = [1.05, 1.15].map(|f| Design::preloaded(f * p_opt));
     for d in &across {
         assert!(
-            !preload_ok(d.preload, s, &lim, &prm),
+            !limits::preload_admissible(d.preload, s, &lim, &prm),
             "{d:?} is across the limit"
         );
     }

@@ -86,8 +86,10 @@ fn the_report_holds_over_the_realistic_range() {
             .unwrap_or_else(|e| panic!("screw {j} does not resolve: {e}\n{inp:?}"));
         let s = rollerscrew::review::Settings {
             stiffness_freqs: (10.0, 1000.0, 2),
+            // One friction run at the screw's own slide-roll ratio (the slide-roll study would
+            // repeat it).
             friction_speeds: vec![62.8],
-            slide_rolls: vec![0.3],
+            slide_rolls: Vec::new(),
             ..common::reduced(&p)
         };
         eprintln!(

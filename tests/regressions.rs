@@ -193,3 +193,18 @@ fn a_report_with_bad_input_writes_nothing() {
     assert_eq!(left.len(), 1, "only the config remains: {left:?}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Issue 11: the extrapolated grades IT8 and IT9 are accepted, with the S_d of MODEL.md
+/// section 4 (ISO 286 widths 33 and 52 um at 18-30 mm times the paper's ratio of about 0.052).
+#[test]
+fn grades_it8_and_it9_resolve_to_the_extrapolated_sd() {
+    for (grade, iso_um) in [("IT8", 33.0), ("IT9", 52.0)] {
+        let sd = rollerscrew::params::parse_error_sd("sd", grade).expect("known grade");
+        let expected = 0.052 * iso_um * 1e-6;
+        assert!(
+            (sd / expected - 1.0).abs() < 0.02,
+            "{grade}: {sd} against {expected}"
+        );
+    }
+    assert!(rollerscrew::params::parse_error_sd("sd", "IT10").is_err());
+}

@@ -1,0 +1,36 @@
+//! The optimiser's formulation restated from docs/optimiser.md, independently of
+//! src/optimise: which preloads and clearances the limits admit. Shared by tests/optimise.rs and
+//! tests/oracles.rs.
+
+use rollerscrew::optimise::limits::DesignLimits;
+use rollerscrew::optimise::surrogate::Surrogates;
+use rollerscrew::params::Params;
+
+/// The formulation restated from docs/optimiser.md: is preload `p` (N) admissible?
+pub fn preload_admissible(p: f64, s: &Surrogates, lim: &DesignLimits, prm: &Params) -> bool {
+    let nn = (prm.rollers() * prm.threads()) as f64;
+    let k_max = prm.k_screw.max(prm.k_nut);
+    let torque = s.drag.t0 + s.drag.tau_p * p;
+    let p_life = lim.dynamic_load_rating * (1e6 / lim.min_life).powf(0.3);
+    let f_eq = s.load.equivalent;
+    let peak = lim.mean_load.abs() + lim.load_amplitude;
+    p > 0.0
+        && torque <= lim.max_drag_torque
+        && torque * lim.speed <= lim.max_drag_power
+        && p <= lim.preload_ceiling_ratio * lim.dynamic_load_rating
+        && f_eq.max(p + 0.5 * f_eq) <= p_life
+        && p >= nn * k_max * (lim.error_quantile * prm.inputs.sd).powf(1.5)
+        && p >= lim.lift_off_margin * peak / 2f64.powf(1.5)
+}
+
+/// The formulation restated: is clearance `b` (m) admissible?
+pub fn clearance_admissible(b: f64, s: &Surrogates, lim: &DesignLimits, prm: &Params) -> bool {
+    let p_life = lim.dynamic_load_rating * (1e6 / lim.min_life).powf(0.3);
+    b >= 0.0
+        && b >= lim.min_clearance
+        && b >= lim.error_quantile * prm.inputs.sd
+        && 4.0 * b <= lim.max_lost_motion
+        && s.drag.t0 <= lim.max_drag_torque
+        && s.drag.t0 * lim.speed <= lim.max_drag_power
+        && s.load.equivalent <= p_life
+}
