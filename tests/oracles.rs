@@ -1145,7 +1145,7 @@ fn every_contract_key_of_every_command_with_its_type() {
 // ---------------------------------------------------------------------------------------------
 
 use rollerscrew::optimise::limits::DesignLimits;
-use rollerscrew::optimise::surrogate::{self, Surrogates};
+use rollerscrew::optimise::surrogate;
 use rollerscrew::optimise::{optimise, solve_branches, Branch, Design};
 
 #[test]
