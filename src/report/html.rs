@@ -504,8 +504,8 @@ pub fn index(s: &Study, params: &[ParamRow], runtime_s: f64) -> String {
         "Dynamic stiffness against frequency",
         &format!(
             "Screw held, F_a = {} sin(2 pi f t) N (zero mean), S_d = {} µm, each frequency integrated from the static \
-             equilibrium to a periodic steady state (first harmonic changing less than 0.1 % per cycle, at most {} \
-             cycles). Upper panel: k from the total deformation x; lower: k_elastic, which leaves the gap traverse \
+             equilibrium to a periodic steady state (first harmonic changing less than 0.1 % per cycle, within 14 ringing decays of \
+             the held screw plus 12 cycles: at most {} cycles, at the top frequency). Upper panel: k from the total deformation x; lower: k_elastic, which leaves the gap traverse \
              out. The dashed curves are the linearised model 1/|G(j 2 pi f)|: a linearisation needs contact, which a \
              zero mean through the clearance does not give, so it is taken about the equilibrium under a mean load \
              of {}. Under a mean load every thread is in contact and the gap drops out, so the linear curve is the \

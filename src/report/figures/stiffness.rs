@@ -55,7 +55,11 @@ pub fn stiffness(study: &Study) -> Result<Figure> {
             .collect();
         if !flagged.is_empty() {
             p.series.push(Series::new(
-                format!("cycle limit ({}) reached", s.max_cycles),
+                format!(
+                    "cycle limit reached (14 ringing decays; {} cycles at {} Hz)",
+                    s.max_cycles,
+                    tick(study.settings.stiffness_freqs.1)
+                ),
                 flagged,
                 RGBColor(200, 0, 0),
                 Style::Rings,
