@@ -48,9 +48,13 @@ pub enum Length {
     },
     /// A given simulated time (s); the force must settle within it.
     Given(f64),
-    /// The start-up window of the physics-length run ([`super::duration::friction_zoom`]);
-    /// the force need not settle within it (its response time is then NaN).
-    Zoom,
+    /// The start-up window of the physics-length run of `horizon`
+    /// ([`super::duration::friction_zoom`]); the force need not settle within it (its response
+    /// time is then NaN).
+    Zoom {
+        /// Multiple of the response time of the run the window belongs to.
+        horizon: f64,
+    },
 }
 
 /// Runs a step of screw speed `omega` (rad/s) under load `load_n` (N) for the [`Length`]
@@ -83,19 +87,17 @@ pub fn run(
         / model.rollers as f64
         * model.normal_per_axial_screw;
     let predicted = predicted_response_time(model, normal_per_roller, omega).unwrap_or(f64::NAN);
-    let physics = |horizon: f64| -> Result<f64> {
+    let physics = |horizon: f64| -> Result<(crate::linear::timescales::Timescales, f64)> {
         let ts = crate::linear::timescales::sliding(model, load_n, omega)?;
-        Ok(super::duration::friction_t_end(&ts, predicted, horizon))
+        let t = super::duration::friction_t_end(&ts, predicted, horizon);
+        Ok((ts, t))
     };
     let t_end = match length {
         Length::Given(t) => t,
-        Length::Physics { horizon } => physics(horizon)?,
-        Length::Zoom => {
-            let ts = crate::linear::timescales::sliding(model, load_n, omega)?;
-            super::duration::friction_zoom(
-                &ts,
-                super::duration::friction_t_end(&ts, predicted, 4.0),
-            )
+        Length::Physics { horizon } => physics(horizon)?.1,
+        Length::Zoom { horizon } => {
+            let (ts, t) = physics(horizon)?;
+            super::duration::friction_zoom(&ts, t)
         }
     };
     if !(t_end.is_finite() && t_end > 0.0) {
@@ -143,7 +145,7 @@ pub fn run(
         .iter()
         .cloned()
         .fold(0.0, |a: f64, b: f64| if b.abs() > a.abs() { b } else { a });
-    if response.is_nan() && length != Length::Zoom {
+    if response.is_nan() && !matches!(length, Length::Zoom { .. }) {
         return Err(Error::bad(
             "--t-end",
             format!("the friction force has not settled into its 5 % band by t = {t_end:.4} s; give a longer run"),

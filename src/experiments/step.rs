@@ -2,7 +2,7 @@
 //! nut velocity against the rigid-body reference.
 
 use crate::error::{Error, Result};
-use crate::linear::timescales::Timescales;
+use crate::linear::timescales;
 use crate::model::drive::{Drive, Force, Speed};
 use crate::model::rigid::Rigid;
 use crate::model::{Driven, Model};
@@ -157,12 +157,6 @@ pub fn run(model: &Model, setup: &StepSetup, opts: &Options) -> Result<StepResul
     })
 }
 
-/// Time scales of the steady-sliding operating point a step of `omega` (rad/s) under `load_n`
-/// (N) ends in.
-pub fn timescales(model: &Model, omega: f64, load_n: f64) -> Result<Timescales> {
-    crate::linear::timescales::sliding(model, load_n, omega)
-}
-
 /// The `step` command: a step (or ramp over `ramp_s`) of screw speed `omega` (rad/s) under
 /// `load_n` (N) on the model of `p` (error stream 0), sampled at `samples` points, lasting
 /// `t_end` (s) or, without it, as long as the ringing of the operating point needs
@@ -181,7 +175,7 @@ pub fn study(
     let model = Model::new(p, 0);
     let t_end = match t_end {
         Some(t) => t,
-        None => super::duration::step_t_end(&timescales(&model, omega, load_n)?, ramp_s),
+        None => super::duration::step_t_end(&timescales::sliding(&model, load_n, omega)?, ramp_s),
     };
     if ramp_s >= 0.5 * t_end {
         return Err(Error::bad("--ramp", "must be shorter than half of --t-end"));

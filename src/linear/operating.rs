@@ -41,10 +41,6 @@ pub fn at(model: &Model, mean_n: f64, omega: f64) -> Result<OperatingPoint> {
 /// Modal analysis and static stiffness at an operating point (the `linearise` command).
 #[derive(Debug, Clone)]
 pub struct LinearAnalysis {
-    /// Mean axial load (N).
-    pub mean_load: f64,
-    /// Screw speed of the operating point (rad/s).
-    pub omega: f64,
     /// The operating point.
     pub point: OperatingPoint,
     /// Modes, zero eigenvalues and all eigenvalues.
@@ -72,8 +68,6 @@ pub fn analyse_model(model: &Model, mean_n: f64, omega: f64) -> Result<LinearAna
     let modal = modes::analyse(model, &point.lin)?;
     let static_gain = transfer::static_gain(&point.lin, OUT_DEFORMATION, IN_FORCE)?;
     Ok(LinearAnalysis {
-        mean_load: mean_n,
-        omega,
         point,
         modal,
         static_gain,

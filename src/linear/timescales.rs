@@ -29,11 +29,6 @@ pub struct Timescales {
     pub ringing_s: f64,
     /// Period of the lowest oscillatory mode (s).
     pub lowest_period_s: f64,
-    /// Period of the highest mode (s): what the explicit integrator's step must resolve.
-    pub shortest_period_s: f64,
-    /// Slowest decay time of the real, non-zero modes (s), capped at [`MAX_DECAY_S`]; 0 when
-    /// there is none. At steady sliding these are the LuGre bristles.
-    pub relaxation_s: f64,
 }
 
 impl Timescales {
@@ -44,7 +39,6 @@ impl Timescales {
         // with a vanishing imaginary part; what rings is a mode clearly below critical damping.
         let rings = |m: &&super::modes::Mode| m.zeta < RINGING_ZETA;
         let oscillatory = modal.modes.iter().filter(rings);
-        let real = modal.modes.iter().filter(|m| !rings(m));
         let decay = |m: &super::modes::Mode| {
             let rate = m.zeta * two_pi * m.f;
             if rate > 0.0 {
@@ -55,7 +49,6 @@ impl Timescales {
         };
         let ringing_s = oscillatory.clone().map(decay).fold(0.0, f64::max);
         let lowest_f = oscillatory.map(|m| m.f).fold(f64::INFINITY, f64::min);
-        let highest_f = modal.modes.iter().map(|m| m.f).fold(0.0, f64::max);
         Timescales {
             ringing_s,
             lowest_period_s: if lowest_f.is_finite() {
@@ -63,12 +56,6 @@ impl Timescales {
             } else {
                 f64::NAN
             },
-            shortest_period_s: if highest_f > 0.0 {
-                1.0 / highest_f
-            } else {
-                f64::NAN
-            },
-            relaxation_s: real.map(decay).fold(0.0, f64::max),
         }
     }
 }

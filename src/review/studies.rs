@@ -30,8 +30,8 @@ pub(super) fn with_clearance(p: &Params, b: f64) -> Result<Params> {
 }
 
 pub(super) fn modal_study(p: &Params, load: f64) -> Result<ModalStudy> {
-    let a = operating::analyse(p, load, 0.0)?;
     let model = Model::new(p, 0);
+    let a = operating::analyse_model(&model, load, 0.0)?;
     let shares = rotational_shares(&model, &a.point.lin, &a.modal)?;
     let first_axial = shares.iter().position(|&s| s < 0.5);
     Ok(ModalStudy {
@@ -57,7 +57,7 @@ pub(super) fn step_study(p: &Params, s: &Settings, pb: &ProgressBar) -> Result<S
     let q = resolve(i)?;
     let model = Model::new(&q, 0);
     let opts = default_options(&model);
-    let ts = step::timescales(&model, s.step_omega, s.step_load)?;
+    let ts = crate::linear::timescales::sliding(&model, s.step_load, s.step_omega)?;
     let t_end = duration::step_t_end(&ts, 0.0);
     let setup = StepSetup {
         omega: s.step_omega,
@@ -149,7 +149,9 @@ pub(super) fn friction_study(p: &Params, s: &Settings, pb: &ProgressBar) -> Resu
                 &model,
                 omega,
                 s.friction_load,
-                friction::Length::Zoom,
+                friction::Length::Zoom {
+                    horizon: s.friction_horizon,
+                },
                 &opts,
             )?;
             tick(pb, "friction");
