@@ -1,7 +1,10 @@
 //! Experiment 4 of the paper: dynamic stiffness under harmonic axial forcing with the screw
 //! held. Each frequency is integrated cycle by cycle to periodic steady state (first-harmonic
 //! amplitude changing less than `tol` between consecutive cycles); the first harmonic comes from
-//! a projection over the last whole cycle sampled uniformly through the dense output.
+//! a projection over the last whole cycle sampled uniformly through the dense output. Where the
+//! load cycle crosses no clearance and the free transient decays slowly, chord steps with the
+//! linear one-period map ([`crate::linear::monodromy`]) move the run to its periodic state
+//! between pairs of cycles, and a verification rejects an unstable one (docs/model.md A21).
 
 use crate::error::Result;
 use crate::model::drive::{Drive, Force, Speed};
@@ -31,6 +34,10 @@ pub struct StiffnessSetup {
     pub ringing_s: Option<f64>,
     /// Samples per cycle for the projection.
     pub samples_per_cycle: usize,
+    /// Whether chord steps with the linear one-period map ([`crate::linear::monodromy`]) jump
+    /// the run toward its periodic state between pairs of cycles (docs/model.md A21); off,
+    /// the free transient decays at its own rate.
+    pub chord: bool,
 }
 
 impl Default for StiffnessSetup {
@@ -43,6 +50,7 @@ impl Default for StiffnessSetup {
             max_cycles: 400,
             ringing_s: None,
             samples_per_cycle: 256,
+            chord: true,
         }
     }
 }
@@ -93,6 +101,48 @@ pub fn first_harmonic(x: &[f64]) -> Complex64 {
         * (2.0 / m)
 }
 
+/// Chord steps are taken only where the slowest free transient keeps more than this share of
+/// itself over one period: below it the time run converges about as fast on its own.
+pub const CHORD_MIN_MULTIPLIER: f64 = 0.5;
+
+/// Cycles run without chord steps after a chord run has converged, to confirm that the periodic
+/// state it found holds on its own (a stable one), before the point counts as converged.
+pub const VERIFY_CYCLES: usize = 6;
+
+/// Growth of the mean cycle residual from the first to the second half of the verification
+/// cycles that marks the periodic state found by chord steps as unstable (a multiplier of 1.3
+/// grows it 2.2-fold in 3 cycles).
+pub const VERIFY_GROWTH: f64 = 2.0;
+
+/// Relative nudge of the state off the periodic state found by chord steps, (y - y_eq) times
+/// this, at the start of its verification: far above the integrator's noise, far below the
+/// amplitude (the reported cycle is the one before the nudge).
+pub const VERIFY_NUDGE: f64 = 1e-3;
+
+/// RMS of (a - b) weighted per state by `w` (1 / atol): the size of a cycle residual in units of
+/// the integrator's tolerances.
+fn weighted_rms(a: &[f64], b: &[f64], w: &[f64]) -> f64 {
+    let s: f64 = a
+        .iter()
+        .zip(b)
+        .zip(w)
+        .map(|((x, y), wi)| ((x - y) * wi).powi(2))
+        .sum();
+    (s / a.len() as f64).sqrt()
+}
+
+/// Changes below this share of the convergence tolerance count as noise in the verification's
+/// growth test.
+pub const VERIFY_FLOOR: f64 = 1e-3;
+
+/// Whether the load cycle traverses a clearance: a force that reverses (|F_m| < F0) on an
+/// assembly with play. The nut then flies across the gap and impacts every half cycle, a
+/// vibro-impact response that the linear one-period map does not describe and that may have
+/// several coexisting periodic states; chord steps are not used there (A21).
+pub fn crosses_gap(model: &Model, setup: &StiffnessSetup) -> bool {
+    model.params.inputs.clearance > 0.0 && setup.mean_n.abs() < setup.amplitude_n
+}
+
 /// Whether the linear model about the mean force holds over the whole load cycle, so that a
 /// point may start on its linear periodic response instead of at rest: the set of loaded flanks
 /// does not change over the cycle. That is the case when the force |F_m| +- F0 stays below the
@@ -128,15 +178,42 @@ pub fn point(
     let period = 1.0 / f_hz;
     let m = setup.samples_per_cycle;
     let mut y = eq.y.clone();
+    let lin = crate::linear::jacobian::linearise(model, &eq.y, 0.0, [setup.mean_n, 0.0]);
     if linear_start_holds(model, setup) {
         // Start on the linear periodic response, y = y_eq + F0 Im(X) at t = 0, so that only
         // the nonlinear remainder of the transient has to decay (see `linear_start_holds`).
-        let lin = crate::linear::jacobian::linearise(model, &eq.y, 0.0, [setup.mean_n, 0.0]);
         let x = crate::linear::transfer::state_response(&lin, crate::linear::IN_FORCE, f_hz);
         for (yi, xi) in y.iter_mut().zip(&x) {
             *yi += setup.amplitude_n * xi.im;
         }
     }
+    // Chord steps toward the periodic state (A21): on while they shrink the cycle residual.
+    let mut chord = if setup.chord && !crosses_gap(model, setup) {
+        crate::linear::monodromy::CycleStep::new(&lin, period)
+            .ok()
+            .filter(|c| c.slowest_multiplier > CHORD_MIN_MULTIPLIER)
+    } else {
+        None
+    };
+    // Verification after a chord run: the cycle that passed (its samples and harmonics) and
+    // the cycle residuals since the nudge.
+    struct Verify {
+        x: Vec<f64>,
+        last: (Complex64, Complex64),
+        residuals: Vec<f64>,
+    }
+    let mut verify: Option<Verify> = None;
+    let weights: Vec<f64> = opts.atol.iter().map(|a| 1.0 / a).collect();
+    // The state before the latest chord step, its cycle residual and first-harmonic amplitude.
+    struct Trial {
+        fallback: Vec<f64>,
+        residual: f64,
+        amp: f64,
+    }
+    let mut trial: Option<Trial> = None;
+    let mut y_start = y.clone();
+    let mut jumped = false;
+    let mut chord_used = false;
     let mut x = vec![0.0; m];
     let mut x_el = vec![0.0; m];
     let mut scratch = vec![0.0; model.dim()];
@@ -171,7 +248,26 @@ pub fn point(
             }
             h_last = Some(sv.t1 - sv.t0);
             Control::Continue
-        })?;
+        });
+        let s = match (s, trial.take()) {
+            (Ok(s), t) => {
+                trial = t;
+                s
+            }
+            (Err(_), Some(t)) => {
+                // The chord step led somewhere the integrator cannot follow: drop it and
+                // resume the time run from its own state.
+                y.copy_from_slice(&t.fallback);
+                y_start.copy_from_slice(&y);
+                prev_amp = t.amp;
+                chord = None;
+                jumped = false;
+                h_next = None;
+                cycles += 1;
+                continue;
+            }
+            (Err(e), None) => return Err(e.into()),
+        };
         h_next = h_last;
         stats.steps += s.steps;
         stats.rejected += s.rejected;
@@ -180,11 +276,83 @@ pub fn point(
         let x1 = first_harmonic(&x);
         let amp = x1.norm();
         last = Some((x1, first_harmonic(&x_el)));
-        if cycles >= setup.min_cycles && ((amp - prev_amp).abs() <= setup.tol * amp) {
-            converged = true;
-            break;
-        }
+        // Two consecutive cycles of the time run itself (no chord step between them) must
+        // agree: a chord step only ever changes where the next pair starts.
+        let change = (amp - prev_amp).abs();
         prev_amp = amp;
+        if jumped {
+            jumped = false;
+            y_start.copy_from_slice(&y);
+            continue;
+        }
+        let res = weighted_rms(&y, &y_start, &weights);
+        if let Some(trial) = trial.take() {
+            if res >= trial.residual {
+                // The step did not bring the run closer to a periodic state (the linear map no
+                // longer describes what is left, or it left the basin of the run's own state):
+                // resume from where the time run itself had got to, without chord steps.
+                y.copy_from_slice(&trial.fallback);
+                prev_amp = trial.amp;
+                chord = None;
+                y_start.copy_from_slice(&y);
+                continue;
+            }
+            // Kept: from here on the run's state owes something to a chord step.
+            chord_used = true;
+        }
+        if let Some(v) = verify.as_mut() {
+            // A periodic state reached by chord steps must also hold without them. The state
+            // was nudged off it when the verification began; stable, the nudge decays (or, for
+            // a lightly damped mode, stays); unstable (a flip or fold of a vibro-impact
+            // branch), the cycle residual grows again.
+            v.residuals.push(res);
+            if v.residuals.len() >= VERIFY_CYCLES {
+                let h = VERIFY_CYCLES / 2;
+                let early = v.residuals[..h].iter().sum::<f64>() / h as f64;
+                let late = v.residuals[VERIFY_CYCLES - h..].iter().sum::<f64>() / h as f64;
+                if late > VERIFY_GROWTH * early {
+                    verify = None;
+                } else {
+                    // Report the cycle that passed, before the nudge.
+                    let v = verify.take().expect("verification under way");
+                    x = v.x;
+                    last = Some(v.last);
+                    converged = true;
+                    break;
+                }
+            }
+        } else if cycles >= setup.min_cycles && change <= setup.tol * amp {
+            if chord_used {
+                for (yi, ye) in y.iter_mut().zip(&eq.y) {
+                    *yi += VERIFY_NUDGE * (*yi - ye);
+                }
+                verify = Some(Verify {
+                    x: x.clone(),
+                    last: last.expect("a cycle ran"),
+                    residuals: Vec::with_capacity(VERIFY_CYCLES),
+                });
+                chord = None;
+                y_start.copy_from_slice(&y);
+                continue;
+            } else {
+                converged = true;
+                break;
+            }
+        }
+        if let Some(step) = &chord {
+            let r: Vec<f64> = y.iter().zip(&y_start).map(|(a, b)| a - b).collect();
+            trial = Some(Trial {
+                fallback: y.clone(),
+                residual: res,
+                amp,
+            });
+            let d = step.correction(&r);
+            for ((yi, y0), di) in y.iter_mut().zip(&y_start).zip(&d) {
+                *yi = y0 + di;
+            }
+            jumped = true;
+        }
+        y_start.copy_from_slice(&y);
     }
     let (x1, xe1) = last.expect("at least one cycle");
     // F1 of F0 sin(w t) under the same projection is -i F0.

@@ -1,6 +1,7 @@
 //! Linearisation of the full nonlinear model around an operating point: numerical Jacobian
 //! ([`jacobian`]) at an operating point ([`operating`]), eigen-analysis ([`modes`]), transfer
-//! functions ([`transfer`]) and the time scales that set every time run's length
+//! functions ([`transfer`]), the one-period map that jumps a forced time run to its periodic
+//! state ([`monodromy`]) and the time scales that set every time run's length
 //! ([`timescales`]).
 //!
 //! The linear state is the model's state augmented with the motor angle theta_in (so that the
@@ -9,6 +10,7 @@
 
 pub mod jacobian;
 pub mod modes;
+pub mod monodromy;
 pub mod operating;
 pub mod timescales;
 pub mod transfer;

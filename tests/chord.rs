@@ -1,0 +1,144 @@
+//! Chord steps toward the periodic state of a stiffness point (docs/model.md A21): checked
+//! against the second method they replace, the plain time run integrated for thousands of
+//! cycles, and against the case they must not claim (an unstable periodic state).
+
+use rollerscrew::experiments::{default_options, stiffness as st};
+use rollerscrew::model::Model;
+use rollerscrew::params::{Inputs, Params};
+
+fn point(p: &Params, f: f64, setup: &st::StiffnessSetup) -> st::StiffnessPoint {
+    let model = Model::new(p, 0);
+    st::point(&model, f, setup, &default_options(&model)).expect("point runs")
+}
+
+/// The plain time run, `cycles` cycles with no convergence stop: its last cycle is the
+/// reference periodic state once the free transient has decayed by exp(-cycles zeta w T).
+fn long_run(p: &Params, f: f64, mean: f64, amp: f64, cycles: usize) -> st::StiffnessPoint {
+    point(
+        p,
+        f,
+        &st::StiffnessSetup {
+            amplitude_n: amp,
+            mean_n: mean,
+            tol: 0.0,
+            max_cycles: cycles,
+            chord: false,
+            ..Default::default()
+        },
+    )
+}
+
+#[test]
+fn chord_point_equals_the_long_time_run_on_a_lightly_damped_preload() {
+    // Default assembly preloaded at 2 kN, 1 kN amplitude at 2 kHz, below the nut mode
+    // (2.9 kHz, zeta about 0.7 %): the free transient keeps exp(-zeta w_n T) = 0.94 of itself
+    // per cycle, so the plain run needs hundreds of cycles; 1600 cycles leave exp(-100).
+    let mut inp = Params::default_set().inputs.clone();
+    inp.clearance = 0.0;
+    inp.preload = 2000.0;
+    let p = Params::resolve(inp).unwrap();
+    let reference = long_run(&p, 2000.0, 0.0, 1000.0, 1600);
+    let chord = point(
+        &p,
+        2000.0,
+        &st::StiffnessSetup {
+            amplitude_n: 1000.0,
+            tol: 1e-5,
+            ..Default::default()
+        },
+    );
+    assert!(chord.converged, "{chord:?}");
+    let rel = (chord.k / reference.k - 1.0).abs();
+    assert!(
+        rel < 1e-4,
+        "chord {} against long run {} ({rel:e})",
+        chord.k,
+        reference.k
+    );
+    assert!((chord.phase - reference.phase).abs() < 1e-4);
+    assert!(
+        chord.cycles < 100,
+        "the chord point took {} cycles",
+        chord.cycles
+    );
+}
+
+#[test]
+fn chord_point_equals_the_long_time_run_on_a_heavy_press_crossing_lift_off() {
+    // The press example (400 kg ram, nut mode near 300 Hz with zeta below 1 %), its preload
+    // of 15 kN crossed by the 0..150 kN pulsating press force (a lift-off kink, no gap), at
+    // 281 Hz: the plain run settles only after thousands of cycles.
+    let text = std::fs::read_to_string("examples/configs/press.toml").unwrap();
+    let p = Params::resolve(Inputs::from_toml(&text).unwrap()).unwrap();
+    let reference = long_run(&p, 281.0, 75_000.0, 75_000.0, 1600);
+    let chord = point(
+        &p,
+        281.0,
+        &st::StiffnessSetup {
+            amplitude_n: 75_000.0,
+            mean_n: 75_000.0,
+            tol: 1e-5,
+            ..Default::default()
+        },
+    );
+    assert!(chord.converged, "{chord:?}");
+    let rel = (chord.k / reference.k - 1.0).abs();
+    assert!(
+        rel < 1e-4,
+        "chord {} against long run {} ({rel:e})",
+        chord.k,
+        reference.k
+    );
+    assert!(chord.cycles < 100, "{} cycles", chord.cycles);
+}
+
+#[test]
+fn an_unstable_periodic_state_is_not_reported_as_converged() {
+    // Press with a 10 um clearance under the same pulsating load at 158 Hz: the force touches
+    // zero each cycle and the nut rattles in its play. Chord steps find a period-1 state, but
+    // it is unstable (a flip: the cycle-to-cycle change grows about 1.5-fold per cycle), and
+    // the plain run never settles. The point must say so rather than report that state.
+    let text = std::fs::read_to_string("examples/configs/press.toml").unwrap();
+    let mut inp = Inputs::from_toml(&text).unwrap();
+    inp.preload = 0.0;
+    inp.clearance = 10e-6;
+    let p = Params::resolve(inp).unwrap();
+    let setup = st::StiffnessSetup {
+        amplitude_n: 75_000.0,
+        mean_n: 75_000.0,
+        tol: 1e-5,
+        max_cycles: 200,
+        ..Default::default()
+    };
+    let chord = point(&p, 158.0, &setup);
+    let plain = point(
+        &p,
+        158.0,
+        &st::StiffnessSetup {
+            chord: false,
+            ..setup
+        },
+    );
+    assert!(!plain.converged, "the plain run settled: {plain:?}");
+    assert!(
+        !chord.converged,
+        "an unstable state was reported: {chord:?}"
+    );
+}
+
+#[test]
+fn a_load_cycle_across_a_gap_runs_without_chord_steps() {
+    // A zero-mean force on the default clearance crosses the gap (vibro-impact, A21): the
+    // point is the plain time run, step for step.
+    let p = Params::default_set();
+    let with = point(&p, 2500.0, &st::StiffnessSetup::default());
+    let without = point(
+        &p,
+        2500.0,
+        &st::StiffnessSetup {
+            chord: false,
+            ..Default::default()
+        },
+    );
+    assert_eq!(with, without);
+}
