@@ -3,7 +3,8 @@
 //!
 //! Data flows one way (docs/architecture.md): [`params`] -> physics ([`geometry`], [`contact`],
 //! [`friction`]) -> [`model`] -> solvers ([`solver`], [`statics`]) -> analyses ([`experiments`],
-//! [`linear`], [`optimise`]) -> the design-review campaign ([`review`]) -> [`report`] -> [`cli`].
+//! [`linear`], [`optimise`]) -> the design-review campaign ([`review`]) -> [`report`] -> [`cli`];
+//! [`fmu`] (the model as an FMI 2.0 co-simulation FMU) sits beside the report, after the analyses.
 //! Physics never formats and plotting never computes physics.
 
 pub mod contact;
@@ -15,6 +16,7 @@ pub mod units;
 pub use error::{Error, Result};
 pub mod cli;
 pub mod experiments;
+pub mod fmu;
 pub mod friction;
 pub mod linear;
 pub mod model;

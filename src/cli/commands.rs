@@ -262,3 +262,18 @@ pub fn report(p: &Params, out: &std::path::Path, quiet: bool) -> Result<Out> {
     );
     Ok((object(summary), s))
 }
+
+/// `fmu`: writes the FMU and describes it.
+pub fn fmu(p: &Params, out: &std::path::Path, library: Option<&std::path::Path>) -> Result<Out> {
+    let e = crate::fmu::export(p, out, library)?;
+    let text = format!(
+        "wrote {} ({} bytes, FMI 2.0 co-simulation, {}): inputs {}; outputs {}",
+        e.path,
+        e.bytes,
+        e.platform,
+        e.inputs.join(", "),
+        e.outputs.join(", ")
+    );
+    let v = serde_json::to_value(&e).map_err(|err| Error::bad("fmu", err.to_string()))?;
+    Ok((object(v), text))
+}

@@ -139,6 +139,15 @@ enum Command {
         #[arg(allow_hyphen_values = true, long, default_value = "200")]
         samples: String,
     },
+    /// Write an FMI 2.0 co-simulation FMU of the nonlinear model (docs/fmu.md).
+    Fmu {
+        /// The FMU file to write (whole or not at all).
+        #[arg(long)]
+        out: std::path::PathBuf,
+        /// The model's shared library to pack; default: beside this executable.
+        #[arg(long)]
+        library: Option<std::path::PathBuf>,
+    },
     /// Stiffest clearance or preload under the config's [design_limits] (Clarabel), verified on
     /// the nonlinear model.
     Optimise {
@@ -396,6 +405,7 @@ fn run(cli: &Cli) -> Result<()> {
             count("--samples", samples)?,
         )?,
         Command::Optimise { no_verify } => commands::optimise(&params, !no_verify)?,
+        Command::Fmu { out, library } => commands::fmu(&params, out, library.as_deref())?,
     };
     // Every object echoes the run's values; where a command's own result uses an echo key
     // (optimise: `clearance`, `preload` of the optimum), the run's value is under `run_<key>`.

@@ -107,6 +107,17 @@ impl FlankLaw {
             .sum()
     }
 
+    /// Number of flanks (front and back of every thread) with a positive penetration at
+    /// interface displacement `z` (m).
+    pub fn flanks_in_contact(gaps_sorted: &[f64], z: f64) -> usize {
+        let reach = z.abs();
+        gaps_sorted
+            .iter()
+            .take_while(|&&e| e < reach)
+            .map(|&e| usize::from(z - e > 0.0) + usize::from(-z - e > 0.0))
+            .sum()
+    }
+
     /// The largest flank penetration among the threads (m), 0 when none touches.
     pub fn max_penetration(gaps_sorted: &[f64], z: f64) -> f64 {
         gaps_sorted.first().map_or(0.0, |&e| (z.abs() - e).max(0.0))
@@ -132,6 +143,15 @@ mod tests {
         assert!((f - 4e9 * d.powf(1.5)).abs() < 1e-9 * f);
         let g = LAW.force(&gaps, -1e-5 - d, 0.0).axial;
         assert!((f + g).abs() < 1e-9 * f, "symmetric in z");
+    }
+
+    #[test]
+    fn flanks_in_contact_counts_penetrating_flanks() {
+        // Clearance 1 um: z = 2 um closes the front flanks of the two threads with gaps below 2 um.
+        assert_eq!(FlankLaw::flanks_in_contact(&[1e-6, 1.5e-6, 3e-6], 2e-6), 2);
+        assert_eq!(FlankLaw::flanks_in_contact(&[1e-6, 1.5e-6, 3e-6], 0.0), 0);
+        // Interference (negative gaps) loads both flanks of each thread.
+        assert_eq!(FlankLaw::flanks_in_contact(&[-1e-6, -1e-6], 0.0), 4);
     }
 
     #[test]

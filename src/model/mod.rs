@@ -326,6 +326,18 @@ impl Model {
         self.lead_per_rad * y[state::PHI] - y[state::U_S] + acc / self.rollers as f64
     }
 
+    /// Number of thread flanks in contact over every roller and both interfaces (screw-roller
+    /// and roller-nut; each engaged thread has a front and a back flank): 0 to 4 N n.
+    pub fn flanks_in_contact(&self, y: &[f64], src: &Sources) -> usize {
+        (0..self.rollers)
+            .map(|k| {
+                let [zs, _, zn, _] = self.contact_displacements(y, src, k);
+                FlankLaw::flanks_in_contact(self.roller_gaps_screw(k), zs)
+                    + FlankLaw::flanks_in_contact(self.roller_gaps_nut(k), zn)
+            })
+            .sum()
+    }
+
     /// Nut velocity (m/s).
     pub fn nut_velocity(&self, y: &[f64]) -> f64 {
         y[state::P_N] / self.axial.m_n

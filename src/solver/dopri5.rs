@@ -48,8 +48,22 @@ pub fn integrate<S: OdeSystem + ?Sized>(
     y: &mut [f64],
     t_end: f64,
     opts: &Options,
-    mut observe: impl FnMut(&StepView) -> Control,
+    observe: impl FnMut(&StepView) -> Control,
 ) -> Result<Stats, SolverError> {
+    integrate_resumable(sys, t0, y, t_end, opts, observe).map(|(stats, _)| stats)
+}
+
+/// As [`integrate`], and also returns the step (s) the controller proposes after the last
+/// accepted one, not shortened to land on `t_end`: passed back as `h_init`, the next call over
+/// a following interval goes on with the same sub-step (co-simulation, `crate::fmu`).
+pub fn integrate_resumable<S: OdeSystem + ?Sized>(
+    sys: &S,
+    t0: f64,
+    y: &mut [f64],
+    t_end: f64,
+    opts: &Options,
+    mut observe: impl FnMut(&StepView) -> Control,
+) -> Result<(Stats, f64), SolverError> {
     let n = y.len();
     let mut k1 = vec![0.0; n];
     let mut k2 = vec![0.0; n];
@@ -78,7 +92,9 @@ pub fn integrate<S: OdeSystem + ?Sized>(
                 steps: stats.steps + stats.rejected,
             });
         }
-        h = h.min(opts.h_max).min(t_end - t);
+        let h_wanted = h.min(opts.h_max);
+        h = h_wanted.min(t_end - t);
+        let clipped = h < h_wanted;
         if h < opts.h_min && t_end - t > opts.h_min {
             let (_, worst) = error_norm(&err, y, &ynew, opts.rtol, &opts.atol);
             return Err(SolverError::StepTooSmall {
@@ -149,7 +165,8 @@ pub fn integrate<S: OdeSystem + ?Sized>(
             y.copy_from_slice(&ynew);
             std::mem::swap(&mut k1, &mut k7);
             t = t_new;
-            h *= fac;
+            // A step shortened to land on t_end says nothing against the controller's proposal.
+            h = if clipped { h_wanted.max(h * fac) } else { h * fac };
             rejected_last = false;
             if ctl == Control::Stop {
                 break;
@@ -161,7 +178,7 @@ pub fn integrate<S: OdeSystem + ?Sized>(
             rejected_last = true;
         }
     }
-    Ok(stats)
+    Ok((stats, h))
 }
 
 #[cfg(test)]
