@@ -83,12 +83,18 @@ fn fmu() -> &'static Path {
     })
 }
 
-/// Runs FMPy check `name` with `args`; the host process must end normally with one JSON object.
+/// Runs FMPy check `name` with `args` on the default FMU.
 fn check(name: &str, args: Value) -> Value {
+    check_on(fmu(), name, args)
+}
+
+/// Runs FMPy check `name` with `args` on `fmu`; the host process must end normally with one
+/// JSON object.
+fn check_on(fmu: &Path, name: &str, args: Value) -> Value {
     let out = Command::new(python())
         .arg(root().join("tests/fmpy/fmpy_checks.py"))
         .arg(name)
-        .arg(fmu())
+        .arg(fmu)
         .arg(args.to_string())
         .output()
         .expect("python runs");
@@ -153,7 +159,10 @@ fn validate_reports_nothing_and_dump_lists_every_variable_with_its_unit() {
         let x = find(name);
         assert_eq!(x["causality"], causality, "{name}");
         assert_eq!(x["unit"], unit, "{name}");
-        assert!(!x["description"].as_str().unwrap_or("").is_empty(), "{name}");
+        assert!(
+            !x["description"].as_str().unwrap_or("").is_empty(),
+            "{name}"
+        );
         let line = dump
             .lines()
             .find(|l| l.split_whitespace().next() == Some(name))
@@ -197,8 +206,8 @@ fn validate_reports_nothing_and_dump_lists_every_variable_with_its_unit() {
 fn step_of_screw_speed_reaches_the_kinematic_velocity_and_matches_the_library_run() {
     let _g = serial();
     let (omega, load) = (62.8, 16_000.0);
-    let (t_end, dt) = (0.05, 1e-4);
-    let n = (t_end / dt as f64).round() as usize;
+    let (t_end, dt): (f64, f64) = (0.05, 1e-4);
+    let n = (t_end / dt).round() as usize;
     let v = check(
         "simulate",
         json!({"stop_time": t_end, "output_interval": dt,
@@ -218,7 +227,10 @@ fn step_of_screw_speed_reaches_the_kinematic_velocity_and_matches_the_library_ru
     let v_steady = (x_nut[n] - x_nut[half]) / (t[n] - t[half]);
     let rel = (v_steady - v_kin).abs() / v_kin;
     println!("steady nut velocity {v_steady:.6e} m/s, kinematic {v_kin:.6e} m/s, rel. {rel:.2e}");
-    assert!(rel < 5e-3, "steady {v_steady} vs kinematic {v_kin}: {rel:.3e}");
+    assert!(
+        rel < 5e-3,
+        "steady {v_steady} vs kinematic {v_kin}: {rel:.3e}"
+    );
     // The crate's own time run of the same step, sampled on the same grid.
     let p = Params::default_set();
     let model = Model::new(&p, 0);
@@ -333,8 +345,14 @@ fn two_instances_side_by_side_do_not_interfere_and_reset_reruns_identically() {
         "reset",
         json!({"values": a, "other": b, "steps": steps, "h": h}),
     );
-    assert!(rows_equal(&r["first"], &r["second"]), "rerun after reset differs");
-    assert!(rows_equal(&r["first"], &r["third"]), "re-initialisation differs");
+    assert!(
+        rows_equal(&r["first"], &r["second"]),
+        "rerun after reset differs"
+    );
+    assert!(
+        rows_equal(&r["first"], &r["third"]),
+        "re-initialisation differs"
+    );
     assert!(!rows_equal(&r["first"], &r["other"]));
     assert!(rows_equal(&r["first"], &v["alone_a"]));
 }
@@ -359,8 +377,9 @@ fn bad_parameter_and_nan_input_give_fmi2error_with_a_logged_message_and_the_host
         assert_eq!(c["status"], FMI2_ERROR, "{field}: {c}");
         let msgs = c["messages"].as_array().unwrap();
         assert!(
-            msgs.iter().any(|m| m["status"] == FMI2_ERROR
-                && m["message"].as_str().unwrap().contains(field)),
+            msgs.iter().any(
+                |m| m["status"] == FMI2_ERROR && m["message"].as_str().unwrap().contains(field)
+            ),
             "{field}: no logged error naming it: {msgs:?}"
         );
         println!("{field}: {}", msgs[0]["message"]);
@@ -408,4 +427,83 @@ fn cosimulation_with_1_ms_steps_costs_at_most_twice_the_native_step_run() {
         "{t_end} s simulated: native step {native:.3} s, FMPy co-simulation (1 ms steps) {fmu:.3} s, ratio {ratio:.2}"
     );
     assert!(ratio < 2.0, "co-simulation {fmu} s vs native {native} s");
+}
+
+#[test]
+fn config_and_flags_set_the_start_values_and_bad_output_paths_exit_2() {
+    let _g = serial();
+    let path = Path::new(env!("CARGO_TARGET_TMPDIR")).join("rollerscrew-issue15-robot.fmu");
+    let config = root().join("examples/configs/robot_joint.toml");
+    let out = Command::new(env!("CARGO_BIN_EXE_rollerscrew"))
+        .args(["fmu", "--out"])
+        .arg(&path)
+        .arg("--config")
+        .arg(&config)
+        .args(["--clearance", "3um", "--seed", "7"])
+        .output()
+        .expect("the binary runs");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = std::fs::read_to_string(&config).unwrap();
+    let mut inp = rollerscrew::params::Inputs::from_toml(&text).unwrap();
+    inp.clearance = 3e-6;
+    inp.seed = 7;
+    let p = Params::resolve(inp).unwrap();
+    let v = check_on(&path, "describe", json!({}));
+    assert_eq!(v["problems"], json!([]));
+    let start = |name: &str| -> f64 {
+        v["variables"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|x| x["name"] == name)
+            .and_then(|x| x["start"].as_str())
+            .unwrap()
+            .parse()
+            .unwrap()
+    };
+    assert_eq!(start("clearance"), 3e-6);
+    assert_eq!(start("seed"), 7.0);
+    assert_eq!(start("load_mass"), p.inputs.load_mass);
+    // The robot screw simulates: its kinematic velocity from its own lead.
+    let s = check_on(
+        &path,
+        "simulate",
+        json!({"stop_time": 0.02, "output_interval": 1e-3,
+               "start_values": {"omega_in": 100.0, "F_a": 1000.0}}),
+    );
+    let x_nut = column(&s, "x_nut");
+    let v_kin = p.inputs.starts_screw as f64 * p.inputs.pitch * 100.0 / (2.0 * PI);
+    let v_mean = (x_nut[20] - x_nut[10]) / 0.01;
+    assert!((v_mean - v_kin).abs() < 5e-3 * v_kin, "{v_mean} {v_kin}");
+    // No partial file and exit 2 with one line on an unwritable path or a missing library.
+    for (args, field) in [
+        (
+            vec!["fmu", "--out", "/nonexistent-dir/x.fmu"],
+            "/nonexistent-dir/x.fmu",
+        ),
+        (
+            vec![
+                "fmu",
+                "--out",
+                "/tmp/x-issue15.fmu",
+                "--library",
+                "/nonexistent.so",
+            ],
+            "/nonexistent.so",
+        ),
+    ] {
+        let out = Command::new(env!("CARGO_BIN_EXE_rollerscrew"))
+            .args(&args)
+            .output()
+            .expect("the binary runs");
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(err.trim().lines().count(), 1, "{err}");
+        assert!(err.contains(field), "{err}");
+    }
+    assert!(!Path::new("/tmp/x-issue15.fmu").exists());
 }

@@ -3,6 +3,7 @@
 //!   modules but their plain data types (a path whose last segment is a type, not a function);
 //! - `src/cli/` only translates: flags -> parameters -> one library call -> serialisation, with
 //!   no numerics of its own beyond unit parsing;
+//! - `src/fmu/` uses nothing of the review, the CLI, or the report but its atomic writer;
 //! - no source file is longer than 1200 lines.
 
 use std::path::{Path, PathBuf};
@@ -184,6 +185,35 @@ fn cli_only_translates() {
         }
     }
     assert!(bad.is_empty(), "src/cli computes: {bad:#?}");
+}
+
+/// `src/fmu/` is a branch after the analyses: it never reaches into the review, the CLI, or
+/// the report beyond the atomic writer `report::io`.
+fn fmu_violations(code: &str) -> Vec<String> {
+    let mut bad: Vec<String> = ["review", "cli"]
+        .into_iter()
+        .flat_map(|m| crate_paths(code, m))
+        .collect();
+    bad.extend(
+        crate_paths(code, "report")
+            .into_iter()
+            .filter(|p| !p.starts_with("crate::report::io")),
+    );
+    bad
+}
+
+#[test]
+fn fmu_stays_a_branch_after_the_analyses() {
+    assert!(!fmu_violations("use crate::review::Study;").is_empty());
+    assert!(!fmu_violations("crate::report::figures::all(s)").is_empty());
+    assert!(fmu_violations("crate::report::io::write_atomic(p, b)").is_empty());
+    let mut bad = Vec::new();
+    for f in sources(&src("fmu")) {
+        for p in fmu_violations(&code(&f)) {
+            bad.push(format!("{}: {p}", f.display()));
+        }
+    }
+    assert!(bad.is_empty(), "src/fmu reaches beyond its layer: {bad:#?}");
 }
 
 #[test]

@@ -238,7 +238,9 @@ pub unsafe extern "C" fn fmi2Instantiate(
 #[no_mangle]
 pub unsafe extern "C" fn fmi2FreeInstance(c: *mut c_void) {
     if !c.is_null() {
-        let _ = catch_unwind(AssertUnwindSafe(|| drop(Box::from_raw(c.cast::<Component>()))));
+        let _ = catch_unwind(AssertUnwindSafe(|| {
+            drop(Box::from_raw(c.cast::<Component>()))
+        }));
     }
 }
 
@@ -477,7 +479,9 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(
     _bytes: *mut c_char,
     _size: usize,
 ) -> c_int {
-    guarded(c, "fmi2SerializeFMUstate", |_| Err(unsupported("FMU states")))
+    guarded(c, "fmi2SerializeFMUstate", |_| {
+        Err(unsupported("FMU states"))
+    })
 }
 
 /// fmi2DeSerializeFMUstate: not supported.

@@ -59,7 +59,9 @@ pub enum FmuError {
         phase: &'static str,
     },
     /// The host's communication point disagrees with the instance's time.
-    #[error("fmi2DoStep: communication point {given} s differs from the instance time {expected} s")]
+    #[error(
+        "fmi2DoStep: communication point {given} s differs from the instance time {expected} s"
+    )]
     Time {
         /// The instance's time (s).
         expected: f64,
@@ -202,7 +204,11 @@ impl Instance {
 
     /// fmi2SetupExperiment: start time (s) and, when given, the relative tolerance of the
     /// integrator (default that of the analyses, 1e-6).
-    pub fn setup_experiment(&mut self, tolerance: Option<f64>, start_time: f64) -> Result<(), FmuError> {
+    pub fn setup_experiment(
+        &mut self,
+        tolerance: Option<f64>,
+        start_time: f64,
+    ) -> Result<(), FmuError> {
         if self.phase != Phase::Instantiated {
             return Err(self.sequence("fmi2SetupExperiment"));
         }

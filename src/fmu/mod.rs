@@ -1,13 +1,13 @@
 //! The actuator as an FMI 2.0 co-simulation FMU (docs/fmu.md).
 //!
-//! - [`variables`]: the one table of inputs (`omega_in` rad/s, `F_a` N), outputs (`x_nut` m,
-//!   `v_nut` m/s, `omega_s` rad/s, `x` m, `F_friction` N, `T_friction` N m,
+//! - [`variables`] holds the one table of inputs (`omega_in` rad/s, `F_a` N), outputs (`x_nut`
+//!   m, `v_nut` m/s, `omega_s` rad/s, `x` m, `F_friction` N, `T_friction` N m,
 //!   `flanks_in_contact`) and fixed parameters (config fields);
-//! - [`instance`]: one instance in safe Rust (state machine, own model, state and sub-step,
+//! - [`instance`] is one instance in safe Rust (state machine, own model, state and sub-step,
 //!   `fmi2DoStep` on [`crate::solver::dopri5`] with its error control);
-//! - [`ffi`]: the `extern "C"` FMI functions of the cdylib, which never unwind into the host;
-//! - [`xml`]: `modelDescription.xml`;
-//! - [`export`]: packs the FMU (the shared library, the XML, the embedded config).
+//! - [`ffi`] has the `extern "C"` FMI functions of the cdylib, which never unwind into the host;
+//! - [`xml`] writes `modelDescription.xml`;
+//! - [`export`] packs the FMU (the shared library, the XML, the embedded config).
 //!
 //! Layer: after the analyses (it uses their integrator options) and beside the report (it
 //! writes one file atomically with `report::io`); only the CLI calls it.
@@ -85,8 +85,7 @@ pub fn uri_to_path(uri: &str) -> Option<PathBuf> {
     let mut i = 0;
     while i < bytes.len() {
         if bytes[i] == b'%' && i + 2 < bytes.len() {
-            if let Ok(b) = u8::from_str_radix(std::str::from_utf8(&bytes[i + 1..i + 3]).ok()?, 16)
-            {
+            if let Ok(b) = u8::from_str_radix(std::str::from_utf8(&bytes[i + 1..i + 3]).ok()?, 16) {
                 out.push(b);
                 i += 3;
                 continue;
@@ -262,10 +261,7 @@ mod tests {
             Some(PathBuf::from("/tmp/a b/resources"))
         );
         assert_eq!(uri_to_path("file:/x/y"), Some(PathBuf::from("/x/y")));
-        assert_eq!(
-            uri_to_path("file://localhost/x"),
-            Some(PathBuf::from("/x"))
-        );
+        assert_eq!(uri_to_path("file://localhost/x"), Some(PathBuf::from("/x")));
         assert_eq!(uri_to_path("http://x/y"), None);
     }
 }

@@ -159,6 +159,8 @@ pub struct Variable {
 /// Largest seed an FMI Integer carries (2^31 - 1).
 pub const SEED_MAX: f64 = 2_147_483_647.0;
 
+// One row of the table: a constructor keeps the 23 rows on one line each.
+#[allow(clippy::too_many_arguments)]
 const fn var(
     name: &'static str,
     vr: u32,
@@ -191,10 +193,10 @@ use Kind::{Boolean, Integer, Real};
 pub const VARIABLES: [Variable; 23] = [
     var("omega_in", 0, Real, In, "rad/s", "Motor (screw input) speed, flow source Sf of region a; held over each communication step", (Some(-1e4), Some(1e4)), Role::OmegaIn),
     var("F_a", 1, Real, In, "N", "Axial load on the nut, effort source Se of region e, positive opposing positive nut travel; held over each communication step", (Some(-1e7), Some(1e7)), Role::AxialForce),
-    var("x_nut", 10, Real, Outp, "m", "Nut axial displacement u_N from its start position", (None, None), Role::Out(Output::NutPosition)),
+    var("x_nut", 10, Real, Outp, "m", "Nut axial displacement u_N, 0 for the unloaded assembly at theta_in = 0 (the initial equilibrium under F_a has u_N = -x)", (None, None), Role::Out(Output::NutPosition)),
     var("v_nut", 11, Real, Outp, "m/s", "Nut axial velocity", (None, None), Role::Out(Output::NutVelocity)),
     var("omega_s", 12, Real, Outp, "rad/s", "Screw angular velocity (after the torsion spring K1)", (None, None), Role::Out(Output::ScrewSpeed)),
-    var("x", 13, Real, Outp, "m", "Axial deformation x = (L/2pi) theta_in - u_N: kinematic nut travel minus actual (MODEL.md)", (None, None), Role::Out(Output::Deformation)),
+    var("x", 13, Real, Outp, "m", "Axial deformation x = (L/2pi) theta_in - u_N: kinematic nut travel minus actual (docs/model.md)", (None, None), Role::Out(Output::Deformation)),
     var("F_friction", 14, Real, Outp, "N", "Friction force, sum over rollers of LuGre sliding and rolling resistance at both contacts", (None, None), Role::Out(Output::FrictionForce)),
     var("T_friction", 15, Real, Outp, "N.m", "Friction torque on the screw", (None, None), Role::Out(Output::FrictionTorque)),
     var("flanks_in_contact", 16, Integer, Outp, "", "Thread flanks in contact over every roller, thread and both interfaces (0 to 4 N n)", (None, None), Role::Out(Output::FlanksInContact)),

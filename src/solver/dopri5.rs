@@ -166,7 +166,11 @@ pub fn integrate_resumable<S: OdeSystem + ?Sized>(
             std::mem::swap(&mut k1, &mut k7);
             t = t_new;
             // A step shortened to land on t_end says nothing against the controller's proposal.
-            h = if clipped { h_wanted.max(h * fac) } else { h * fac };
+            h = if clipped {
+                h_wanted.max(h * fac)
+            } else {
+                h * fac
+            };
             rejected_last = false;
             if ctl == Control::Stop {
                 break;
