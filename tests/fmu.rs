@@ -468,16 +468,18 @@ fn config_and_flags_set_the_start_values_and_bad_output_paths_exit_2() {
     assert_eq!(start("clearance"), 3e-6);
     assert_eq!(start("seed"), 7.0);
     assert_eq!(start("load_mass"), p.inputs.load_mass);
-    // The robot screw simulates: its kinematic velocity from its own lead.
+    // The robot screw simulates: its kinematic velocity from its own lead, over the second half
+    // of 0.6 s (its 2 kg carriage rings for about 0.3 s: `step` picks 0.66 s for it).
     let s = check_on(
         &path,
         "simulate",
-        json!({"stop_time": 0.02, "output_interval": 1e-3,
+        json!({"stop_time": 0.6, "output_interval": 1e-3,
                "start_values": {"omega_in": 100.0, "F_a": 1000.0}}),
     );
     let x_nut = column(&s, "x_nut");
     let v_kin = p.inputs.starts_screw as f64 * p.inputs.pitch * 100.0 / (2.0 * PI);
-    let v_mean = (x_nut[20] - x_nut[10]) / 0.01;
+    let v_mean = (x_nut[600] - x_nut[300]) / 0.3;
+    println!("robot screw: mean nut velocity {v_mean:.6e} m/s, kinematic {v_kin:.6e} m/s");
     assert!((v_mean - v_kin).abs() < 5e-3 * v_kin, "{v_mean} {v_kin}");
     // No partial file and exit 2 with one line on an unwritable path or a missing library.
     for (args, field) in [
