@@ -6,7 +6,8 @@
 //! written here) or computed by the crate's own library calls (the step run, the stiffness
 //! point). FMPy comes from `scripts/install-fmpy` (run by the README's test command
 //! `scripts/test`, and by this file when the virtual environment is missing); if it cannot be
-//! installed these tests fail, they never skip.
+//! installed these tests fail, they never skip. The FMU's shared library comes from
+//! `cargo build --release --lib` (run by `scripts/test`); a missing or stale one fails the tests.
 
 use rollerscrew::experiments::{default_options, step, stiffness};
 use rollerscrew::model::Model;
@@ -74,7 +75,7 @@ fn fmu() -> &'static Path {
             .expect("the binary runs");
         assert!(
             out.status.success(),
-            "rollerscrew fmu failed: {}",
+            "rollerscrew fmu failed (the README's test command scripts/test builds the shared library first): {}",
             String::from_utf8_lossy(&out.stderr)
         );
         let v: Value = serde_json::from_slice(&out.stdout).expect("one JSON object");
@@ -481,7 +482,11 @@ fn config_and_flags_set_the_start_values_and_bad_output_paths_exit_2() {
     let v_mean = (x_nut[600] - x_nut[300]) / 0.3;
     println!("robot screw: mean nut velocity {v_mean:.6e} m/s, kinematic {v_kin:.6e} m/s");
     assert!((v_mean - v_kin).abs() < 5e-3 * v_kin, "{v_mean} {v_kin}");
-    // No partial file and exit 2 with one line on an unwritable path or a missing library.
+    // No partial file and exit 2 with one line on an unwritable path, a missing library, or a
+    // library from other sources (stale).
+    let stale = Path::new(env!("CARGO_TARGET_TMPDIR")).join("not-this-build.so");
+    std::fs::write(&stale, b"a library built from other sources").unwrap();
+    let stale = stale.display().to_string();
     for (args, field) in [
         (
             vec!["fmu", "--out", "/nonexistent-dir/x.fmu"],
@@ -496,6 +501,10 @@ fn config_and_flags_set_the_start_values_and_bad_output_paths_exit_2() {
                 "/nonexistent.so",
             ],
             "/nonexistent.so",
+        ),
+        (
+            vec!["fmu", "--out", "/tmp/x-issue15.fmu", "--library", &stale],
+            "built from other sources",
         ),
     ] {
         let out = Command::new(env!("CARGO_BIN_EXE_rollerscrew"))

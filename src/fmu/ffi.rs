@@ -151,6 +151,14 @@ fn unsupported(what: &'static str) -> FmuError {
     }
 }
 
+/// The sources' build marker ([`super::BUILD_MARKER`]) as a C string: keeps the marker in
+/// the shared library, where `rollerscrew fmu` looks for it.
+#[no_mangle]
+pub extern "C" fn rollerscrew_build_id() -> *const c_char {
+    const MARKER: &str = concat!("rollerscrew-build-id:", env!("ROLLERSCREW_BUILD_ID"), "\0");
+    MARKER.as_ptr().cast()
+}
+
 /// fmi2GetTypesPlatform: "default".
 #[no_mangle]
 pub extern "C" fn fmi2GetTypesPlatform() -> *const c_char {

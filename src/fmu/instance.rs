@@ -514,6 +514,21 @@ mod tests {
     }
 
     #[test]
+    fn a_step_size_floor_is_an_error_and_the_instance_then_only_resets() {
+        let mut i = started(2e-5, 16e3);
+        // A floor above the ceiling: the first sub-step is below it.
+        if let Some(run) = i.run.as_mut() {
+            run.opts.h_min = 1e-3;
+        }
+        let e = i.do_step(0.0, 1e-2).unwrap_err().to_string();
+        assert!(e.contains("fell below its floor"), "{e}");
+        i.fail();
+        assert!(i.do_step(0.0, 1e-2).is_err());
+        i.reset();
+        assert_eq!(i.phase(), Phase::Instantiated);
+    }
+
+    #[test]
     fn nan_input_and_bad_parameter_are_errors_naming_the_variable() {
         let mut i = started(0.0, 1e3);
         i.set(index("omega_in"), f64::NAN).unwrap();

@@ -25,6 +25,17 @@ use std::path::{Path, PathBuf};
 /// The FMU's model identifier: the name of its shared library inside `binaries/<platform>/`.
 pub const MODEL_IDENTIFIER: &str = "rollerscrew";
 
+/// Marks the sources this code was built from (a hash computed by `build.rs`); the shared
+/// library carries it (`ffi::rollerscrew_build_id`), and [`export`] packs a library only when
+/// its bytes hold the running executable's marker.
+pub const BUILD_MARKER: &str = concat!("rollerscrew-build-id:", env!("ROLLERSCREW_BUILD_ID"));
+
+/// Whether the library bytes `lib` were built from the same sources as this code.
+pub fn same_build(lib: &[u8]) -> bool {
+    let m = BUILD_MARKER.as_bytes();
+    lib.windows(m.len()).any(|w| w == m)
+}
+
 /// The embedded config's file inside the FMU's `resources/` folder.
 pub const CONFIG_FILE: &str = "config.toml";
 
@@ -188,6 +199,15 @@ pub fn export(params: &Params, out: &Path, library: Option<&Path>) -> Result<Exp
         path: lib_path.display().to_string(),
         reason: e.to_string(),
     })?;
+    if !same_build(&lib) {
+        return Err(Error::bad(
+            "--library",
+            format!(
+                "{} was built from other sources than this executable (cargo builds the cdylib with `cargo build`, not `cargo run`): run `cargo build --release` first",
+                lib_path.display()
+            ),
+        ));
+    }
     let config = config_text(params)?;
     // The embedded config must resolve to the same set (it is what the instance will use).
     Params::resolve(Inputs::from_toml(&config)?)?;
