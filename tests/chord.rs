@@ -1,4 +1,4 @@
-//! Chord steps toward the periodic state of a stiffness point (docs/model.md A21): checked
+//! Chord steps toward the periodic state of a stiffness point (docs/model.md A33): checked
 //! against the second method they replace, the plain time run integrated for thousands of
 //! cycles, and against the case they must not claim (an unstable periodic state).
 
@@ -128,7 +128,7 @@ fn an_unstable_periodic_state_is_not_reported_as_converged() {
 
 #[test]
 fn a_load_cycle_across_a_gap_runs_without_chord_steps() {
-    // A zero-mean force on the default clearance crosses the gap (vibro-impact, A21): the
+    // A zero-mean force on the default clearance crosses the gap (vibro-impact, A33): the
     // point is the plain time run, step for step.
     let p = Params::default_set();
     let with = point(&p, 2500.0, &st::StiffnessSetup::default());

@@ -4,7 +4,7 @@
 //! a projection over the last whole cycle sampled uniformly through the dense output. Where the
 //! load cycle crosses no clearance and the free transient decays slowly, chord steps with the
 //! linear one-period map ([`crate::linear::monodromy`]) move the run to its periodic state
-//! between pairs of cycles, and a verification rejects an unstable one (docs/model.md A21).
+//! between pairs of cycles, and a verification rejects an unstable one (docs/model.md A33).
 
 use crate::error::Result;
 use crate::model::drive::{Drive, Force, Speed};
@@ -35,7 +35,7 @@ pub struct StiffnessSetup {
     /// Samples per cycle for the projection.
     pub samples_per_cycle: usize,
     /// Whether chord steps with the linear one-period map ([`crate::linear::monodromy`]) jump
-    /// the run toward its periodic state between pairs of cycles (docs/model.md A21); off,
+    /// the run toward its periodic state between pairs of cycles (docs/model.md A33); off,
     /// the free transient decays at its own rate.
     pub chord: bool,
 }
@@ -138,7 +138,7 @@ pub const VERIFY_FLOOR: f64 = 1e-3;
 /// Whether the load cycle traverses a clearance: a force that reverses (|F_m| < F0) on an
 /// assembly with play. The nut then flies across the gap and impacts every half cycle, a
 /// vibro-impact response that the linear one-period map does not describe and that may have
-/// several coexisting periodic states; chord steps are not used there (A21).
+/// several coexisting periodic states; chord steps are not used there (A33).
 pub fn crosses_gap(model: &Model, setup: &StiffnessSetup) -> bool {
     model.params.inputs.clearance > 0.0 && setup.mean_n.abs() < setup.amplitude_n
 }
@@ -187,7 +187,7 @@ pub fn point(
             *yi += setup.amplitude_n * xi.im;
         }
     }
-    // Chord steps toward the periodic state (A21): on while they shrink the cycle residual.
+    // Chord steps toward the periodic state (A33): on while they shrink the cycle residual.
     let mut chord = if setup.chord && !crosses_gap(model, setup) {
         crate::linear::monodromy::CycleStep::new(&lin, period)
             .ok()

@@ -1,5 +1,5 @@
 //! The linear model's one-period map, used to jump a periodically forced time run to its
-//! periodic steady state instead of waiting for the free ringing to decay (docs/model.md A21).
+//! periodic steady state instead of waiting for the free ringing to decay (docs/model.md A33).
 //!
 //! Over one forcing period T the linear model x' = A x + B u(t) maps a start state x0 to
 //! x(T) = Phi x0 + c with the monodromy Phi = exp(A T). Its periodic solution x* = Phi x* + c
