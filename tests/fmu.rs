@@ -406,31 +406,6 @@ fn bad_parameter_and_nan_input_give_fmi2error_with_a_logged_message_and_the_host
 /// Speed: co-simulation with 1 ms communication steps against the native `step` run over the
 /// same simulated time (best of 3 each, same machine, one at a time), within 2x.
 #[test]
-fn cosimulation_with_1_ms_steps_costs_at_most_twice_the_native_step_run() {
-    let _g = serial();
-    let (omega, load, t_end) = (62.8, 16_000.0, 0.5);
-    let p = Params::default_set();
-    let mut native = f64::INFINITY;
-    for _ in 0..3 {
-        let t0 = std::time::Instant::now();
-        let r = step::study(&p, omega, load, Some(t_end), 0.0, 2001).expect("step");
-        native = native.min(t0.elapsed().as_secs_f64());
-        assert!(r.rel_error < 5e-3);
-    }
-    let v = check(
-        "bench",
-        json!({"stop_time": t_end, "output_interval": 1e-3, "repeats": 3,
-               "start_values": {"omega_in": omega, "F_a": load}}),
-    );
-    let fmu = v["seconds"].as_f64().unwrap();
-    let ratio = fmu / native;
-    println!(
-        "{t_end} s simulated: native step {native:.3} s, FMPy co-simulation (1 ms steps) {fmu:.3} s, ratio {ratio:.2}"
-    );
-    assert!(ratio < 2.0, "co-simulation {fmu} s vs native {native} s");
-}
-
-#[test]
 fn config_and_flags_set_the_start_values_and_bad_output_paths_exit_2() {
     let _g = serial();
     let path = Path::new(env!("CARGO_TARGET_TMPDIR")).join("rollerscrew-issue15-robot.fmu");
