@@ -4,3 +4,4 @@
 pub mod errors;
 pub mod flank;
 pub mod hertz;
+pub mod tooth;

@@ -42,6 +42,69 @@ pub const STARTS_TOLERANCE: f64 = 5e-3;
 /// Relative tolerance for derived keys (`lead`, `helix_angle`, `t`) given in a config.
 pub const DERIVED_TOLERANCE: f64 = 1e-9;
 
+/// How the axial load is shared over the engaged threads (`load_sharing`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum LoadSharing {
+    /// Elastic screw, nut and roller bodies with tooth compliance (the thread network).
+    #[default]
+    Elastic,
+    /// Rigid bodies, no tooth compliance: the paper's model.
+    Uniform,
+}
+
+/// Where the screw's load path leaves the threaded zone (`mounting`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum Mounting {
+    /// The screw support at the nut's load end (thread 0): bolt-and-nut straining.
+    #[default]
+    SameEnd,
+    /// The screw support at the far end of the nut (thread n - 1).
+    OppositeEnds,
+}
+
+/// How a preload is produced (`preload_method`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum PreloadMethod {
+    /// Uniform interference (oversize rollers): both flanks of every thread carry load.
+    #[default]
+    Interference,
+    /// Two nut halves pushed apart by a spacer: each half loads one flank direction.
+    DoubleNut,
+}
+
+impl LoadSharing {
+    /// The config spelling.
+    pub fn name(self) -> &'static str {
+        match self {
+            LoadSharing::Elastic => "elastic",
+            LoadSharing::Uniform => "uniform",
+        }
+    }
+}
+
+impl Mounting {
+    /// The config spelling.
+    pub fn name(self) -> &'static str {
+        match self {
+            Mounting::SameEnd => "same_end",
+            Mounting::OppositeEnds => "opposite_ends",
+        }
+    }
+}
+
+impl PreloadMethod {
+    /// The config spelling.
+    pub fn name(self) -> &'static str {
+        match self {
+            PreloadMethod::Interference => "interference",
+            PreloadMethod::DoubleNut => "double_nut",
+        }
+    }
+}
+
 /// Everything a user may set. Every field is optional in a config (missing ones take the
 /// embedded default); unknown fields are an error. All values SI.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -183,6 +246,37 @@ pub struct Inputs {
     /// Screw speed of the tanh sign regularisation of rolling resistance omega_0 (rad/s).
     pub omega_sign: f64,
 
+    /// How the load is shared over threads: `elastic` (the thread network of `src/network`:
+    /// elastic screw, nut and roller bodies and tooth compliance, the default) or `uniform`
+    /// (the paper's rigid bodies, every thread carrying the same load apart from its error).
+    pub load_sharing: LoadSharing,
+    /// Where the screw's load leaves the threaded zone: `same_end` (at the nut's load end,
+    /// screw and nut strained in opposite senses as in a bolt and nut, the default) or
+    /// `opposite_ends`.
+    pub mounting: Mounting,
+    /// How a preload is made: `interference` (oversize rollers, every thread loaded on both
+    /// flanks, the default) or `double_nut` (two nut halves pushed apart by a spacer).
+    pub preload_method: PreloadMethod,
+    /// Load-carrying cross-section of the screw at its thread root (m^2); computed when absent.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub area_screw: Option<f64>,
+    /// Load-carrying cross-section of the nut ring, thread root to `nut_outer_diameter` (m^2);
+    /// computed when absent.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub area_nut: Option<f64>,
+    /// Load-carrying cross-section of a roller core at its thread root (m^2); computed when
+    /// absent.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub area_roller: Option<f64>,
+    /// Axial tooth compliance of one screw-roller thread contact, screw and roller teeth in
+    /// series (m/N); computed from the tooth model of `contact::tooth` when absent.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub tooth_compliance_screw: Option<f64>,
+    /// Axial tooth compliance of one roller-nut thread contact, roller and nut teeth in series
+    /// (m/N); computed when absent.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub tooth_compliance_nut: Option<f64>,
+
     /// The optimiser's `[design_limits]` table (design load, band and limits); the defaults of
     /// [`crate::optimise::limits::DesignLimits`] when absent.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -243,6 +337,14 @@ impl Default for Inputs {
             mu_r: 0.002,
             normal_force_floor: 1.0,
             omega_sign: 1.0,
+            load_sharing: LoadSharing::Elastic,
+            mounting: Mounting::SameEnd,
+            preload_method: PreloadMethod::Interference,
+            area_screw: None,
+            area_nut: None,
+            area_roller: None,
+            tooth_compliance_screw: None,
+            tooth_compliance_nut: None,
             design_limits: None,
         }
     }
@@ -431,6 +533,16 @@ pub struct Params {
     pub c1: f64,
     /// c2 (N s/m).
     pub c2: f64,
+    /// Load-carrying section of the screw A_S (m^2).
+    pub area_screw_m2: f64,
+    /// Load-carrying section of the nut ring A_N (m^2).
+    pub area_nut_m2: f64,
+    /// Load-carrying section of one roller core A_R (m^2).
+    pub area_roller_m2: f64,
+    /// Tooth compliance of one screw-roller thread contact (m/N).
+    pub tooth_screw: f64,
+    /// Tooth compliance of one roller-nut thread contact (m/N).
+    pub tooth_nut: f64,
 }
 
 /// The run settings every JSON object echoes (CONTRACT.md): clearance (m), preload (N),
@@ -534,6 +646,7 @@ fn override_ceiling(field: &str) -> (f64, &'static str) {
         "k_compression" => (1e13, "1e13 N/m"),
         "mass_nut" | "mass_screw_axial" => (1e4, "1e4 kg"),
         "mass_roller" => (1e3, "1e3 kg"),
+        "area_screw" | "area_nut" | "area_roller" => (1e2, "100 m^2"),
         "inertia_screw" | "inertia_screw_eq" | "inertia_roller" => (1e3, "1e3 kg m^2"),
         _ => (1e12, "1e12"),
     }
@@ -821,6 +934,48 @@ impl Params {
             2.0 * z * (k2_eff * m_screw).sqrt(),
         )?;
 
+        // Thread network: body sections and tooth compliance (contact::tooth, A21-A23).
+        let depth = crate::contact::tooth::root_depth(inp.pitch, inp.contact_angle);
+        let (a_s, a_n, a_r) = crate::contact::tooth::sections(
+            inp.d_s,
+            inp.d_r,
+            inp.d_n,
+            inp.nut_outer_diameter,
+            depth,
+        );
+        let (c_ts, c_tn) = crate::contact::tooth::contact_compliances(
+            inp.d_s,
+            inp.d_r,
+            inp.d_n,
+            inp.rollers as usize,
+            inp.pitch,
+            inp.contact_angle,
+            e,
+            inp.poisson_ratio,
+        );
+        let area_screw = override_or("area_screw", inp.area_screw, a_s)?;
+        let area_nut = override_or("area_nut", inp.area_nut, a_n)?;
+        let area_roller = override_or("area_roller", inp.area_roller, a_r)?;
+        let tooth_screw = override_tooth("tooth_compliance_screw", inp.tooth_compliance_screw, c_ts)?;
+        let tooth_nut = override_tooth("tooth_compliance_nut", inp.tooth_compliance_nut, c_tn)?;
+        for (f, v) in [
+            ("area_screw", area_screw),
+            ("area_nut", area_nut),
+            ("area_roller", area_roller),
+        ] {
+            check(
+                f,
+                v,
+                v > 0.0,
+                "m^2: the thread root leaves no load-carrying section (check the diameters and nut_outer_diameter)",
+            )?;
+        }
+        inp.area_screw = Some(area_screw);
+        inp.area_nut = Some(area_nut);
+        inp.area_roller = Some(area_roller);
+        inp.tooth_compliance_screw = Some(tooth_screw);
+        inp.tooth_compliance_nut = Some(tooth_nut);
+
         inp.k_contact_screw = Some(k_screw);
         inp.k_contact_nut = Some(k_nut);
         inp.k_torsion = Some(k1);
@@ -854,6 +1009,11 @@ impl Params {
             c_nut,
             c1,
             c2,
+            area_screw_m2: area_screw,
+            area_nut_m2: area_nut,
+            area_roller_m2: area_roller,
+            tooth_screw,
+            tooth_nut,
             inputs: inp,
             given,
         })
@@ -907,6 +1067,18 @@ impl Params {
         } else {
             inp.clearance
         }
+    }
+}
+
+/// A given tooth compliance (m/N, zero allowed: rigid teeth) or the computed one.
+fn override_tooth(field: &str, given: Option<f64>, computed: f64) -> Result<f64> {
+    match given {
+        Some(v) => {
+            non_negative(field, v)?;
+            at_most(field, v, 1e-3, "1e-3 m/N")?;
+            Ok(v)
+        }
+        None => Ok(computed),
     }
 }
 
