@@ -18,6 +18,7 @@ pub mod experiments;
 pub mod friction;
 pub mod linear;
 pub mod model;
+pub mod network;
 pub mod optimise;
 pub mod report;
 pub mod review;

@@ -169,6 +169,35 @@ pub fn errors(p: &Params, load: f64, samples: usize) -> Result<Out> {
     Ok((m, s))
 }
 
+/// `loads`: the thread network's load distribution at one load.
+pub fn loads(p: &Params, load: f64) -> Result<Out> {
+    let r = crate::network::loads(p, load)?;
+    let inp = &p.inputs;
+    let m = object(json!({
+        "load": load,
+        "threads": r.threads,
+        "load_factor_screw": r.load_factor_screw,
+        "load_factor_nut": r.load_factor_nut,
+        "static_stiffness": r.static_stiffness,
+        "network_stiffness": r.network_stiffness,
+        "deflection": r.deflection,
+        "max_penetration": r.max_penetration,
+        "load_sharing": inp.load_sharing.name(),
+        "mounting": inp.mounting.name(),
+        "preload_method": inp.preload_method.name(),
+    }));
+    let s = format!(
+        "{load} N ({}, {}, {}): load factor screw {:.4}, nut {:.4}; static stiffness {:.4e} N/m",
+        inp.load_sharing.name(),
+        inp.mounting.name(),
+        inp.preload_method.name(),
+        r.load_factor_screw,
+        r.load_factor_nut,
+        r.static_stiffness
+    );
+    Ok((m, s))
+}
+
 /// One warning line on stderr per state whose Jacobian stencil sat on a contact kink.
 fn warn_kinks(kinks: &[String]) {
     for k in kinks {

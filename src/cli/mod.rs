@@ -139,6 +139,12 @@ enum Command {
         #[arg(allow_hyphen_values = true, long, default_value = "200")]
         samples: String,
     },
+    /// Thread-resolved load distribution of the thread network at one axial load.
+    Loads {
+        /// Axial load (N; suffix N, kN).
+        #[arg(long, allow_hyphen_values = true)]
+        load: String,
+    },
     /// Stiffest clearance or preload under the config's [design_limits] (Clarabel), verified on
     /// the nonlinear model.
     Optimise {
@@ -395,6 +401,7 @@ fn run(cli: &Cli) -> Result<()> {
             force_flag("--load", load)?,
             count("--samples", samples)?,
         )?,
+        Command::Loads { load } => commands::loads(&params, force_flag("--load", load)?)?,
         Command::Optimise { no_verify } => commands::optimise(&params, !no_verify)?,
     };
     // Every object echoes the run's values; where a command's own result uses an echo key

@@ -1,0 +1,1 @@
+//! Per-roller condensation of the thread network into interface laws for the dynamic model.

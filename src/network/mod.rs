@@ -1,0 +1,629 @@
+//! The thread network: thread-resolved elastic load distribution over every thread of every
+//! roller (physics layer; docs/model.md assumptions A21 to A27).
+//!
+//! Nodes are the axial displacements, positive along the external load, of the screw S_i, the
+//! nut N_i and each roller R_k,i at thread i = 0..n-1 (thread 0 at the nut's load end). Body
+//! segments between neighbouring threads are springs E A / p (the screw's carries every roller's
+//! load). The contacts are screw-roller (k, i), approach R_k,i - S_i, and roller-nut (k, i),
+//! approach N_i - R_k,i, each with two flanks beyond its gap e (clearance, interference and
+//! machining error) and the law d = (Q/K)^(2/3) + c_tooth Q (Hertz and both teeth in series,
+//! [`ContactLaw`]). The external load F acts on N_0; the screw is held at S_0 (`same_end`) or
+//! at S_n-1 (`opposite_ends`), where the torsion and compression path of the model attaches.
+//! A double nut splits the nut at m = n/2 into two halves joined by a spacer whose
+//! interference makes the internal force P; the rollers of the two halves are separate bodies.
+//!
+//! The statics is the minimum of the total potential (every term convex), found by Newton's
+//! method on the energy with a backtracking line search ([`solve`]). `uniform` load sharing is
+//! the same network with rigid bodies (one displacement per body) and no tooth compliance.
+
+pub mod condense;
+pub mod solve;
+
+use crate::contact::errors::MachiningErrors;
+use crate::error::{Error, Result};
+use crate::params::{LoadSharing, Mounting, Params, PreloadMethod};
+
+/// Law of one thread contact flank: Hertz K and the tooth compliance c in series beyond the
+/// gap, penetration d = (Q/K)^(2/3) + c Q (m, N).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ContactLaw {
+    /// Axial Hertz stiffness of one flank K (N/m^1.5).
+    pub k: f64,
+    /// Axial tooth compliance of the contact, both teeth (m/N).
+    pub c: f64,
+}
+
+impl ContactLaw {
+    /// Penetration (m) at flank load `q` (N, >= 0).
+    pub fn approach(&self, q: f64) -> f64 {
+        (q / self.k).powf(2.0 / 3.0) + self.c * q
+    }
+
+    /// Flank load Q (N) and tangent dQ/dd (N/m) at penetration `d` (m); zero when d <= 0.
+    #[inline]
+    pub fn load(&self, d: f64) -> (f64, f64) {
+        if d <= 0.0 {
+            return (0.0, 0.0);
+        }
+        let sd = d.sqrt();
+        if self.c == 0.0 {
+            return (self.k * d * sd, 1.5 * self.k * sd);
+        }
+        // s = Q^(1/3) solves c s^3 + a s^2 = d, a = K^(-2/3): convex and increasing in s > 0,
+        // so Newton from the smaller of the two one-term roots (both above the root) decreases
+        // monotonically to it.
+        let a = self.k.powf(-2.0 / 3.0);
+        let mut s = (sd / a.sqrt()).min((d / self.c).cbrt());
+        for _ in 0..60 {
+            let f = self.c * s * s * s + a * s * s - d;
+            let df = 3.0 * self.c * s * s + 2.0 * a * s;
+            let step = f / df;
+            s -= step;
+            if step.abs() <= 1e-15 * s {
+                break;
+            }
+        }
+        let q = s * s * s;
+        (q, 1.0 / (2.0 * a / (3.0 * s) + self.c))
+    }
+
+    /// Stored energy of one flank at penetration `d` (J): int_0^d Q dd = Q d - (3/5) K^(-2/3)
+    /// Q^(5/3) - c Q^2 / 2 (the Legendre transform of the complementary energy).
+    pub fn energy(&self, d: f64) -> f64 {
+        if d <= 0.0 {
+            return 0.0;
+        }
+        let (q, _) = self.load(d);
+        if self.c == 0.0 {
+            return 0.4 * q * d;
+        }
+        let a = self.k.powf(-2.0 / 3.0);
+        q * d - 0.6 * a * q.powf(5.0 / 3.0) - 0.5 * self.c * q * q
+    }
+}
+
+/// A linear spring between two nodes, energy k (x_b - x_a - rest)^2 / 2.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Spring {
+    pub a: usize,
+    pub b: usize,
+    pub k: f64,
+    /// Natural elongation (m); the spacer's interference, zero for body segments.
+    pub rest: f64,
+}
+
+/// One thread contact, two flanks; approach x_p - x_q.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Contact {
+    pub p: usize,
+    pub q: usize,
+    pub law: ContactLaw,
+    pub gap: f64,
+}
+
+/// Which rails are rigid bodies.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Stiffnesses {
+    /// Screw segment stiffness E A_S / p (N/m), infinite for a rigid screw.
+    pub screw: f64,
+    /// Nut segment stiffness E A_N / p (N/m).
+    pub nut: f64,
+    /// Roller segment stiffness E A_R / p (N/m); 0 removes the roller segments.
+    pub roller: f64,
+    /// Spacer stiffness of a double nut (N/m), infinite for a rigid spacer.
+    pub spacer: f64,
+}
+
+/// Everything that defines a network.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Spec {
+    /// Threads per roller n.
+    pub threads: usize,
+    /// Rollers N.
+    pub rollers: usize,
+    /// Pitch p (m).
+    pub pitch: f64,
+    /// Rigid bodies (the uniform model) instead of the segment springs.
+    pub rigid: bool,
+    /// Segment stiffnesses (ignored when rigid).
+    pub stiff: Stiffnesses,
+    /// Screw support.
+    pub mounting: Mounting,
+    /// Double nut (split at n/2 with a spacer) instead of one nut body.
+    pub double_nut: bool,
+    /// Screw-roller contact law.
+    pub law_screw: ContactLaw,
+    /// Roller-nut contact law.
+    pub law_nut: ContactLaw,
+    /// Screw-roller gaps (m), `[k * n + i]`, i along the nut from the load end.
+    pub gaps_screw: Vec<f64>,
+    /// Roller-nut gaps (m), `[k * n + i]`.
+    pub gaps_nut: Vec<f64>,
+    /// Internal force of a double nut P (N); ignored otherwise.
+    pub preload: f64,
+}
+
+/// Sentinel of a node held at zero.
+pub(crate) const FIXED: usize = usize::MAX;
+
+/// A built network: node map, springs, contacts.
+#[derive(Debug, Clone)]
+pub struct Network {
+    /// The definition.
+    pub spec: Spec,
+    pub(crate) nvar: usize,
+    /// Half-bandwidth of the Hessian in the variable order.
+    pub(crate) band: usize,
+    pub(crate) node_var: Vec<usize>,
+    pub(crate) node_off: Vec<f64>,
+    /// Nodes of the second nut half (offset by the spacer when it is rigid).
+    pub(crate) half_b_nut: Vec<usize>,
+    pub(crate) springs: Vec<Spring>,
+    pub(crate) contacts: Vec<Contact>,
+    /// Index of the spacer spring (elastic spacer of a double nut).
+    pub(crate) spacer: Option<usize>,
+    /// Spacer interference (m) making the internal force P (double nut), else 0.
+    pub spacer_interference: f64,
+}
+
+/// Node index of the screw at thread i.
+pub fn node_screw(_n: usize, i: usize) -> usize {
+    i
+}
+/// Node index of the nut at thread i.
+pub fn node_nut(n: usize, i: usize) -> usize {
+    n + i
+}
+/// Node index of roller k at thread i.
+pub fn node_roller(n: usize, k: usize, i: usize) -> usize {
+    2 * n + k * n + i
+}
+
+impl Spec {
+    /// Split index of a double nut (first thread of the second half).
+    pub fn split(&self) -> usize {
+        self.threads / 2
+    }
+
+    /// Whether thread i belongs to the second nut half.
+    pub fn in_half_b(&self, i: usize) -> bool {
+        self.double_nut && i >= self.split()
+    }
+}
+
+impl Network {
+    /// Builds the network of `spec`; for a double nut the spacer interference is fitted so that
+    /// the internal force at zero load is `spec.preload`.
+    pub fn build(spec: Spec) -> Result<Network> {
+        let (n, nr) = (spec.threads, spec.rollers);
+        if spec.double_nut && n < 2 {
+            return Err(Error::bad(
+                "preload_method",
+                "a double nut needs at least 2 threads per roller",
+            ));
+        }
+        let nodes = 2 * n + nr * n;
+        let mut node_var = vec![FIXED; nodes];
+        let node_off = vec![0.0; nodes];
+        let mut springs = Vec::new();
+        let mut spacer = None;
+        let attach = match spec.mounting {
+            Mounting::SameEnd => 0,
+            Mounting::OppositeEnds => n - 1,
+        };
+        let split = spec.split();
+        let half_b_nut: Vec<usize> = if spec.double_nut {
+            (split..n).map(|i| node_nut(n, i)).collect()
+        } else {
+            Vec::new()
+        };
+        let mut nvar = 0;
+        if spec.rigid {
+            // One variable per body: the nut (the rigid spacer offsets its second half), and
+            // each roller (two bodies per roller position on a double nut).
+            for i in 0..n {
+                node_var[node_nut(n, i)] = 0;
+            }
+            nvar = 1;
+            for k in 0..nr {
+                let a = nvar;
+                nvar += 1;
+                let b = if spec.double_nut {
+                    nvar += 1;
+                    a + 1
+                } else {
+                    a
+                };
+                for i in 0..n {
+                    node_var[node_roller(n, k, i)] = if spec.in_half_b(i) { b } else { a };
+                }
+            }
+            // Dense ordering.
+            let band = nvar.saturating_sub(1);
+            let mut net = Network {
+                nvar,
+                band,
+                node_var,
+                node_off,
+                half_b_nut,
+                springs,
+                contacts: Vec::new(),
+                spacer: None,
+                spacer_interference: 0.0,
+                spec,
+            };
+            net.add_contacts();
+            if net.spec.double_nut {
+                net.fit_spacer()?;
+            }
+            return Ok(net);
+        }
+        // Elastic: thread-major order S_i, N_i, R_0,i .. R_N-1,i (half-bandwidth N + 2).
+        for i in 0..n {
+            if i != attach {
+                node_var[node_screw(n, i)] = nvar;
+                nvar += 1;
+            }
+            node_var[node_nut(n, i)] = nvar;
+            nvar += 1;
+            for k in 0..nr {
+                node_var[node_roller(n, k, i)] = nvar;
+                nvar += 1;
+            }
+        }
+        let st = spec.stiff;
+        for i in 0..n.saturating_sub(1) {
+            springs.push(Spring {
+                a: node_screw(n, i),
+                b: node_screw(n, i + 1),
+                k: st.screw,
+                rest: 0.0,
+            });
+            let is_split = spec.double_nut && i + 1 == split;
+            if is_split {
+                spacer = Some(springs.len());
+            }
+            springs.push(Spring {
+                a: node_nut(n, i),
+                b: node_nut(n, i + 1),
+                k: if is_split { st.spacer } else { st.nut },
+                rest: 0.0,
+            });
+            if st.roller > 0.0 && !is_split {
+                for k in 0..nr {
+                    springs.push(Spring {
+                        a: node_roller(n, k, i),
+                        b: node_roller(n, k, i + 1),
+                        k: st.roller,
+                        rest: 0.0,
+                    });
+                }
+            }
+        }
+        let mut net = Network {
+            nvar,
+            band: 0,
+            node_var,
+            node_off,
+            half_b_nut,
+            springs,
+            contacts: Vec::new(),
+            spacer,
+            spacer_interference: 0.0,
+            spec,
+        };
+        net.add_contacts();
+        net.band = net.bandwidth();
+        if net.spec.double_nut {
+            net.fit_spacer()?;
+        }
+        Ok(net)
+    }
+
+    fn add_contacts(&mut self) {
+        let (n, nr) = (self.spec.threads, self.spec.rollers);
+        for k in 0..nr {
+            for i in 0..n {
+                self.contacts.push(Contact {
+                    p: node_roller(n, k, i),
+                    q: node_screw(n, i),
+                    law: self.spec.law_screw,
+                    gap: self.spec.gaps_screw[k * n + i],
+                });
+                self.contacts.push(Contact {
+                    p: node_nut(n, i),
+                    q: node_roller(n, k, i),
+                    law: self.spec.law_nut,
+                    gap: self.spec.gaps_nut[k * n + i],
+                });
+            }
+        }
+    }
+
+    fn bandwidth(&self) -> usize {
+        let mut w = 0;
+        let mut pair = |a: usize, b: usize| {
+            let (va, vb) = (self.node_var[a], self.node_var[b]);
+            if va != FIXED && vb != FIXED {
+                w = w.max(va.abs_diff(vb));
+            }
+        };
+        for s in &self.springs {
+            pair(s.a, s.b);
+        }
+        for c in &self.contacts {
+            pair(c.p, c.q);
+        }
+        w
+    }
+
+    /// Sets the spacer interference (m) of a double nut.
+    pub fn set_spacer(&mut self, delta: f64) {
+        self.spacer_interference = delta;
+        match self.spacer {
+            Some(s) => self.springs[s].rest = delta,
+            None => {
+                for &nd in &self.half_b_nut {
+                    self.node_off[nd] = delta;
+                }
+            }
+        }
+    }
+
+    /// Net axial force of the second nut half's roller-nut contacts (N) in a solution: the
+    /// internal force of a double nut at zero load.
+    pub fn half_b_force(&self, sol: &solve::Solution) -> f64 {
+        let n = self.spec.threads;
+        let split = self.spec.split();
+        (0..self.spec.rollers)
+            .map(|k| (split..n).map(|i| sol.nut_force[k * n + i]).sum::<f64>())
+            .sum()
+    }
+
+    /// Fits the spacer interference so that the internal force at zero load is the preload.
+    fn fit_spacer(&mut self) -> Result<()> {
+        let p = self.spec.preload;
+        if p <= 0.0 {
+            self.set_spacer(0.0);
+            return Ok(());
+        }
+        // Rigid estimate: each half's interface pair at the per-thread load of one half, both
+        // halves' chains and the spacer.
+        let nh = (self.spec.threads - self.spec.split()).max(1) as f64;
+        let q = p / (self.spec.rollers as f64 * nh);
+        let est = 2.0 * (self.spec.law_screw.approach(q) + self.spec.law_nut.approach(q));
+        let mut lo = 0.0;
+        let mut hi = est;
+        let mut start: Option<Vec<f64>> = None;
+        let force_at = |net: &mut Network, d: f64, start: &mut Option<Vec<f64>>| {
+            net.set_spacer(d);
+            let sol = solve::solve(net, 0.0, start.as_deref())?;
+            let f = net.half_b_force(&sol);
+            *start = Some(sol.u.clone());
+            Ok::<f64, Error>(f)
+        };
+        for _ in 0..60 {
+            if force_at(self, hi, &mut start)? >= p {
+                break;
+            }
+            lo = hi;
+            hi *= 2.0;
+        }
+        // Safeguarded secant (regula falsi, Illinois) on the monotone internal force.
+        let (mut flo, mut fhi) = (-p, force_at(self, hi, &mut start)? - p);
+        if fhi < 0.0 {
+            return Err(Error::Statics(
+                "double nut: no spacer interference reaches the preload".into(),
+            ));
+        }
+        let mut side = 0;
+        let mut x = hi;
+        for _ in 0..200 {
+            x = if fhi != flo {
+                hi - fhi * (hi - lo) / (fhi - flo)
+            } else {
+                0.5 * (lo + hi)
+            };
+            if !(x > lo && x < hi) {
+                x = 0.5 * (lo + hi);
+            }
+            let fx = force_at(self, x, &mut start)? - p;
+            if fx.abs() <= 1e-12 * p || (hi - lo) <= 1e-15 * hi {
+                break;
+            }
+            if fx > 0.0 {
+                hi = x;
+                fhi = fx;
+                if side == 1 {
+                    flo *= 0.5;
+                }
+                side = 1;
+            } else {
+                lo = x;
+                flo = fx;
+                if side == -1 {
+                    fhi *= 0.5;
+                }
+                side = -1;
+            }
+        }
+        self.set_spacer(x);
+        Ok(())
+    }
+
+    /// The network of a resolved parameter set with the machining errors `errors`; `rollers`
+    /// restricts it to one roller position (its errors, the screw and nut sections shared by
+    /// N) for the per-roller condensation, `None` builds all rollers.
+    pub fn from_params(p: &Params, errors: &MachiningErrors, roller: Option<usize>) -> Result<Network> {
+        let inp = &p.inputs;
+        let (n, nr_all) = (p.threads(), p.rollers());
+        let rigid = inp.load_sharing == LoadSharing::Uniform;
+        let double_nut = inp.preload > 0.0 && inp.preload_method == PreloadMethod::DoubleNut;
+        let (ct_s, ct_n) = if rigid {
+            (0.0, 0.0)
+        } else {
+            (p.tooth_screw, p.tooth_nut)
+        };
+        let law_screw = ContactLaw {
+            k: p.k_screw,
+            c: ct_s,
+        };
+        let law_nut = ContactLaw { k: p.k_nut, c: ct_n };
+        let nrf = nr_all as f64;
+        // Base gap: clearance, or the interference that gives each flank P/(N n) (with the
+        // tooth compliance in series), or zero for the double nut (its spacer preloads).
+        let base = |law: &ContactLaw| -> f64 {
+            if inp.preload > 0.0 {
+                if double_nut {
+                    0.0
+                } else {
+                    -law.approach(inp.preload / (nrf * n as f64))
+                }
+            } else {
+                inp.clearance
+            }
+        };
+        let (bs, bn) = (base(&law_screw), base(&law_nut));
+        let ks: Vec<usize> = match roller {
+            Some(k) => vec![k],
+            None => (0..nr_all).collect(),
+        };
+        let mut gaps_screw = Vec::with_capacity(ks.len() * n);
+        let mut gaps_nut = Vec::with_capacity(ks.len() * n);
+        for &k in &ks {
+            for i in 0..n {
+                gaps_screw.push(bs + errors.screw[k * n + i]);
+                gaps_nut.push(bn + errors.nut[k * n + i]);
+            }
+        }
+        let share = if roller.is_some() { 1.0 / nrf } else { 1.0 };
+        let e = inp.youngs_modulus;
+        let seg = |a: f64| e * a / inp.pitch;
+        Network::build(Spec {
+            threads: n,
+            rollers: ks.len(),
+            pitch: inp.pitch,
+            rigid,
+            stiff: Stiffnesses {
+                screw: seg(p.area_screw_m2) * share,
+                nut: seg(p.area_nut_m2) * share,
+                roller: seg(p.area_roller_m2),
+                spacer: seg(p.area_nut_m2) * share,
+            },
+            mounting: inp.mounting,
+            double_nut,
+            law_screw,
+            law_nut,
+            gaps_screw,
+            gaps_nut,
+            preload: if double_nut {
+                inp.preload * share
+            } else {
+                0.0
+            },
+        })
+    }
+
+    /// Position of node `nd` (m) at variables `u`.
+    #[inline]
+    pub(crate) fn x(&self, u: &[f64], nd: usize) -> f64 {
+        let v = self.node_var[nd];
+        self.node_off[nd] + if v == FIXED { 0.0 } else { u[v] }
+    }
+
+    /// Number of unknowns.
+    pub fn unknowns(&self) -> usize {
+        self.nvar
+    }
+}
+
+/// The axial load of one thread contact pair in a [`Loads`] answer.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct ThreadLoad {
+    /// Roller index k (0-based).
+    pub roller: usize,
+    /// Thread index i (0-based, 0 at the nut's load end).
+    pub thread: usize,
+    /// Axial position from the nut's load end i p (m).
+    pub z: f64,
+    /// Net axial force of the screw-roller contact (N), positive along the external load.
+    pub screw_force: f64,
+    /// Net axial force of the roller-nut contact (N), positive along the external load.
+    pub nut_force: f64,
+}
+
+/// The thread-resolved loads at one external load.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Loads {
+    /// External axial load F_a (N).
+    pub load: f64,
+    /// Every thread contact pair.
+    pub threads: Vec<ThreadLoad>,
+    /// Most loaded screw-roller contact over the mean (|Q| over mean |Q|).
+    pub load_factor_screw: f64,
+    /// Most loaded roller-nut contact over the mean.
+    pub load_factor_nut: f64,
+    /// Network stiffness dF/dD, D the nut's load-end displacement relative to the screw
+    /// support (N/m).
+    pub network_stiffness: f64,
+    /// Static axial stiffness dF_a/dx with the torsion and compression path in series (N/m).
+    pub static_stiffness: f64,
+    /// Network deflection D (m).
+    pub deflection: f64,
+    /// Largest flank penetration over every thread (m).
+    pub max_penetration: f64,
+}
+
+/// Most loaded over mean |Q| of a set of contact forces.
+pub fn load_factor(forces: &[f64]) -> f64 {
+    let mean = forces.iter().map(|f| f.abs()).sum::<f64>() / forces.len().max(1) as f64;
+    let max = forces.iter().fold(0.0f64, |m, f| m.max(f.abs()));
+    if mean > 0.0 {
+        max / mean
+    } else {
+        f64::NAN
+    }
+}
+
+/// Series static stiffness (N/m) of a network stiffness `k_net` with the model's compression
+/// path K2 and torsion K1 through the lead: 1/k = 1/k_net + 1/K2 + (L/2pi)^2 / K1.
+pub fn with_screw_path(p: &Params, k_net: f64) -> f64 {
+    let lpr = p.lead_m / (2.0 * std::f64::consts::PI);
+    1.0 / (1.0 / k_net + 1.0 / p.k2_eff + lpr * lpr / p.k1)
+}
+
+/// The `loads` analysis: the full network of `p` (machining errors of stream 0) under the
+/// external load `load_n` (N).
+pub fn loads(p: &Params, load_n: f64) -> Result<Loads> {
+    if !load_n.is_finite() {
+        return Err(Error::bad("--load", "not finite"));
+    }
+    let inp = &p.inputs;
+    let errors = MachiningErrors::draw(inp.seed, 0, inp.sd, p.rollers(), p.threads());
+    let net = Network::from_params(p, &errors, None)?;
+    let sol = solve::solve(&net, load_n, None)?;
+    let k_net = solve::stiffness(&net, &sol)?;
+    let n = p.threads();
+    let mut threads = Vec::with_capacity(n * p.rollers());
+    for k in 0..p.rollers() {
+        for i in 0..n {
+            threads.push(ThreadLoad {
+                roller: k,
+                thread: i,
+                z: i as f64 * inp.pitch,
+                screw_force: sol.screw_force[k * n + i],
+                nut_force: sol.nut_force[k * n + i],
+            });
+        }
+    }
+    Ok(Loads {
+        load: load_n,
+        threads,
+        load_factor_screw: load_factor(&sol.screw_force),
+        load_factor_nut: load_factor(&sol.nut_force),
+        network_stiffness: k_net,
+        static_stiffness: with_screw_path(p, k_net),
+        deflection: sol.deflection,
+        max_penetration: sol.max_penetration,
+    })
+}

@@ -1,0 +1,357 @@
+//! Statics of the thread network: Newton's method on the total potential with a backtracking
+//! (Armijo) line search and a Levenberg shift, on a banded Cholesky factorisation.
+//!
+//! The potential Pi(u) = sum springs k e^2/2 + sum flanks U(d) - F x_load is convex (each term
+//! is a convex function of a linear map of u), so a Newton step on its Hessian is a descent
+//! direction, and Armijo backtracking gives global convergence to the minimiser; near it the
+//! steps are full and convergence is quadratic wherever the Hessian is non-singular (every
+//! body in contact). Flat directions (a body all of whose contacts sit inside their gaps) get
+//! the Levenberg shift mu I: the step is then zero along them, so such a body stays where the
+//! start put it, centred in its gaps (the documented rule, A26). Convergence is on the force
+//! residual: every node's out-of-balance force below 1e-12 of the load scale.
+
+use super::{Network, FIXED};
+use crate::error::{Error, Result};
+
+/// A solved network.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Solution {
+    /// The unknowns (m).
+    pub u: Vec<f64>,
+    /// External load F (N).
+    pub load: f64,
+    /// Net screw-roller contact forces (N), `[k * n + i]`, positive along the load.
+    pub screw_force: Vec<f64>,
+    /// Net roller-nut contact forces (N), `[k * n + i]`.
+    pub nut_force: Vec<f64>,
+    /// Sum of both flanks' loads of each screw-roller contact (N).
+    pub screw_elastic: Vec<f64>,
+    /// Sum of both flanks' loads of each roller-nut contact (N).
+    pub nut_elastic: Vec<f64>,
+    /// Displacement of the load node N_0 relative to the screw support D (m).
+    pub deflection: f64,
+    /// Largest flank penetration (m).
+    pub max_penetration: f64,
+    /// Total potential at the solution (J).
+    pub energy: f64,
+    /// Newton iterations used.
+    pub iterations: usize,
+}
+
+/// Energy, gradient and (optionally) the banded Hessian at `u` under load `f`.
+pub(crate) fn assemble(
+    net: &Network,
+    u: &[f64],
+    f: f64,
+    grad: &mut [f64],
+    hess: Option<&mut [f64]>,
+) -> f64 {
+    let w1 = net.band + 1;
+    grad.iter_mut().for_each(|g| *g = 0.0);
+    let mut hess = hess;
+    if let Some(h) = hess.as_deref_mut() {
+        h.iter_mut().for_each(|x| *x = 0.0);
+    }
+    let mut energy = 0.0;
+    let add = |hess: &mut Option<&mut [f64]>, a: usize, b: usize, k: f64| {
+        let (va, vb) = (net.node_var[a], net.node_var[b]);
+        if let Some(h) = hess.as_deref_mut() {
+            if va != FIXED {
+                h[va * w1] += k;
+            }
+            if vb != FIXED {
+                h[vb * w1] += k;
+            }
+            if va != FIXED && vb != FIXED && va != vb {
+                let (i, j) = if va < vb { (va, vb) } else { (vb, va) };
+                h[i * w1 + (j - i)] -= k;
+            } else if va != FIXED && va == vb {
+                // Both ends on one rigid body: the relative terms cancel.
+                h[va * w1] -= 2.0 * k;
+            }
+        }
+    };
+    for s in &net.springs {
+        let e = net.x(u, s.b) - net.x(u, s.a) - s.rest;
+        energy += 0.5 * s.k * e * e;
+        let (va, vb) = (net.node_var[s.a], net.node_var[s.b]);
+        if vb != FIXED {
+            grad[vb] += s.k * e;
+        }
+        if va != FIXED {
+            grad[va] -= s.k * e;
+        }
+        add(&mut hess, s.a, s.b, s.k);
+    }
+    for c in &net.contacts {
+        let a = net.x(u, c.p) - net.x(u, c.q);
+        let (qp, tp) = c.law.load(a - c.gap);
+        let (qm, tm) = c.law.load(-a - c.gap);
+        energy += c.law.energy(a - c.gap) + c.law.energy(-a - c.gap);
+        let net_q = qp - qm;
+        let (vp, vq) = (net.node_var[c.p], net.node_var[c.q]);
+        if vp != FIXED {
+            grad[vp] += net_q;
+        }
+        if vq != FIXED {
+            grad[vq] -= net_q;
+        }
+        add(&mut hess, c.p, c.q, tp + tm);
+    }
+    let ln = super::node_nut(net.spec.threads, 0);
+    let vl = net.node_var[ln];
+    energy -= f * net.x(u, ln);
+    if vl != FIXED {
+        grad[vl] -= f;
+    }
+    energy
+}
+
+/// In-place banded Cholesky H = U^T U of a symmetric positive definite matrix stored as rows of
+/// the upper band (`w1` = half-bandwidth + 1 entries per row); false when not positive definite.
+pub(crate) fn band_cholesky(h: &mut [f64], m: usize, w1: usize) -> bool {
+    for i in 0..m {
+        let jmax = (i + w1).min(m);
+        for j in i..jmax {
+            let mut s = h[i * w1 + (j - i)];
+            let kmin = j.saturating_sub(w1 - 1);
+            for k in kmin..i {
+                s -= h[k * w1 + (i - k)] * h[k * w1 + (j - k)];
+            }
+            if j == i {
+                if s <= 0.0 || !s.is_finite() {
+                    return false;
+                }
+                h[i * w1] = s.sqrt();
+            } else {
+                h[i * w1 + (j - i)] = s / h[i * w1];
+            }
+        }
+    }
+    true
+}
+
+/// Solves U^T U x = b in place with the factor of [`band_cholesky`].
+pub(crate) fn band_solve(h: &[f64], m: usize, w1: usize, b: &mut [f64]) {
+    for i in 0..m {
+        let mut s = b[i];
+        let kmin = i.saturating_sub(w1 - 1);
+        for k in kmin..i {
+            s -= h[k * w1 + (i - k)] * b[k];
+        }
+        b[i] = s / h[i * w1];
+    }
+    for i in (0..m).rev() {
+        let mut s = b[i];
+        for j in (i + 1)..(i + w1).min(m) {
+            s -= h[i * w1 + (j - i)] * b[j];
+        }
+        b[i] = s / h[i * w1];
+    }
+}
+
+/// Factorises the Hessian at `u` with the smallest Levenberg shift that makes it positive
+/// definite (starting at 1e-12 of its largest diagonal).
+fn factor(net: &Network, h: &mut Vec<f64>, raw: &[f64]) -> Result<()> {
+    let m = net.nvar;
+    let w1 = net.band + 1;
+    let dmax = (0..m).map(|i| raw[i * w1]).fold(0.0f64, f64::max).max(1.0);
+    let mut mu = 1e-12 * dmax;
+    for _ in 0..40 {
+        h.clear();
+        h.extend_from_slice(raw);
+        for i in 0..m {
+            h[i * w1] += mu;
+        }
+        if band_cholesky(h, m, w1) {
+            return Ok(());
+        }
+        mu *= 100.0;
+    }
+    Err(Error::Statics(
+        "thread network: the Hessian stays singular".into(),
+    ))
+}
+
+/// A start: every contact at the penetration of the mean thread load, bodies otherwise rigid.
+fn start(net: &Network, f: f64) -> Vec<f64> {
+    let (n, nr) = (net.spec.threads, net.spec.rollers);
+    let mut u = vec![0.0; net.nvar];
+    let q = f / (n * nr).max(1) as f64;
+    let signed = |law: &super::ContactLaw, gap: f64| -> f64 {
+        if q > 0.0 {
+            gap.max(0.0) + law.approach(q)
+        } else if q < 0.0 {
+            -(gap.max(0.0) + law.approach(-q))
+        } else {
+            0.0
+        }
+    };
+    let nominal = |g: &[f64]| g.iter().sum::<f64>() / g.len().max(1) as f64;
+    let a_sr = signed(&net.spec.law_screw, nominal(&net.spec.gaps_screw));
+    let a_rn = signed(&net.spec.law_nut, nominal(&net.spec.gaps_nut));
+    for i in 0..n {
+        for k in 0..nr {
+            let v = net.node_var[super::node_roller(n, k, i)];
+            if v != FIXED {
+                u[v] = a_sr;
+            }
+        }
+        let v = net.node_var[super::node_nut(n, i)];
+        if v != FIXED {
+            u[v] = a_sr + a_rn;
+        }
+    }
+    u
+}
+
+/// The equilibrium of `net` under external load `f` (N), from `start` (a previous solution's
+/// unknowns) or from the mean-load estimate.
+pub fn solve(net: &Network, f: f64, start_u: Option<&[f64]>) -> Result<Solution> {
+    if !f.is_finite() {
+        return Err(Error::bad("load", "not finite"));
+    }
+    let m = net.nvar;
+    let w1 = net.band + 1;
+    let mut u = match start_u {
+        Some(s) if s.len() == m => s.to_vec(),
+        _ => start(net, f),
+    };
+    let scale = f.abs().max(net.spec.preload).max(1.0);
+    let tol = 1e-12 * scale;
+    let mut g = vec![0.0; m];
+    let mut g2 = vec![0.0; m];
+    let mut raw = vec![0.0; m * w1];
+    let mut h = Vec::with_capacity(m * w1);
+    let mut step = vec![0.0; m];
+    let mut trial = vec![0.0; m];
+    let mut iterations = 0;
+    let mut energy = assemble(net, &u, f, &mut g, Some(&mut raw));
+    for it in 0..300 {
+        iterations = it;
+        let res = g.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+        if res <= tol {
+            break;
+        }
+        factor(net, &mut h, &raw)?;
+        step.iter_mut().zip(&g).for_each(|(s, gi)| *s = -gi);
+        band_solve(&h, m, w1, &mut step);
+        let slope: f64 = step.iter().zip(&g).map(|(s, gi)| s * gi).sum();
+        let mut alpha = 1.0;
+        let mut accepted = false;
+        for _ in 0..60 {
+            trial
+                .iter_mut()
+                .zip(u.iter().zip(&step))
+                .for_each(|(t, (ui, si))| *t = ui + alpha * si);
+            let e = assemble(net, &trial, f, &mut g2, None);
+            let res2 = g2.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+            // Armijo, or (near the minimum, where the energy no longer resolves the decrease)
+            // a smaller force residual.
+            if e <= energy + 1e-4 * alpha * slope
+                || (e <= energy + 1e-12 * energy.abs().max(1e-300) && res2 < res)
+            {
+                accepted = true;
+                break;
+            }
+            alpha *= 0.5;
+        }
+        if !accepted {
+            return Err(Error::Statics(format!(
+                "thread network: the line search stalled at a force residual of {res:.3e} N"
+            )));
+        }
+        std::mem::swap(&mut u, &mut trial);
+        energy = assemble(net, &u, f, &mut g, Some(&mut raw));
+        if it == 299 {
+            let res = g.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+            if res > 1e-9 * scale {
+                return Err(Error::Statics(format!(
+                    "thread network: no convergence (force residual {res:.3e} N)"
+                )));
+            }
+        }
+    }
+    Ok(finish(net, u, f, energy, iterations))
+}
+
+fn finish(net: &Network, u: Vec<f64>, f: f64, energy: f64, iterations: usize) -> Solution {
+    let (n, nr) = (net.spec.threads, net.spec.rollers);
+    let mut screw_force = vec![0.0; n * nr];
+    let mut nut_force = vec![0.0; n * nr];
+    let mut screw_elastic = vec![0.0; n * nr];
+    let mut nut_elastic = vec![0.0; n * nr];
+    let mut pen: f64 = 0.0;
+    for (j, c) in net.contacts.iter().enumerate() {
+        let a = net.x(&u, c.p) - net.x(&u, c.q);
+        let (qp, _) = c.law.load(a - c.gap);
+        let (qm, _) = c.law.load(-a - c.gap);
+        pen = pen.max(a - c.gap).max(-a - c.gap);
+        // Contacts are pushed per roller and thread as (screw, nut) pairs.
+        let idx = j / 2;
+        if j % 2 == 0 {
+            screw_force[idx] = qp - qm;
+            screw_elastic[idx] = qp + qm;
+        } else {
+            nut_force[idx] = qp - qm;
+            nut_elastic[idx] = qp + qm;
+        }
+    }
+    let attach = match net.spec.mounting {
+        crate::params::Mounting::SameEnd => 0,
+        crate::params::Mounting::OppositeEnds => n - 1,
+    };
+    let deflection = net.x(&u, super::node_nut(n, 0)) - net.x(&u, super::node_screw(n, attach));
+    Solution {
+        u,
+        load: f,
+        screw_force,
+        nut_force,
+        screw_elastic,
+        nut_elastic,
+        deflection,
+        max_penetration: pen.max(0.0),
+        energy,
+        iterations,
+    }
+}
+
+/// Tangent network stiffness dF/dD at a solution (N/m), D the load node's displacement.
+pub fn stiffness(net: &Network, sol: &Solution) -> Result<f64> {
+    let d = sensitivity(net, sol)?;
+    let ln = super::node_nut(net.spec.threads, 0);
+    let v = net.node_var[ln];
+    let dd = if v == FIXED { 0.0 } else { d[v] };
+    if dd > 0.0 && dd.is_finite() {
+        Ok(1.0 / dd)
+    } else {
+        Err(Error::NoStiffness(
+            "no thread is in contact (clearance with no load and no preload): the static stiffness is zero".into(),
+        ))
+    }
+}
+
+/// du/dF at a solution: the Hessian solved against the load vector (m/N per unknown).
+pub fn sensitivity(net: &Network, sol: &Solution) -> Result<Vec<f64>> {
+    let m = net.nvar;
+    let w1 = net.band + 1;
+    let mut g = vec![0.0; m];
+    let mut raw = vec![0.0; m * w1];
+    assemble(net, &sol.u, sol.load, &mut g, Some(&mut raw));
+    let mut h = Vec::with_capacity(m * w1);
+    factor(net, &mut h, &raw)?;
+    let mut b = vec![0.0; m];
+    let ln = super::node_nut(net.spec.threads, 0);
+    let v = net.node_var[ln];
+    if v != FIXED {
+        b[v] = 1.0;
+    }
+    band_solve(&h, m, w1, &mut b);
+    Ok(b)
+}
+
+/// Total potential (J) of `net` at unknowns `u` under load `f` (N).
+pub fn energy(net: &Network, u: &[f64], f: f64) -> f64 {
+    let mut g = vec![0.0; net.nvar];
+    assemble(net, u, f, &mut g, None)
+}
