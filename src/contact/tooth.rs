@@ -60,11 +60,21 @@ impl ToothCompliance {
 /// The closed-form bending integral int_0^h y^2 / t(y)^3 dy for t(y) = t0 (1 + kappa y) (m^0).
 pub fn bending_integral(t0: f64, t_root: f64, h: f64) -> f64 {
     let u = t_root / t0;
-    if (u - 1.0).abs() < 1e-6 {
-        // Nearly uniform tooth: h^3 / (3 t0^3) (1 - (9/4)(u - 1)) to first order in the taper.
-        return h.powi(3) / (3.0 * t0.powi(3)) * (1.0 - 2.25 * (u - 1.0));
+    let x = u - 1.0;
+    if x.abs() < 0.1 {
+        // The bracket cancels to O(x^3) for a nearly uniform tooth: its series
+        // sum_k c_k x^k, c_k = (-1)^k ((3 - k)/2 - 1/k), k >= 3, divided by kappa^3 = (x/h)^3.
+        let mut sum = 0.0;
+        let mut xp = 1.0;
+        for k in 3..80 {
+            let kf = k as f64;
+            let sign = if k % 2 == 0 { 1.0 } else { -1.0 };
+            sum += sign * ((3.0 - kf) / 2.0 - 1.0 / kf) * xp;
+            xp *= x;
+        }
+        return sum * h.powi(3) / t0.powi(3);
     }
-    let kappa = (u - 1.0) / h;
+    let kappa = x / h;
     (u.ln() + 2.0 / u - 0.5 / (u * u) - 1.5) / (t0.powi(3) * kappa.powi(3))
 }
 

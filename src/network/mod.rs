@@ -143,6 +143,11 @@ pub struct Spec {
     pub preload: f64,
 }
 
+/// Thread clearance per flank of a double nut (m): the spacer takes it up on the loaded flanks,
+/// the unloaded flanks keep it (A25). The paper's clearance b; its value does not matter while it
+/// exceeds the contacts' elastic swing.
+pub const DOUBLE_NUT_CLEARANCE: f64 = 20e-6;
+
 /// Sentinel of a node held at zero.
 pub(crate) const FIXED: usize = usize::MAX;
 
@@ -391,7 +396,9 @@ impl Network {
         // halves' chains and the spacer.
         let nh = (self.spec.threads - self.spec.split()).max(1) as f64;
         let q = p / (self.spec.rollers as f64 * nh);
-        let est = 2.0 * (self.spec.law_screw.approach(q) + self.spec.law_nut.approach(q));
+        let mean = |g: &[f64]| g.iter().sum::<f64>() / g.len().max(1) as f64;
+        let gaps = mean(&self.spec.gaps_screw).max(0.0) + mean(&self.spec.gaps_nut).max(0.0);
+        let est = 2.0 * (gaps + self.spec.law_screw.approach(q) + self.spec.law_nut.approach(q));
         let mut lo = 0.0;
         let mut hi = est;
         let mut start: Option<Vec<f64>> = None;
@@ -475,7 +482,7 @@ impl Network {
         let base = |law: &ContactLaw| -> f64 {
             if inp.preload > 0.0 {
                 if double_nut {
-                    0.0
+                    DOUBLE_NUT_CLEARANCE
                 } else {
                     -law.approach(inp.preload / (nrf * n as f64))
                 }

@@ -107,6 +107,16 @@ pub(crate) fn assemble(
     energy
 }
 
+/// The force residual that round-off alone leaves (N): a spring of stiffness k between nodes at
+/// x_a, x_b computes its force from a difference carrying an error of about eps (|x_a| + |x_b|).
+fn noise_floor(net: &Network, u: &[f64]) -> f64 {
+    let mut worst: f64 = 0.0;
+    for s in &net.springs {
+        worst = worst.max(s.k * (net.x(u, s.a).abs() + net.x(u, s.b).abs() + s.rest.abs()));
+    }
+    16.0 * f64::EPSILON * worst
+}
+
 /// In-place banded Cholesky H = U^T U of a symmetric positive definite matrix stored as rows of
 /// the upper band (`w1` = half-bandwidth + 1 entries per row); false when not positive definite.
 pub(crate) fn band_cholesky(h: &mut [f64], m: usize, w1: usize) -> bool {
@@ -230,7 +240,7 @@ pub fn solve(net: &Network, f: f64, start_u: Option<&[f64]>) -> Result<Solution>
     for it in 0..300 {
         iterations = it;
         let res = g.iter().fold(0.0f64, |a, x| a.max(x.abs()));
-        if res <= tol {
+        if res <= tol.max(noise_floor(net, &u)).min(1e-9 * scale) {
             break;
         }
         factor(net, &mut h, &raw)?;
@@ -262,7 +272,17 @@ pub fn solve(net: &Network, f: f64, start_u: Option<&[f64]>) -> Result<Solution>
             )));
         }
         std::mem::swap(&mut u, &mut trial);
+        // Round-off floor: a full step that no longer moves any unknown beyond a few ulps.
+        let umax = u.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+        let smax = step.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+        let floor = alpha == 1.0 && smax <= 64.0 * f64::EPSILON * umax;
         energy = assemble(net, &u, f, &mut g, Some(&mut raw));
+        if floor {
+            let res = g.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+            if res <= 1e-9 * scale {
+                break;
+            }
+        }
         if it == 299 {
             let res = g.iter().fold(0.0f64, |a, x| a.max(x.abs()));
             if res > 1e-9 * scale {
