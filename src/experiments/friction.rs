@@ -78,10 +78,7 @@ pub fn run(
     let normal_per_roller = (0..model.rollers)
         .map(|k| {
             let [zs, _, _, _] = model.contact_displacements(&eq.y, &src, k);
-            model
-                .screw_law
-                .force(model.roller_gaps_screw(k), zs, 0.0)
-                .elastic_sum
+            model.screw_contact(k, zs, 0.0).elastic_sum
         })
         .sum::<f64>()
         / model.rollers as f64

@@ -53,6 +53,15 @@ fn kink_distance(model: &Model, y: &[f64], src: &Sources) -> f64 {
     let mut d = f64::INFINITY;
     for k in 0..model.rollers {
         let [zs, _, zn, _] = model.contact_displacements(y, src, k);
+        if let Some(c) = &model.condensed {
+            // The condensed laws are C1 between their nodes; their kinks are the gap's edges.
+            for (t, z) in [(&c[k].screw, zs), (&c[k].nut, zn)] {
+                if let Some(j) = t.gap_after {
+                    d = d.min((z - t.delta[j]).abs()).min((z - t.delta[j + 1]).abs());
+                }
+            }
+            continue;
+        }
         for (gaps, z, ramp) in [
             (model.roller_gaps_screw(k), zs, model.screw_law.ramp_m),
             (model.roller_gaps_nut(k), zn, model.nut_law.ramp_m),

@@ -17,6 +17,8 @@ use crate::contact::errors::MachiningErrors;
 use crate::contact::flank::FlankLaw;
 use crate::friction::lugre::LuGre;
 use crate::friction::rolling::regularised_sign;
+use crate::network::condense::RollerLaw;
+use crate::contact::flank::ThreadSetForce;
 use crate::params::Params;
 use drive::Sources;
 use region_a::ScrewRotation;
@@ -112,6 +114,11 @@ pub struct Model {
     pub normal_per_axial_nut: f64,
     /// Friction, when on.
     pub friction: Option<FrictionConsts>,
+    /// Condensed thread-network laws of each roller (elastic load sharing, or a double nut),
+    /// replacing the per-thread rigid-body law; `None` for the paper's uniform model.
+    pub condensed: Option<std::sync::Arc<Vec<RollerLaw>>>,
+    /// Why the condensed laws could not be built (statics then fails with this reason).
+    pub condense_error: Option<String>,
 }
 
 /// Aggregates computed alongside the derivatives.
@@ -167,7 +174,19 @@ impl Model {
             lever_nut: kin.rolling_lever_nut(inp.d_n / 2.0, inp.slide_roll),
         });
         let sa = inp.contact_angle.sin();
+        let needs_network = inp.load_sharing == crate::params::LoadSharing::Elastic
+            || (inp.preload > 0.0 && inp.preload_method == crate::params::PreloadMethod::DoubleNut);
+        let (condensed, condense_error) = if needs_network {
+            match crate::network::condense::roller_laws(params, errors) {
+                Ok(l) => (Some(std::sync::Arc::new(l)), None),
+                Err(e) => (None, Some(e.to_string())),
+            }
+        } else {
+            (None, None)
+        };
         Model {
+            condensed,
+            condense_error,
             rollers: nr,
             threads: nt,
             lead_per_rad: kin.lead_per_rad(),
@@ -230,6 +249,68 @@ impl Model {
         &self.gaps_nut[k * self.threads..(k + 1) * self.threads]
     }
 
+    /// Screw-roller force of roller `k` at displacement `z` (m) and rate `zd` (m/s).
+    #[inline]
+    pub fn screw_contact(&self, k: usize, z: f64, zd: f64) -> ThreadSetForce {
+        match &self.condensed {
+            Some(c) => c[k].screw.force(z, zd),
+            None => self.screw_law.force(self.roller_gaps_screw(k), z, zd),
+        }
+    }
+
+    /// Roller-nut force of roller `k` at displacement `z` (m) and rate `zd` (m/s).
+    #[inline]
+    pub fn nut_contact(&self, k: usize, z: f64, zd: f64) -> ThreadSetForce {
+        match &self.condensed {
+            Some(c) => c[k].nut.force(z, zd),
+            None => self.nut_law.force(self.roller_gaps_nut(k), z, zd),
+        }
+    }
+
+    /// Elastic screw-roller force (N) and tangent (N/m) of roller `k` at `z` (m).
+    #[inline]
+    pub fn screw_elastic(&self, k: usize, z: f64) -> (f64, f64) {
+        match &self.condensed {
+            Some(c) => c[k].screw.elastic_force_and_stiffness(z),
+            None => self
+                .screw_law
+                .elastic_force_and_stiffness(self.roller_gaps_screw(k), z),
+        }
+    }
+
+    /// Elastic roller-nut force (N) and tangent (N/m) of roller `k` at `z` (m).
+    #[inline]
+    pub fn nut_elastic(&self, k: usize, z: f64) -> (f64, f64) {
+        match &self.condensed {
+            Some(c) => c[k].nut.elastic_force_and_stiffness(z),
+            None => self
+                .nut_law
+                .elastic_force_and_stiffness(self.roller_gaps_nut(k), z),
+        }
+    }
+
+    /// Largest flank penetration (m) of roller `k` at contact displacements `zs`, `zn` (m).
+    pub fn max_penetration(&self, k: usize, zs: f64, zn: f64) -> f64 {
+        match &self.condensed {
+            Some(c) => c[k]
+                .screw
+                .max_penetration(zs)
+                .max(c[k].nut.max_penetration(zn)),
+            None => FlankLaw::max_penetration(self.roller_gaps_screw(k), zs)
+                .max(FlankLaw::max_penetration(self.roller_gaps_nut(k), zn)),
+        }
+    }
+
+    /// Whether the contacts carry an internal preload at zero load.
+    pub fn preloaded(&self) -> bool {
+        match &self.condensed {
+            Some(_) => self.params.inputs.preload > 0.0,
+            None => {
+                self.gaps_screw.iter().any(|&g| g < 0.0) && self.gaps_nut.iter().any(|&g| g < 0.0)
+            }
+        }
+    }
+
     /// Contact displacements (z'_k, dz'_k/dt, z_k, dz_k/dt) of roller `k` (m, m/s).
     #[inline]
     pub fn contact_displacements(&self, y: &[f64], src: &Sources, k: usize) -> [f64; 4] {
@@ -275,8 +356,8 @@ impl Model {
             let (zs, zsd) =
                 region_b::displacement(y[state::U_S], v_s, theta_s, omega_s, lpr, u_r, v_r);
             let (zn, znd) = region_d::displacement(u_r, v_r, y[state::U_N], v_n);
-            let fs = self.screw_law.force(self.roller_gaps_screw(k), zs, zsd);
-            let fnut = self.nut_law.force(self.roller_gaps_nut(k), zn, znd);
+            let fs = self.screw_contact(k, zs, zsd);
+            let fnut = self.nut_contact(k, zn, znd);
             dy[state::u_r(k)] = v_r;
             dy[state::p_r(k)] = region_c::momentum_rate(fs.axial, fnut.axial);
             aux.sum_screw += fs.axial;
@@ -341,17 +422,31 @@ impl Model {
         for k in 0..self.rollers {
             let [zs, _, zn, _] = self.contact_displacements(y, src, k);
             let p = y[state::p_r(k)];
-            e += 0.5 * p * p / self.m_r
-                + self.screw_law.potential(self.roller_gaps_screw(k), zs)
-                + self.nut_law.potential(self.roller_gaps_nut(k), zn);
+            e += 0.5 * p * p / self.m_r;
+            e += match &self.condensed {
+                Some(c) => c[k].screw.potential(zs) + c[k].nut.potential(zn),
+                None => {
+                    self.screw_law.potential(self.roller_gaps_screw(k), zs)
+                        + self.nut_law.potential(self.roller_gaps_nut(k), zn)
+                }
+            };
         }
         e
     }
 
     /// Per-thread elastic axial loads (N) of roller `k` on (screw, nut) at state `y`: the load
-    /// sharing over threads, in the order of the sorted gaps.
+    /// sharing over threads, in the order of the sorted gaps (the rigid-body law; with condensed
+    /// network laws each thread gets the roller's mean share, the thread-resolved loads being
+    /// those of `network::loads`).
     pub fn thread_loads(&self, y: &[f64], src: &Sources, k: usize) -> (Vec<f64>, Vec<f64>) {
         let [zs, _, zn, _] = self.contact_displacements(y, src, k);
+        if self.condensed.is_some() {
+            let n = self.threads as f64;
+            return (
+                vec![self.screw_elastic(k, zs).0 / n; self.threads],
+                vec![self.nut_elastic(k, zn).0 / n; self.threads],
+            );
+        }
         let one = |law: &FlankLaw, gaps: &[f64], z: f64| -> Vec<f64> {
             gaps.iter()
                 .map(|&e| law.elastic_force_and_stiffness(&[e], z).0)

@@ -1,1 +1,420 @@
-//! Per-roller condensation of the thread network into interface laws for the dynamic model.
+//! Per-roller condensation of the thread network into interface laws for the dynamic model
+//! (docs/model.md assumption A27).
+//!
+//! The threaded zone's body modes (segments of a few grams between stiffnesses of 1e10 N/m, tens
+//! of kHz and up) lie far above the assembly modes, so the 21-state model treats the network as
+//! quasi-static. For each roller position k the network of that roller alone (its own machining
+//! errors, the screw and nut sections shared by N; a double nut's two rollers of position k as
+//! one pair) is solved over a ladder of loads f; its two interface deflections
+//! delta_SR(f) = mean roller node - screw support and delta_RN(f) = nut load node - mean roller
+//! node, with their tangents from the network's Hessian, give the tabulated laws
+//! F_SRk(z'_k) and F_RNk(z_k) (monotone cubic Hermite in delta). In series with the screw path
+//! they reproduce the network's statics and static stiffness exactly at every tabulated load
+//! when the rollers are alike (no machining errors: the rollers couple only through the shared
+//! screw and nut, which carry N times one roller's load); with errors the per-roller
+//! condensation leaves the coupling out, an error measured in tests/network_dynamics.rs.
+
+use super::solve;
+use super::Network;
+use crate::contact::errors::MachiningErrors;
+use crate::contact::flank::ThreadSetForce;
+use crate::error::Result;
+use crate::params::Params;
+
+/// One interface's tabulated law: nodes ascending in the deflection delta.
+#[derive(Debug, Clone, PartialEq)]
+pub struct InterfaceTable {
+    /// Deflection at each node (m), ascending.
+    pub delta: Vec<f64>,
+    /// Net axial force (N).
+    pub force: Vec<f64>,
+    /// Tangent dF/d delta (N/m).
+    pub tangent: Vec<f64>,
+    /// Sum of the elastic loads of every loaded flank (N), for the friction normal force.
+    pub elastic: Vec<f64>,
+    /// Largest flank penetration (m).
+    pub penetration: Vec<f64>,
+    /// Potential int F d delta from the zero-force point (J).
+    pub potential: Vec<f64>,
+    /// Index of the last node of the negative-force branch when a gap separates the branches
+    /// (the force is zero between it and the next node).
+    pub gap_after: Option<usize>,
+    /// Flanks of the interface (n threads, one per flank direction) for the damping.
+    pub flanks: f64,
+    /// Damping of one flank in full contact (N s/m).
+    pub c: f64,
+    /// Elastic flank load at the end of the damping ramp (N).
+    pub ramp_force: f64,
+}
+
+#[inline]
+fn hermite(t: f64, h: f64, f0: f64, f1: f64, k0: f64, k1: f64) -> (f64, f64) {
+    let t2 = t * t;
+    let t3 = t2 * t;
+    let h00 = 2.0 * t3 - 3.0 * t2 + 1.0;
+    let h10 = t3 - 2.0 * t2 + t;
+    let h01 = -2.0 * t3 + 3.0 * t2;
+    let h11 = t3 - t2;
+    let f = h00 * f0 + h10 * h * k0 + h01 * f1 + h11 * h * k1;
+    let d00 = 6.0 * t2 - 6.0 * t;
+    let d10 = 3.0 * t2 - 4.0 * t + 1.0;
+    let d01 = -6.0 * t2 + 6.0 * t;
+    let d11 = 3.0 * t2 - 2.0 * t;
+    let df = (d00 * f0 + d01 * f1) / h + d10 * k0 + d11 * k1;
+    (f, df)
+}
+
+/// int_0^t of the Hermite basis times h (the force integrated from the interval's start).
+#[inline]
+fn hermite_integral(t: f64, h: f64, f0: f64, f1: f64, k0: f64, k1: f64) -> f64 {
+    let t2 = t * t;
+    let t3 = t2 * t;
+    let t4 = t3 * t;
+    let i00 = t - t3 + 0.5 * t4;
+    let i10 = 0.5 * t2 - 2.0 / 3.0 * t3 + 0.25 * t4;
+    let i01 = t3 - 0.5 * t4;
+    let i11 = -t3 / 3.0 + 0.25 * t4;
+    h * (i00 * f0 + i10 * h * k0 + i01 * f1 + i11 * h * k1)
+}
+
+impl InterfaceTable {
+    /// Interval index j with delta_j <= d < delta_j+1, or None outside the table.
+    #[inline]
+    fn interval(&self, d: f64) -> Option<usize> {
+        let n = self.delta.len();
+        if d < self.delta[0] || d >= self.delta[n - 1] {
+            return None;
+        }
+        // partition_point: first node > d.
+        let j = self.delta.partition_point(|&x| x <= d);
+        Some(j - 1)
+    }
+
+    /// Elastic force (N) and tangent (N/m) at deflection `d` (m).
+    #[inline]
+    pub fn elastic_force_and_stiffness(&self, d: f64) -> (f64, f64) {
+        let n = self.delta.len();
+        match self.interval(d) {
+            Some(j) => {
+                if self.gap_after == Some(j) {
+                    return (0.0, 0.0);
+                }
+                let h = self.delta[j + 1] - self.delta[j];
+                let t = (d - self.delta[j]) / h;
+                hermite(
+                    t,
+                    h,
+                    self.force[j],
+                    self.force[j + 1],
+                    self.tangent[j],
+                    self.tangent[j + 1],
+                )
+            }
+            None => {
+                let j = if d < self.delta[0] { 0 } else { n - 1 };
+                (
+                    self.force[j] + self.tangent[j] * (d - self.delta[j]),
+                    self.tangent[j],
+                )
+            }
+        }
+    }
+
+    /// Linear interpolation of a tabulated column at `d`, held at the ends.
+    #[inline]
+    fn column(&self, col: &[f64], d: f64) -> f64 {
+        let n = self.delta.len();
+        match self.interval(d) {
+            Some(j) => {
+                let t = (d - self.delta[j]) / (self.delta[j + 1] - self.delta[j]);
+                col[j] + t * (col[j + 1] - col[j])
+            }
+            None => {
+                if d < self.delta[0] {
+                    col[0]
+                } else {
+                    col[n - 1]
+                }
+            }
+        }
+    }
+
+    /// Force with damping at deflection `d` (m) and rate `dd` (m/s): the front (+) and back (-)
+    /// flank groups, F+- = (E +- F)/2, each damped by c n min(1, F+-/(n F_ramp)) and never
+    /// pulling, as the per-flank law of `contact::flank`.
+    #[inline]
+    pub fn force(&self, d: f64, dd: f64) -> ThreadSetForce {
+        let (f, _) = self.elastic_force_and_stiffness(d);
+        let e = self.column(&self.elastic, d).max(f.abs());
+        let front = 0.5 * (e + f);
+        let back = 0.5 * (e - f);
+        let full = self.flanks * self.ramp_force;
+        let cf = self.c * self.flanks * (front / full).min(1.0);
+        let cb = self.c * self.flanks * (back / full).min(1.0);
+        let mut axial = 0.0;
+        if front > 0.0 {
+            axial += (front + cf * dd).max(0.0);
+        }
+        if back > 0.0 {
+            axial -= (back - cb * dd).max(0.0);
+        }
+        ThreadSetForce {
+            axial,
+            elastic_sum: e,
+        }
+    }
+
+    /// Stored energy (J) at deflection `d`.
+    pub fn potential(&self, d: f64) -> f64 {
+        let n = self.delta.len();
+        match self.interval(d) {
+            Some(j) => {
+                if self.gap_after == Some(j) {
+                    return self.potential[j];
+                }
+                let h = self.delta[j + 1] - self.delta[j];
+                let t = (d - self.delta[j]) / h;
+                self.potential[j]
+                    + hermite_integral(
+                        t,
+                        h,
+                        self.force[j],
+                        self.force[j + 1],
+                        self.tangent[j],
+                        self.tangent[j + 1],
+                    )
+            }
+            None => {
+                let j = if d < self.delta[0] { 0 } else { n - 1 };
+                let x = d - self.delta[j];
+                self.potential[j] + self.force[j] * x + 0.5 * self.tangent[j] * x * x
+            }
+        }
+    }
+
+    /// Largest flank penetration (m) at deflection `d`.
+    pub fn max_penetration(&self, d: f64) -> f64 {
+        self.column(&self.penetration, d).max(0.0)
+    }
+
+    /// Whether deflection `d` sits where the law has a kink (the gap's edges) within `h` (m).
+    pub fn near_kink(&self, d: f64, h: f64) -> bool {
+        match self.gap_after {
+            Some(j) => (d - self.delta[j]).abs() < h || (d - self.delta[j + 1]).abs() < h,
+            None => false,
+        }
+    }
+}
+
+/// The condensed laws of one roller position.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RollerLaw {
+    /// Screw-roller law F_SR(z').
+    pub screw: InterfaceTable,
+    /// Roller-nut law F_RN(z).
+    pub nut: InterfaceTable,
+}
+
+/// Node loads of the table: per-roller loads from -f_max to f_max, dense near zero
+/// (f_j = f_max (j/J)^3), with the zero load itself when no gap separates the branches.
+fn ladder(f_max: f64, per_side: usize, with_zero: bool) -> Vec<f64> {
+    let mut pos: Vec<f64> = (1..=per_side)
+        .map(|j| f_max * (j as f64 / per_side as f64).powi(3))
+        .collect();
+    if !with_zero {
+        // The branch ends: the network at a load far below any resolution of the model.
+        pos[0] = pos[0].min(1e-9 * f_max);
+    }
+    let mut all: Vec<f64> = pos.iter().rev().map(|f| -f).collect();
+    if with_zero {
+        all.push(0.0);
+    }
+    all.extend(pos);
+    all
+}
+
+/// Table nodes per load sign.
+pub const NODES_PER_SIDE: usize = 48;
+
+/// The largest per-roller load the tables cover (N): eight times the paper's 16 kN scaled by
+/// N n d_R^2 as the report's loads (A19), plus eight preloads; beyond it the laws continue
+/// linearly with the last tangent.
+pub fn table_range(p: &Params) -> f64 {
+    let inp = &p.inputs;
+    let scale = (p.rollers() * p.threads()) as f64 * inp.d_r * inp.d_r / (100.0 * 6.5e-3 * 6.5e-3);
+    (8.0 * 16000.0 * scale + 8.0 * inp.preload) / p.rollers() as f64
+}
+
+/// Builds the condensed law of roller position `k` of `p` with machining errors `errors`.
+pub fn roller_law(p: &Params, errors: &MachiningErrors, k: usize) -> Result<RollerLaw> {
+    let net = Network::from_params(p, errors, Some(k))?;
+    let n = p.threads();
+    // A gap separates the two branches when nothing is loaded at zero force.
+    let has_gap = p.inputs.preload <= 0.0 && net.contacts.iter().all(|c| c.gap > 0.0);
+    let loads = ladder(table_range(p), NODES_PER_SIDE, !has_gap);
+    let attach = match p.inputs.mounting {
+        crate::params::Mounting::SameEnd => 0,
+        crate::params::Mounting::OppositeEnds => n - 1,
+    };
+    let roller_nodes: Vec<usize> = (0..n).map(|i| super::node_roller(n, 0, i)).collect();
+    let mean_of = |net: &Network, u: &[f64], d: Option<&[f64]>| -> f64 {
+        let s: f64 = roller_nodes
+            .iter()
+            .map(|&nd| match d {
+                None => net.x(u, nd),
+                Some(d) => {
+                    let v = net.node_var[nd];
+                    if v == super::FIXED {
+                        0.0
+                    } else {
+                        d[v]
+                    }
+                }
+            })
+            .sum();
+        s / roller_nodes.len() as f64
+    };
+    let load_node = super::node_nut(n, 0);
+    let screw_node = super::node_screw(n, attach);
+    let mut rows = Vec::with_capacity(loads.len());
+    // Solve outward from the smallest loads on each branch (warm starts along the ladder).
+    let mid = loads.partition_point(|&f| f < 0.0);
+    let mut sols: Vec<Option<solve::Solution>> = vec![None; loads.len()];
+    let mut prev: Option<Vec<f64>> = None;
+    for j in mid..loads.len() {
+        let s = solve::solve(&net, loads[j], prev.as_deref())?;
+        prev = Some(s.u.clone());
+        sols[j] = Some(s);
+    }
+    prev = sols.get(mid).and_then(|s| s.as_ref().map(|s| s.u.clone()));
+    for j in (0..mid).rev() {
+        let s = solve::solve(&net, loads[j], prev.as_deref())?;
+        prev = Some(s.u.clone());
+        sols[j] = Some(s);
+    }
+    for (j, s) in sols.into_iter().enumerate() {
+        let s = s.expect("every load solved");
+        let du = solve::sensitivity(&net, &s)?;
+        let rbar = mean_of(&net, &s.u, None);
+        let drbar = mean_of(&net, &s.u, Some(&du));
+        let x_load = net.x(&s.u, load_node);
+        let x_screw = net.x(&s.u, screw_node);
+        let vl = net.node_var[load_node];
+        let dload = if vl == super::FIXED { 0.0 } else { du[vl] };
+        let pen_s = net
+            .contacts
+            .iter()
+            .step_by(2)
+            .map(|c| {
+                let a = net.x(&s.u, c.p) - net.x(&s.u, c.q);
+                (a - c.gap).max(-a - c.gap)
+            })
+            .fold(0.0f64, f64::max);
+        let pen_n = net
+            .contacts
+            .iter()
+            .skip(1)
+            .step_by(2)
+            .map(|c| {
+                let a = net.x(&s.u, c.p) - net.x(&s.u, c.q);
+                (a - c.gap).max(-a - c.gap)
+            })
+            .fold(0.0f64, f64::max);
+        rows.push((
+            loads[j],
+            rbar - x_screw,
+            drbar,
+            x_load - rbar,
+            dload - drbar,
+            s.screw_elastic.iter().sum::<f64>(),
+            s.nut_elastic.iter().sum::<f64>(),
+            pen_s,
+            pen_n,
+        ));
+    }
+    let gap_after = if has_gap { Some(mid - 1) } else { None };
+    let inp = &p.inputs;
+    let ramp = |k: f64| k * inp.damping_ramp.powf(1.5);
+    let table = |delta: Vec<f64>, dd: Vec<f64>, el: Vec<f64>, pen: Vec<f64>, c: f64, rf: f64| {
+        let force: Vec<f64> = rows.iter().map(|r| r.0).collect();
+        let tangent: Vec<f64> = dd
+            .iter()
+            .map(|&x| if x > 0.0 { 1.0 / x } else { 0.0 })
+            .collect();
+        let mut potential = vec![0.0; delta.len()];
+        // Zero at the zero-force point: the zero node, or the gap's interval.
+        let zero = match gap_after {
+            Some(j) => j,
+            None => mid,
+        };
+        for j in zero + 1..delta.len() {
+            let h = delta[j] - delta[j - 1];
+            let add = if gap_after == Some(j - 1) {
+                0.0
+            } else {
+                hermite_integral(1.0, h, force[j - 1], force[j], tangent[j - 1], tangent[j])
+            };
+            potential[j] = potential[j - 1] + add;
+        }
+        if let Some(j) = gap_after {
+            potential[j + 1] = potential[j];
+            for i in j + 2..delta.len() {
+                let h = delta[i] - delta[i - 1];
+                potential[i] = potential[i - 1]
+                    + hermite_integral(1.0, h, force[i - 1], force[i], tangent[i - 1], tangent[i]);
+            }
+        }
+        for j in (0..zero).rev() {
+            let h = delta[j + 1] - delta[j];
+            potential[j] = potential[j + 1]
+                - hermite_integral(1.0, h, force[j], force[j + 1], tangent[j], tangent[j + 1]);
+        }
+        InterfaceTable {
+            delta,
+            force,
+            tangent,
+            elastic: el,
+            penetration: pen,
+            potential,
+            gap_after,
+            flanks: n as f64,
+            c,
+            ramp_force: rf,
+        }
+    };
+    let screw = table(
+        rows.iter().map(|r| r.1).collect(),
+        rows.iter().map(|r| r.2).collect(),
+        rows.iter().map(|r| r.5).collect(),
+        rows.iter().map(|r| r.7).collect(),
+        p.c_screw,
+        ramp(p.k_screw),
+    );
+    let nut = table(
+        rows.iter().map(|r| r.3).collect(),
+        rows.iter().map(|r| r.4).collect(),
+        rows.iter().map(|r| r.6).collect(),
+        rows.iter().map(|r| r.8).collect(),
+        p.c_nut,
+        ramp(p.k_nut),
+    );
+    for t in [&screw, &nut] {
+        if t.delta.windows(2).any(|w| w[1] <= w[0]) {
+            return Err(crate::error::Error::Statics(
+                "thread network: a condensed interface law is not monotone".into(),
+            ));
+        }
+    }
+    Ok(RollerLaw { screw, nut })
+}
+
+/// The condensed laws of every roller of `p` with errors `errors` (one computation shared by all
+/// rollers when the errors are zero).
+pub fn roller_laws(p: &Params, errors: &MachiningErrors) -> Result<Vec<RollerLaw>> {
+    let nr = p.rollers();
+    if errors.screw.iter().chain(&errors.nut).all(|&e| e == 0.0) {
+        let one = roller_law(p, errors, 0)?;
+        return Ok(vec![one; nr]);
+    }
+    (0..nr).map(|k| roller_law(p, errors, k)).collect()
+}

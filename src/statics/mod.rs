@@ -91,17 +91,15 @@ fn monotone_root(f: impl Fn(f64) -> (f64, f64), x0: f64, scale: f64, ftol: f64) 
 
 /// Per-roller solve: z' with F_S(z') = F_N(w - z'); returns (z', F, dF/dw).
 fn roller_split(model: &Model, k: usize, w: f64, ftol: f64) -> Option<(f64, f64, f64)> {
-    let gs = model.roller_gaps_screw(k);
-    let gn = model.roller_gaps_nut(k);
     let h = |zs: f64| {
-        let (fs, ks) = model.screw_law.elastic_force_and_stiffness(gs, zs);
-        let (fnut, kn) = model.nut_law.elastic_force_and_stiffness(gn, w - zs);
+        let (fs, ks) = model.screw_elastic(k, zs);
+        let (fnut, kn) = model.nut_elastic(k, w - zs);
         (fs - fnut, ks + kn)
     };
     let scale = 1e-6 + w.abs();
     let zs = monotone_root(h, 0.5 * w, scale, ftol)?;
-    let (fs, ks) = model.screw_law.elastic_force_and_stiffness(gs, zs);
-    let (_, kn) = model.nut_law.elastic_force_and_stiffness(gn, w - zs);
+    let (fs, ks) = model.screw_elastic(k, zs);
+    let (_, kn) = model.nut_elastic(k, w - zs);
     let kser = if ks + kn > 0.0 {
         ks * kn / (ks + kn)
     } else {
@@ -136,8 +134,10 @@ pub fn solve(model: &Model, load_n: f64, theta_in: f64) -> Result<Equilibrium> {
         }
         (f - load_n, k)
     };
-    let has_preload =
-        model.gaps_screw().iter().any(|&g| g < 0.0) && model.gaps_nut().iter().any(|&g| g < 0.0);
+    if let Some(e) = &model.condense_error {
+        return Err(Error::Statics(e.clone()));
+    }
+    let has_preload = model.preloaded();
     if load_n == 0.0 && !has_preload {
         // No load, no interference: at rest with every contact centred.
         let w = 0.0;
@@ -179,15 +179,7 @@ fn assemble(
         y[state::u_r(k)] = u_n + (w - zs);
         forces.push(f);
         kc += kr;
-        max_pen = max_pen
-            .max(crate::contact::flank::FlankLaw::max_penetration(
-                model.roller_gaps_screw(k),
-                zs,
-            ))
-            .max(crate::contact::flank::FlankLaw::max_penetration(
-                model.roller_gaps_nut(k),
-                w - zs,
-            ));
+        max_pen = max_pen.max(model.max_penetration(k, zs, w - zs));
     }
     Equilibrium {
         deformation_m: lpr * theta_in - u_n,
@@ -237,16 +229,8 @@ pub fn steady_sliding(model: &Model, load_n: f64, omega: f64) -> Result<(Vec<f64
         let sgn = crate::friction::rolling::regularised_sign(omega, f.omega_sign);
         for k in 0..model.rollers {
             let [zs, _, zn, _] = model.contact_displacements(&eq.y, &src, k);
-            let n_s = model
-                .screw_law
-                .force(model.roller_gaps_screw(k), zs, 0.0)
-                .elastic_sum
-                * model.normal_per_axial_screw;
-            let n_n = model
-                .nut_law
-                .force(model.roller_gaps_nut(k), zn, 0.0)
-                .elastic_sum
-                * model.normal_per_axial_nut;
+            let n_s = model.screw_contact(k, zs, 0.0).elastic_sum * model.normal_per_axial_screw;
+            let n_n = model.nut_contact(k, zn, 0.0).elastic_sum * model.normal_per_axial_nut;
             let beta = f.lugre.steady_deflection(v_slide, n_s);
             y[state::beta(k)] = beta;
             t_f += f.roller(beta, v_slide, mu, sgn, n_s, n_n).torque;
