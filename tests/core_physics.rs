@@ -341,6 +341,8 @@ fn preloaded_static_stiffness_is_series_combination() {
         preload,
         sd: 0.0,
         friction: false,
+        // The hand series below is the paper's rigid-body model (every thread alike).
+        load_sharing: rollerscrew::params::LoadSharing::Uniform,
         ..Inputs::default()
     });
     let model = Model::new(&p, 0);

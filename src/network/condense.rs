@@ -292,6 +292,20 @@ pub fn roller_law(p: &Params, errors: &MachiningErrors, k: usize) -> Result<Roll
         prev = Some(s.u.clone());
         sols[j] = Some(s);
     }
+    // Stored energy at zero load (a preload's), split between the interfaces by their flank
+    // energies (springs halved), so that the model's energy counts it as the per-thread law does.
+    let mut stored = (0.0, 0.0);
+    if !has_gap {
+        if let Some(s0) = sols[mid].as_ref() {
+            let mut flank = [0.0, 0.0];
+            for (j, c) in net.contacts.iter().enumerate() {
+                let a = net.x(&s0.u, c.p) - net.x(&s0.u, c.q);
+                flank[j % 2] += c.law.energy(a - c.gap) + c.law.energy(-a - c.gap);
+            }
+            let springs = s0.energy - flank[0] - flank[1];
+            stored = (flank[0] + 0.5 * springs, flank[1] + 0.5 * springs);
+        }
+    }
     for (j, s) in sols.into_iter().enumerate() {
         let s = s.expect("every load solved");
         let du = solve::sensitivity(&net, &s)?;
@@ -335,13 +349,19 @@ pub fn roller_law(p: &Params, errors: &MachiningErrors, k: usize) -> Result<Roll
     let gap_after = if has_gap { Some(mid - 1) } else { None };
     let inp = &p.inputs;
     let ramp = |k: f64| k * inp.damping_ramp.powf(1.5);
-    let table = |delta: Vec<f64>, dd: Vec<f64>, el: Vec<f64>, pen: Vec<f64>, c: f64, rf: f64| {
+    let table = |delta: Vec<f64>,
+                 dd: Vec<f64>,
+                 el: Vec<f64>,
+                 pen: Vec<f64>,
+                 c: f64,
+                 rf: f64,
+                 u0: f64| {
         let force: Vec<f64> = rows.iter().map(|r| r.0).collect();
         let tangent: Vec<f64> = dd
             .iter()
             .map(|&x| if x > 0.0 { 1.0 / x } else { 0.0 })
             .collect();
-        let mut potential = vec![0.0; delta.len()];
+        let mut potential = vec![u0; delta.len()];
         // Zero at the zero-force point: the zero node, or the gap's interval.
         let zero = match gap_after {
             Some(j) => j,
@@ -389,6 +409,7 @@ pub fn roller_law(p: &Params, errors: &MachiningErrors, k: usize) -> Result<Roll
         rows.iter().map(|r| r.7).collect(),
         p.c_screw,
         ramp(p.k_screw),
+        stored.0,
     );
     let nut = table(
         rows.iter().map(|r| r.3).collect(),
@@ -397,6 +418,7 @@ pub fn roller_law(p: &Params, errors: &MachiningErrors, k: usize) -> Result<Roll
         rows.iter().map(|r| r.8).collect(),
         p.c_nut,
         ramp(p.k_nut),
+        stored.1,
     );
     for t in [&screw, &nut] {
         if t.delta.windows(2).any(|w| w[1] <= w[0]) {
