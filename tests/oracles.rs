@@ -417,8 +417,12 @@ fn model_frequencies(p: &Params, mean: f64) -> (Vec<f64>, usize) {
     )
 }
 
+/// The hand chains and the hand Hertz energy of these oracles are the paper's rigid-body model
+/// (every thread alike), so they run `uniform` load sharing; the elastic network's own oracles
+/// are in tests/network.rs.
 fn undamped_frictionless(edit: impl FnOnce(&mut Inputs)) -> Params {
     let mut i = Inputs {
+        load_sharing: rollerscrew::params::LoadSharing::Uniform,
         sd: 0.0,
         friction: false,
         damping_ratio: 0.0,
