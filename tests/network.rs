@@ -496,3 +496,44 @@ fn default_tooth_compliance_is_a_minor_share_of_hertz() {
     let share = p.tooth_screw / hertz;
     assert!(share > 0.01 && share < 0.3, "{share}");
 }
+
+// ---------------------------------------------------------------- life and lift-off
+
+/// Uniform sharing: the Lundberg-Palmgren system life over the 2 N n contacts is the
+/// catalogue life (C_a / F)^(10/3) 1e6 rev, whatever the exponents (the per-contact rating is
+/// derived from it); elastic sharing loads the first threads more and shortens it.
+#[test]
+fn system_life_is_the_catalogue_life_for_uniform_sharing_and_shorter_when_elastic() {
+    let c_a = 50_000.0;
+    let f = 10_000.0;
+    let uniform = params(|i| {
+        i.load_sharing = LoadSharing::Uniform;
+        i.sd = 0.0;
+    });
+    let l_u = network::life::life(&uniform, f, c_a).unwrap();
+    let catalogue = (c_a / f).powf(10.0 / 3.0) * 1e6;
+    assert!(rel(l_u, catalogue) < 1e-9, "{l_u} vs {catalogue}");
+    let elastic = params(|i| i.sd = 0.0);
+    let l_e = network::life::life(&elastic, f, c_a).unwrap();
+    assert!(l_e < l_u, "{l_e} vs {l_u}");
+    // A hand check of the combination on two unequal loads: L = 1e6 C_c^p (sum Q^(pe))^(-1/e).
+    let (p, e) = (10.0 / 3.0, 10.0 / 9.0);
+    let q = [100.0, 300.0];
+    let c_c = c_a / 1.0 * 2f64.powf(1.0 / (p * e));
+    let l1 = (c_c / 100.0f64).powf(p) * 1e6;
+    let l2 = (c_c / 300.0f64).powf(p) * 1e6;
+    let hand = (l1.powf(-e) + l2.powf(-e)).powf(-1.0 / e);
+    assert!(rel(network::life::system_life(&q, c_a, 1, 1), hand) < 1e-12);
+}
+
+#[test]
+fn interference_lift_off_is_the_hertz_value_with_rigid_bodies() {
+    let p = params(|i| {
+        i.load_sharing = LoadSharing::Uniform;
+        i.sd = 0.0;
+        i.clearance = 0.0;
+        i.preload = 2000.0;
+    });
+    let l = network::life::lift_off(&p).unwrap().unwrap();
+    assert!(rel(l, 2f64.powf(1.5) * 2000.0) < 1e-5, "{l}");
+}

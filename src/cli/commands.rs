@@ -263,7 +263,7 @@ pub fn compare(p: &Params, freqs: &[f64], amplitude: f64, mean: f64) -> Result<O
 
 /// `optimise`: the stiffest clearance or preload under `[design_limits]`.
 pub fn optimise(p: &Params, verify: bool) -> Result<Out> {
-    let r = crate::optimise::optimise(p, verify)?;
+    let r = crate::optimise::methods::choose(p, verify)?;
     Ok((r.to_json(), r.summary()))
 }
 

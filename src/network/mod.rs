@@ -17,6 +17,7 @@
 //! the same network with rigid bodies (one displacement per body) and no tooth compliance.
 
 pub mod condense;
+pub mod life;
 pub mod solve;
 
 use crate::contact::errors::MachiningErrors;

@@ -9,6 +9,7 @@
 
 pub mod conic;
 pub mod limits;
+pub mod methods;
 pub mod space;
 pub mod surrogate;
 pub mod verify;
@@ -92,6 +93,12 @@ pub struct Figures {
     pub l10_life: f64,
     /// Static tangent stiffness under the mean design load (N/m), none when no thread touches.
     pub static_stiffness: Option<f64>,
+    /// Lundberg-Palmgren system life over every thread contact of the thread network at the
+    /// life-equivalent load (rev), `network::life` (the catalogue law for uniform sharing).
+    pub system_life: f64,
+    /// Load at which the preload is lost, on the thread network with the configured preload
+    /// method (N); none for a clearance.
+    pub lift_off: Option<f64>,
 }
 
 /// Computes the figures of `design`.
@@ -122,6 +129,8 @@ pub fn figures(
         },
         l10_life: (lim.dynamic_load_rating / p_eq).powf(10.0 / 3.0) * 1e6,
         static_stiffness: crate::statics::static_stiffness(&model, &eq).ok(),
+        system_life: crate::network::life::life(&p, f, lim.dynamic_load_rating)?,
+        lift_off: crate::network::life::lift_off(&p)?,
     })
 }
 
