@@ -408,6 +408,44 @@ pub fn all(study: &Study, params: &[ParamRow]) -> Vec<(String, String)> {
     }
     out.push(("load_sharing.csv".into(), t.text));
 
+    if let Ok(net) = &study.network {
+        let mut t = Table::new(&[
+            "load_sharing",
+            "mounting",
+            "load_n",
+            "thread",
+            "z_m",
+            "nut_load_n",
+            "screw_load_n",
+        ]);
+        for p in &net.profiles {
+            for (i, z) in p.z.iter().enumerate() {
+                t.row(&[
+                    p.sharing.clone(),
+                    p.mounting.clone(),
+                    n(p.load),
+                    i.to_string(),
+                    n(*z),
+                    n(p.nut[i]),
+                    n(p.screw[i]),
+                ]);
+            }
+        }
+        out.push(("thread_loads.csv".into(), t.text));
+        let mut t = Table::new(&["configuration", "load_n", "static_stiffness_n_per_m", "lift_off_n"]);
+        for c in &net.curves {
+            for (f, k) in c.loads.iter().zip(&c.k) {
+                t.row(&[c.label.clone(), n(*f), n(*k), opt(c.lift_off)]);
+            }
+        }
+        out.push(("network_stiffness.csv".into(), t.text));
+        let mut t = Table::new(&["f_hz", "k_uniform_n_per_m", "k_elastic_n_per_m"]);
+        for (j, f) in net.freqs.iter().enumerate() {
+            t.row(&[n(*f), n(net.dynamic_uniform[j]), n(net.dynamic_elastic[j])]);
+        }
+        out.push(("network_dynamic.csv".into(), t.text));
+    }
+
     let g = &study.bond_graph;
     let mut t = Table::new(&["id", "kind", "name", "detail", "region", "roller"]);
     for e in &g.elements {

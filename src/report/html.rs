@@ -585,6 +585,7 @@ pub fn index(s: &Study, params: &[ParamRow], runtime_s: f64) -> String {
         ),
         &["load_sharing.csv"],
     );
+    network_section(&mut o, s);
     let g = &s.bond_graph;
     figure(
         &mut o,
@@ -865,7 +866,10 @@ pub fn index(s: &Study, params: &[ParamRow], runtime_s: f64) -> String {
     // Paper comparison.
     o.push_str("<h2 id=\"paper\">The paper's results side by side</h2>\n");
     o.push_str(
-        "<p>The paper's numbers are claims, not truths. Differences are ours minus the paper's, in the unit of the row.</p>\n",
+        "<p>The paper's numbers are claims, not truths. Differences are ours minus the paper's, in the unit of the row. \
+         These rows, like the step, friction, dynamic-stiffness-against-clearance, machining-error and load-sharing \
+         figures, run the paper's own model (<code>load_sharing = \"uniform\"</code>: rigid bodies, every thread \
+         alike); the thread network's effect is in its own figures.</p>\n",
     );
     let rows: Vec<Vec<String>> = s
         .comparisons
@@ -938,4 +942,112 @@ pub fn index(s: &Study, params: &[ParamRow], runtime_s: f64) -> String {
          </body></html>\n"
     );
     o
+}
+
+/// The thread network's figures and tables (issue 12).
+fn network_section(o: &mut String, s: &Study) {
+    let i = &s.params.inputs;
+    let net = match &s.network {
+        Ok(n) => n,
+        Err(e) => {
+            let _ = writeln!(o, "<p>Thread network: not available ({}).</p>", esc(e));
+            return;
+        }
+    };
+    let lf = |sharing: &str, mounting: &str, f: f64| {
+        net.profiles
+            .iter()
+            .find(|p| p.sharing == sharing && p.mounting == mounting && p.load == f)
+            .map_or(f64::NAN, |p| p.load_factor_nut)
+    };
+    let last = *net.loads.last().unwrap_or(&f64::NAN);
+    figure(
+        o,
+        "fig-thread-loads",
+        "thread_loads.svg",
+        "Thread-load distribution along the nut",
+        &format!(
+            "Roller-nut load of each thread, summed over the rollers, over the mean F/n, on the thread network \
+             (src/network: elastic screw, nut and roller bodies between threads, Hertz and tooth compliance in \
+             series at every contact, no machining errors: the bodies' elasticity alone) at {} kN. Uniform is the paper's rigid-body \
+             model. At {} kN the most loaded contact carries {} times the mean elastic (same end), {} uniform \
+             and {} with the screw supported at the opposite end. Configured: {}, {}.",
+            net.loads
+                .iter()
+                .map(|f| short(f * 1e-3, 3))
+                .collect::<Vec<_>>()
+                .join(", "),
+            short(last * 1e-3, 3),
+            short(lf("elastic", "same_end", last), 3),
+            short(lf("uniform", "same_end", last), 3),
+            short(lf("elastic", "opposite_ends", last), 3),
+            i.load_sharing.name(),
+            i.mounting.name()
+        ),
+        &["thread_loads.csv"],
+    );
+    figure(
+        o,
+        "fig-network-stiffness",
+        "network_stiffness.svg",
+        "Static and dynamic stiffness, uniform against elastic",
+        "Left: static stiffness dF/dx of the thread network with the torsion and compression path in series, for a \
+         clearance and both preload methods; rings mark the lift-off load, where the last flank opposing the load \
+         unloads (the rigid Hertz value is 2^(3/2) P). Right: 1/|G(j 2 pi f)| of the linearised 21-state model, \
+         whose contact laws are the per-roller condensation of the network (docs/model.md A27).",
+        &["network_stiffness.csv", "network_dynamic.csv"],
+    );
+    let rows: Vec<Vec<String>> = net
+        .methods
+        .iter()
+        .map(|m| {
+            vec![
+                m.method.clone(),
+                short(m.preload * 1e-3, 3),
+                short(m.lift_off_uniform * 1e-3, 4),
+                short(m.lift_off_elastic * 1e-3, 4),
+                short(m.k0_uniform * 1e-6, 4),
+                short(m.k0_elastic * 1e-6, 4),
+                short(m.life_uniform, 3),
+                short(m.life_elastic, 3),
+            ]
+        })
+        .collect();
+    let _ = writeln!(
+        o,
+        "<h3>Preload methods on the thread network</h3>\n<p>Lift-off, zero-load static stiffness and the \
+         Lundberg-Palmgren system life over every thread contact at {} kN (per-contact rating derived from the \
+         catalogue rating {} kN for uniform sharing, src/network/life.rs).</p>",
+        short(net.operating_load * 1e-3, 3),
+        short(net.rating * 1e-3, 3)
+    );
+    table(
+        o,
+        "tab-preload-methods",
+        &[
+            "method",
+            "P (kN)",
+            "lift-off uniform (kN)",
+            "lift-off elastic (kN)",
+            "k(0) uniform (N/µm)",
+            "k(0) elastic (N/µm)",
+            "life uniform (rev)",
+            "life elastic (rev)",
+        ],
+        &rows,
+    );
+    if let Ok(opt) = &s.optimum {
+        if let Some(f) = &opt.best.figures {
+            let _ = writeln!(
+                o,
+                "<p>The optimum ({} branch, preload method {}): system life {} rev at the life-equivalent load, \
+                 lift-off {}.</p>",
+                opt.best.branch.name(),
+                i.preload_method.name(),
+                short(f.system_life, 3),
+                f.lift_off
+                    .map_or("none (clearance)".to_string(), |l| format!("{} kN", short(l * 1e-3, 4)))
+            );
+        }
+    }
 }

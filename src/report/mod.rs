@@ -323,6 +323,26 @@ pub fn summary(s: &Study, figures: &[String], runtime_s: f64) -> Value {
     if let Err(e) = &s.optimum {
         m.insert("optimum_error".into(), json!(e));
     }
+    if let Ok(net) = &s.network {
+        let lf = |sharing: &str, mounting: &str| {
+            net.profiles
+                .iter()
+                .filter(|p| p.sharing == sharing && p.mounting == mounting)
+                .next_back()
+                .map(|p| json!({"load": p.load, "load_factor_nut": p.load_factor_nut, "load_factor_screw": p.load_factor_screw}))
+        };
+        m.insert(
+            "thread_network".into(),
+            json!({
+                "load_sharing": s.params.inputs.load_sharing.name(),
+                "mounting": s.params.inputs.mounting.name(),
+                "uniform": lf("uniform", "same_end"),
+                "elastic_same_end": lf("elastic", "same_end"),
+                "elastic_opposite_ends": lf("elastic", "opposite_ends"),
+                "preload_methods": net.methods,
+            }),
+        );
+    }
     m.insert("warnings".into(), json!(s.warnings));
     m.insert("figures".into(), json!(figures));
     m.insert("runtime_s".into(), json!(runtime_s));

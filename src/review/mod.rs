@@ -3,6 +3,7 @@
 //! comparison with the paper ([`paper`]). It runs the analyses of the library; nothing here draws,
 //! formats or writes files ([`crate::report`] renders a finished [`Study`]).
 
+pub mod network;
 pub mod paper;
 pub mod results;
 pub mod settings;
@@ -42,6 +43,9 @@ pub struct Study {
     pub errors: Vec<ErrorCell>,
     /// Load sharing.
     pub load_sharing: LoadSharing,
+    /// The thread network: distributions, uniform against elastic stiffness, preload methods
+    /// (its error message when it failed).
+    pub network: std::result::Result<network::NetworkStudy, String>,
     /// The model's bond graph.
     pub bond_graph: BondGraph,
     /// Length of the model's state vector (6 + 3N).
@@ -101,6 +105,16 @@ pub fn run(params: &Params, settings: &Settings, pb: &ProgressBar) -> Result<Stu
         clock = std::time::Instant::now();
     };
     let w = &mut warnings;
+    // The paper's experiments (step, friction, dynamic stiffness against clearance, machining
+    // errors, rigid-body load sharing) run the paper's model, uniform load sharing, so that the
+    // side-by-side tables compare like with like; the rest runs the configured load sharing.
+    let paper_params = {
+        let mut i = params.inputs.clone();
+        i.load_sharing = crate::params::LoadSharing::Uniform;
+        Params::resolve(i)?
+    };
+    let configured = params;
+    let params = &paper_params;
     let step = or_empty(step_study(params, s, pb), "step", w, |r| {
         StepStudy::not_available(s, r)
     });
@@ -113,13 +127,27 @@ pub fn run(params: &Params, settings: &Settings, pb: &ProgressBar) -> Result<Stu
         StiffnessStudy::not_available(s, params, r)
     });
     lap("stiffness");
-    let bode = bode_study(params, s)?;
+    let bode = bode_study(configured, s)?;
     tick(pb, "Bode");
-    let modal = modal_study(params, s.operating_load)?;
+    let modal = modal_study(configured, s.operating_load)?;
     tick(pb, "modes");
     let errors = error_study(params, s, pb)?;
     let load_sharing = load_sharing(params, s)?;
     tick(pb, "load sharing");
+    let params = configured;
+    let net = network::study(
+        params,
+        s.operating_load,
+        crate::optimise::limits_of(params).dynamic_load_rating,
+    )
+    .map_err(|e| e.to_string());
+    if let Err(reason) = &net {
+        warnings.push(Warning {
+            analysis: "thread network".into(),
+            reason: reason.clone(),
+        });
+    }
+    lap("thread network");
     let bond_graph = BondGraph::from_model(&Model::new(params, 0));
     tick(pb, "bond graph");
     lap("statics, linear and errors");
@@ -158,6 +186,7 @@ pub fn run(params: &Params, settings: &Settings, pb: &ProgressBar) -> Result<Stu
         modal,
         errors,
         load_sharing,
+        network: net,
         bond_graph,
         states: crate::model::state::dim(params.rollers()),
         tornado,

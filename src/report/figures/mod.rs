@@ -13,6 +13,7 @@ mod load_sharing;
 mod modes;
 mod step;
 mod stiffness;
+mod thread_network;
 mod tornado;
 
 use crate::error::{Error, Result};
@@ -682,6 +683,8 @@ pub fn all(study: &Study) -> Result<Vec<Figure>> {
     v.push(modes::modes(study)?);
     v.push(errors::errors(study)?);
     v.push(load_sharing::load_sharing(study)?);
+    v.push(thread_network::thread_loads(study)?);
+    v.push(thread_network::network_stiffness(study)?);
     v.push(tornado::tornado(study)?);
     v.extend(design_space::design_space(study)?);
     v.push(bond_graph::figure(study)?);
