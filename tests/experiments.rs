@@ -165,15 +165,21 @@ fn gap_traverse_adds_a_square_wave_compliance() {
     }
 }
 
-/// delta_emax / delta_max >= 1 for every draw (a theorem: the load is shared by the threads,
-/// so errors can only concentrate it); the mean falls with load and grows with S_d.
+/// delta_emax / delta_max >= 1 for every draw (a theorem of the paper's rigid-body model, run
+/// here with `uniform` load sharing: the load is shared by threads that all move together, so
+/// errors can only concentrate it; on the elastic network a thread's error can relieve the
+/// most loaded first thread, so the ratio may fall below 1); the mean falls with load and grows
+/// with S_d.
 #[test]
 fn machining_error_ratio_is_at_least_one_falls_with_load_grows_with_sd() {
     let loads = [1e3, 5e3, 1e4];
     let samples = 200;
     let mut means = [[0.0; 3]; 3];
     for (g, &(name, sd)) in GRADES.iter().enumerate() {
-        let p = params(|i| i.sd = sd);
+        let p = params(|i| {
+            i.sd = sd;
+            i.load_sharing = rollerscrew::params::LoadSharing::Uniform;
+        });
         for (l, &load) in loads.iter().enumerate() {
             let r = errors::study(&p, load, samples).unwrap();
             assert_eq!(r.ratios.len(), samples);
@@ -207,10 +213,13 @@ fn machining_error_ratio_is_at_least_one_falls_with_load_grows_with_sd() {
     }
 }
 
-/// Continuity: as S_d -> 0 the ratio tends to 1.
+/// Continuity: as S_d -> 0 the ratio tends to 1 (the paper's model, as above).
 #[test]
 fn machining_error_ratio_tends_to_one_without_errors() {
-    let p = params(|i| i.sd = 1e-10);
+    let p = params(|i| {
+        i.sd = 1e-10;
+        i.load_sharing = rollerscrew::params::LoadSharing::Uniform;
+    });
     let r = errors::study(&p, 1000.0, 50).unwrap();
     assert!(
         r.ratio_min >= 1.0 && r.ratio_mean - 1.0 < 1e-3,

@@ -602,7 +602,13 @@ fn drag_law_from_the_constants_matches_the_model() {
 
 #[test]
 fn surrogates_agree_with_the_contact_physics() {
-    let prm = default_params();
+    // The hand values below are the paper's rigid-body model (uniform load sharing); on the
+    // elastic network c0 also holds the bodies' load-independent compliance.
+    let prm = Params::resolve(Inputs {
+        load_sharing: rollerscrew::params::LoadSharing::Uniform,
+        ..default_params().given.clone()
+    })
+    .unwrap();
     let s = surrogate::fit(&prm, &DesignLimits::default()).unwrap();
     // c0 is the screw compression and torsion (plus under 2 % of in-band inertia).
     let lpr = prm.lead_m / (2.0 * std::f64::consts::PI);

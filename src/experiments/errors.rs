@@ -39,13 +39,24 @@ pub fn quantile(sorted: &[f64], q: f64) -> f64 {
     }
 }
 
+/// The largest flank penetration (m) at static equilibrium under `load_n` (N) with `errors`:
+/// on the full thread network when the load sharing is elastic (exact, every thread of every
+/// roller), on the rigid-body model when uniform (the paper's model, a different solver).
+fn max_penetration(params: &Params, errors: &MachiningErrors, load_n: f64) -> Result<f64> {
+    if params.inputs.load_sharing == crate::params::LoadSharing::Elastic {
+        let net = crate::network::Network::from_params(params, errors, None)?;
+        return Ok(crate::network::solve::solve(&net, load_n, None)?.max_penetration);
+    }
+    let m = Model::with_errors(params, errors);
+    Ok(statics::solve(&m, load_n, 0.0)?.max_penetration_m)
+}
+
 /// Runs `samples` draws at load `load_n` (N) with the error sd of `params`.
 pub fn study(params: &Params, load_n: f64, samples: usize) -> Result<ErrorStudy> {
     use rayon::prelude::*;
     let (nr, nt) = (params.rollers(), params.threads());
     let sd = params.inputs.sd;
-    let ideal = Model::with_errors(params, &MachiningErrors::draw(0, 0, 0.0, nr, nt));
-    let delta_max = statics::solve(&ideal, load_n, 0.0)?.max_penetration_m;
+    let delta_max = max_penetration(params, &MachiningErrors::draw(0, 0, 0.0, nr, nt), load_n)?;
     if delta_max.is_nan() || delta_max <= 0.0 || samples == 0 {
         return Err(crate::error::Error::NoStiffness(format!(
             "no flank penetrates under {load_n} N without errors (or no draws): the ratio is undefined"
@@ -55,8 +66,7 @@ pub fn study(params: &Params, load_n: f64, samples: usize) -> Result<ErrorStudy>
         .into_par_iter()
         .map(|j| {
             let e = MachiningErrors::draw(params.inputs.seed, j, sd, nr, nt);
-            let m = Model::with_errors(params, &e);
-            statics::solve(&m, load_n, 0.0).map(|eq| eq.max_penetration_m / delta_max)
+            max_penetration(params, &e, load_n).map(|d| d / delta_max)
         })
         .collect::<Result<_>>()?;
     let mut s = ratios.clone();

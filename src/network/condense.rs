@@ -30,8 +30,10 @@ pub struct InterfaceTable {
     pub force: Vec<f64>,
     /// Tangent dF/d delta (N/m).
     pub tangent: Vec<f64>,
-    /// Sum of the elastic loads of every loaded flank (N), for the friction normal force.
-    pub elastic: Vec<f64>,
+    /// Sum of the elastic loads of every loaded flank less the net force's magnitude (N): twice
+    /// the load of the flanks opposing the net force, for the friction normal force
+    /// |F| + excess (interpolated linearly, so that without a preload the sum is |F| exactly).
+    pub elastic_excess: Vec<f64>,
     /// Largest flank penetration (m).
     pub penetration: Vec<f64>,
     /// Potential int F d delta from the zero-force point (J).
@@ -145,7 +147,7 @@ impl InterfaceTable {
     #[inline]
     pub fn force(&self, d: f64, dd: f64) -> ThreadSetForce {
         let (f, _) = self.elastic_force_and_stiffness(d);
-        let e = self.column(&self.elastic, d).max(f.abs());
+        let e = f.abs() + self.column(&self.elastic_excess, d).max(0.0);
         let front = 0.5 * (e + f);
         let back = 0.5 * (e - f);
         let full = self.flanks * self.ramp_force;
@@ -389,11 +391,16 @@ pub fn roller_law(p: &Params, errors: &MachiningErrors, k: usize) -> Result<Roll
             potential[j] = potential[j + 1]
                 - hermite_integral(1.0, h, force[j], force[j + 1], tangent[j], tangent[j + 1]);
         }
+        let elastic_excess = el
+            .iter()
+            .zip(&force)
+            .map(|(e, f)| (e - f.abs()).max(0.0))
+            .collect();
         InterfaceTable {
             delta,
             force,
             tangent,
-            elastic: el,
+            elastic_excess,
             penetration: pen,
             potential,
             gap_after,

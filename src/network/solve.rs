@@ -107,14 +107,16 @@ pub(crate) fn assemble(
     energy
 }
 
-/// The force residual that round-off alone leaves (N): a spring of stiffness k between nodes at
-/// x_a, x_b computes its force from a difference carrying an error of about eps (|x_a| + |x_b|).
-fn noise_floor(net: &Network, u: &[f64]) -> f64 {
-    let mut worst: f64 = 0.0;
-    for s in &net.springs {
-        worst = worst.max(s.k * (net.x(u, s.a).abs() + net.x(u, s.b).abs() + s.rest.abs()));
-    }
-    16.0 * f64::EPSILON * worst
+/// The force residual that round-off alone leaves (N): a node force sums stiffness times
+/// displacement differences, each carrying an error of about eps (|x_a| + |x_b|), so the floor
+/// is a few eps times the largest Hessian diagonal times the largest displacement.
+fn noise_floor(net: &Network, u: &[f64], raw: &[f64]) -> f64 {
+    let w1 = net.band + 1;
+    let dmax = (0..net.nvar).map(|i| raw[i * w1]).fold(0.0f64, f64::max);
+    let xmax = (0..net.node_var.len())
+        .map(|nd| net.x(u, nd).abs())
+        .fold(0.0f64, f64::max);
+    16.0 * f64::EPSILON * dmax * xmax
 }
 
 /// In-place banded Cholesky H = U^T U of a symmetric positive definite matrix stored as rows of
@@ -236,11 +238,12 @@ pub fn solve(net: &Network, f: f64, start_u: Option<&[f64]>) -> Result<Solution>
     let mut step = vec![0.0; m];
     let mut trial = vec![0.0; m];
     let mut iterations = 0;
+    let mut stalled = 0;
     let mut energy = assemble(net, &u, f, &mut g, Some(&mut raw));
     for it in 0..300 {
         iterations = it;
         let res = g.iter().fold(0.0f64, |a, x| a.max(x.abs()));
-        if res <= tol.max(noise_floor(net, &u)).min(1e-9 * scale) {
+        if res <= tol.max(noise_floor(net, &u, &raw)).min(1e-9 * scale) {
             break;
         }
         factor(net, &mut h, &raw)?;
@@ -277,15 +280,20 @@ pub fn solve(net: &Network, f: f64, start_u: Option<&[f64]>) -> Result<Solution>
         let smax = step.iter().fold(0.0f64, |a, x| a.max(x.abs()));
         let floor = alpha == 1.0 && smax <= 64.0 * f64::EPSILON * umax;
         energy = assemble(net, &u, f, &mut g, Some(&mut raw));
-        if floor {
-            let res = g.iter().fold(0.0f64, |a, x| a.max(x.abs()));
-            if res <= 1e-9 * scale {
-                break;
-            }
+        let res_new = g.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+        // Round-off floor reached (no unknown moves, or a full Newton step no longer lowers
+        // the residual): accept what is within 1e-9 of the load scale, or within the floor
+        // itself when the load is so small that round-off is larger (a tabulation's near-zero
+        // loads on very stiff bodies).
+        stalled = if res_new >= 0.5 * res { stalled + 1 } else { 0 };
+        if (floor || (alpha == 1.0 && res_new >= res) || stalled >= 5)
+            && res_new <= (1e-9 * scale).max(4.0 * noise_floor(net, &u, &raw))
+        {
+            break;
         }
         if it == 299 {
             let res = g.iter().fold(0.0f64, |a, x| a.max(x.abs()));
-            if res > 1e-9 * scale {
+            if res > (1e-9 * scale).max(4.0 * noise_floor(net, &u, &raw)) {
                 return Err(Error::Statics(format!(
                     "thread network: no convergence (force residual {res:.3e} N)"
                 )));
