@@ -38,13 +38,18 @@ fn network(c: &mut Criterion) {
     g.bench_function("loads_default_16kN", |b| {
         b.iter(|| rollerscrew::network::loads(black_box(&p), 16_000.0).unwrap())
     });
-    g.bench_function("model_new_elastic", |b| b.iter(|| Model::new(black_box(&p), 0)));
+    g.bench_function("model_new_elastic", |b| {
+        b.iter(|| Model::new(black_box(&p), 0))
+    });
     g.finish();
 }
 
 fn rhs(c: &mut Criterion) {
     let mut g = c.benchmark_group("rhs_sharing");
-    for (name, s) in [("uniform", LoadSharing::Uniform), ("elastic", LoadSharing::Elastic)] {
+    for (name, s) in [
+        ("uniform", LoadSharing::Uniform),
+        ("elastic", LoadSharing::Elastic),
+    ] {
         let m = Model::new(&params(s), 0);
         let eq = statics::solve(&m, 16_000.0, 0.0).unwrap();
         let src = eq.sources();
@@ -58,7 +63,10 @@ fn rhs(c: &mut Criterion) {
 
 fn point(c: &mut Criterion) {
     let mut g = c.benchmark_group("stiffness_point_100hz");
-    for (name, s) in [("uniform", LoadSharing::Uniform), ("elastic", LoadSharing::Elastic)] {
+    for (name, s) in [
+        ("uniform", LoadSharing::Uniform),
+        ("elastic", LoadSharing::Elastic),
+    ] {
         let p = params(s);
         g.bench_function(name, |b| {
             b.iter(|| {

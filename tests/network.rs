@@ -99,12 +99,23 @@ fn elastic_network_tends_to_rigid_as_bodies_stiffen() {
     assert!(errs[2] < 1e-3, "{errs:?}");
     for w in errs.windows(2) {
         let ratio = w[0] / w[1];
-        assert!((ratio - 10.0).abs() < 0.5, "error ratio per decade {ratio} ({errs:?})");
+        assert!(
+            (ratio - 10.0).abs() < 0.5,
+            "error ratio per decade {ratio} ({errs:?})"
+        );
     }
 }
 
 /// A linear network: Hertz switched off (K infinite), contact compliances c_s and c_n, zero gaps.
-fn linear_spec(n: usize, rollers: usize, ks: f64, kn: f64, kr: f64, c: (f64, f64), m: Mounting) -> Spec {
+fn linear_spec(
+    n: usize,
+    rollers: usize,
+    ks: f64,
+    kn: f64,
+    kr: f64,
+    c: (f64, f64),
+    m: Mounting,
+) -> Spec {
     Spec {
         threads: n,
         rollers,
@@ -149,7 +160,11 @@ fn ladder(n: usize, f: f64, kc: f64, ks: f64, kn: f64, m: Mounting) -> Vec<f64> 
     let (r1, r2) = match m {
         Mounting::SameEnd => (
             // (c1 - c0) A + (s1 - s0) B = -beta F + beta Q_0
-            [c(1) - c(0) - beta * c(0), s(1) - s(0) - beta * s(0), -beta * f],
+            [
+                c(1) - c(0) - beta * c(0),
+                s(1) - s(0) - beta * s(0),
+                -beta * f,
+            ],
             [
                 c(n - 1) - c(n - 2) + beta * c(n - 1),
                 s(n - 1) - s(n - 2) + beta * s(n - 1),
@@ -200,7 +215,12 @@ fn linear_two_rail_network_matches_the_closed_form_ladder() {
         let total: f64 = expect.iter().sum();
         assert!(rel(total, f) < 1e-12, "closed form balances: {total}");
         for i in 0..n {
-            assert!(rel(q[i], expect[i]) < 1e-9, "{m:?} thread {i}: {} vs {}", q[i], expect[i]);
+            assert!(
+                rel(q[i], expect[i]) < 1e-9,
+                "{m:?} thread {i}: {} vs {}",
+                q[i],
+                expect[i]
+            );
         }
         // Its compliance: the load point moves by sum over the nut segments and thread 0's
         // spring (same_end): D = Q_0 / k_c (screw held at thread 0).
@@ -238,7 +258,10 @@ fn many_threads_approach_the_continuous_shear_lag_distribution() {
         let cont = f * mu * (mu * (length - z)).cosh() / (mu * length).sinh() * p;
         worst = worst.max(rel(*qi, cont));
     }
-    assert!(worst < 0.01, "largest deviation from the continuous solution {worst}");
+    assert!(
+        worst < 0.01,
+        "largest deviation from the continuous solution {worst}"
+    );
 }
 
 /// With three rails (roller segments present) and a linear law the ladder's load factor lies
@@ -289,8 +312,14 @@ fn forces_balance_to_1e9_of_the_load() {
             let sol = solve::solve(&net, load, None).unwrap();
             let screw: f64 = sol.screw_force.iter().sum();
             let nut: f64 = sol.nut_force.iter().sum();
-            assert!((screw - load).abs() <= 1e-9 * load.abs(), "screw {screw} vs {load}");
-            assert!((nut - load).abs() <= 1e-9 * load.abs(), "nut {nut} vs {load}");
+            assert!(
+                (screw - load).abs() <= 1e-9 * load.abs(),
+                "screw {screw} vs {load}"
+            );
+            assert!(
+                (nut - load).abs() <= 1e-9 * load.abs(),
+                "nut {nut} vs {load}"
+            );
             if !net.spec.double_nut {
                 for k in 0..p.rollers() {
                     let s: f64 = sol.screw_force[k * n..(k + 1) * n].iter().sum();
@@ -331,7 +360,12 @@ fn same_end_concentrates_load_at_the_first_thread_more_than_opposite_ends() {
             i.sd = 0.0;
         });
         let r = network::loads(&p, 16000.0).unwrap();
-        let q0: f64 = r.threads.iter().filter(|t| t.thread == 0).map(|t| t.nut_force).sum();
+        let q0: f64 = r
+            .threads
+            .iter()
+            .filter(|t| t.thread == 0)
+            .map(|t| t.nut_force)
+            .sum();
         (q0, r.load_factor_nut, r.load_factor_screw)
     };
     let (a, b) = (first(Mounting::SameEnd), first(Mounting::OppositeEnds));
@@ -351,7 +385,11 @@ fn the_load_factor_grows_as_all_body_areas_shrink() {
             i.area_roller = Some(base.area_roller_m2 * scale);
         });
         let r = network::loads(&p, 16000.0).unwrap();
-        assert!(r.load_factor_nut > last, "{scale}: {} <= {last}", r.load_factor_nut);
+        assert!(
+            r.load_factor_nut > last,
+            "{scale}: {} <= {last}",
+            r.load_factor_nut
+        );
         last = r.load_factor_nut;
     }
 }
@@ -359,7 +397,10 @@ fn the_load_factor_grows_as_all_body_areas_shrink() {
 /// Lift-off load of a double nut: the smallest load at which the first half's roller-nut
 /// contacts carry nothing (bisection to 1e-6 of P).
 fn lift_off(p: &Params) -> f64 {
-    lift_off_of(&Network::from_params(p, &errors(p), None).unwrap(), p.inputs.preload)
+    lift_off_of(
+        &Network::from_params(p, &errors(p), None).unwrap(),
+        p.inputs.preload,
+    )
 }
 
 fn lift_off_of(net: &Network, pre: f64) -> f64 {
@@ -400,9 +441,13 @@ fn rigid_double_nut_lifts_off_at_the_hertz_value_and_tooth_compliance_moves_it_t
     assert!(rel(rigid, 2f64.powf(1.5) * pre) < 0.02, "rigid {rigid}");
     // Rigid bodies and teeth far more compliant than Hertz: the contacts are nearly linear
     // springs, whose preloaded pair lifts off at 2 P.
-    let mut spec = Network::from_params(&dn(&|i| i.load_sharing = LoadSharing::Uniform), &MachiningErrors::draw(1, 0, 0.0, 5, 20), None)
-        .unwrap()
-        .spec;
+    let mut spec = Network::from_params(
+        &dn(&|i| i.load_sharing = LoadSharing::Uniform),
+        &MachiningErrors::draw(1, 0, 0.0, 5, 20),
+        None,
+    )
+    .unwrap()
+    .spec;
     spec.law_screw.c = 1e-5;
     spec.law_nut.c = 1e-5;
     spec.gaps_screw.iter_mut().for_each(|g| *g = 1e-3);
@@ -445,11 +490,18 @@ fn simpson(f: impl Fn(f64) -> f64, h: f64, m: usize) -> f64 {
 
 #[test]
 fn tooth_integrals_by_quadrature_match_the_closed_form() {
-    for (t0, tr, h) in [(1e-3, 1.8e-3, 0.4e-3), (0.5e-3, 0.9e-3, 0.2e-3), (1e-3, 1.0001e-3, 0.3e-3)] {
+    for (t0, tr, h) in [
+        (1e-3, 1.8e-3, 0.4e-3),
+        (0.5e-3, 0.9e-3, 0.2e-3),
+        (1e-3, 1.0001e-3, 0.3e-3),
+    ] {
         let t = |y: f64| t0 + (tr - t0) * y / h;
         let bend = simpson(|y| y * y / t(y).powi(3), h, 2000);
         let shear = simpson(|y| 1.0 / t(y), h, 2000);
-        assert!(rel(tooth::bending_integral(t0, tr, h), bend) < 1e-9, "bending");
+        assert!(
+            rel(tooth::bending_integral(t0, tr, h), bend) < 1e-9,
+            "bending"
+        );
         assert!(rel(tooth::shear_integral(t0, tr, h), shear) < 1e-9, "shear");
     }
 }
@@ -481,8 +533,17 @@ fn tooth_model_matches_the_cantilever_and_yamamoto_root_terms() {
     };
     let c = tooth::compliance(&wide, e, nu);
     let expect = 2.0 / (std::f64::consts::PI * e1) * 1.5 * 3f64.ln();
-    assert!(rel(c.root_shear, expect) < 1e-9, "{} vs {expect}", c.root_shear);
-    assert!(rel(c.root_inclination, 12.0 * h * h / (std::f64::consts::PI * e1 * 4e-6)) < 1e-6);
+    assert!(
+        rel(c.root_shear, expect) < 1e-9,
+        "{} vs {expect}",
+        c.root_shear
+    );
+    assert!(
+        rel(
+            c.root_inclination,
+            12.0 * h * h / (std::f64::consts::PI * e1 * 4e-6)
+        ) < 1e-6
+    );
 }
 
 /// The tooth compliance of the default contact is of the size the literature reports for the

@@ -48,14 +48,18 @@ fn linearisation_static_gain_and_low_frequency_response_equal_the_network_stiffn
                 let k_net = network::loads(&p, f).unwrap().static_stiffness;
                 let la = operating::analyse_model(&model, f, 0.0).unwrap();
                 let k_g0 = la.static_stiffness();
-                let g1 = transfer::frequency_response(&la.point.lin, OUT_DEFORMATION, IN_FORCE, 1.0);
+                let g1 =
+                    transfer::frequency_response(&la.point.lin, OUT_DEFORMATION, IN_FORCE, 1.0);
                 let k_1hz = 1.0 / g1.norm();
                 let e0 = (k_g0 / k_net - 1.0).abs();
                 let e1 = (k_1hz / k_net - 1.0).abs();
                 eprintln!(
                     "{sharing:?} {case} {f} N: network {k_net:.6e}, 1/G(0) {k_g0:.6e} ({e0:.2e}), 1/|G(1 Hz)| {k_1hz:.6e} ({e1:.2e})"
                 );
-                assert!(e0 < 0.01 && e1 < 0.01, "{sharing:?} {case} {f} N: {e0:.3e} {e1:.3e}");
+                assert!(
+                    e0 < 0.01 && e1 < 0.01,
+                    "{sharing:?} {case} {f} N: {e0:.3e} {e1:.3e}"
+                );
                 worst = worst.max(e0).max(e1);
             }
         }
@@ -100,7 +104,10 @@ fn condensation_error_with_machining_errors_is_small() {
             let k_net = network::loads(&p, f).unwrap().static_stiffness;
             let la = operating::analyse_model(&model, f, 0.0).unwrap();
             let e = (la.static_stiffness() / k_net - 1.0).abs();
-            eprintln!("IT5 {case} {f} N: condensed 1/G(0) {:.6e} vs full network {k_net:.6e}: {e:.2e}", la.static_stiffness());
+            eprintln!(
+                "IT5 {case} {f} N: condensed 1/G(0) {:.6e} vs full network {k_net:.6e}: {e:.2e}",
+                la.static_stiffness()
+            );
             assert!(e < 0.01, "{case} {f} N: {e:.3e}");
         }
     }

@@ -147,14 +147,25 @@ pub fn sections(d_s: f64, d_r: f64, d_n: f64, d_out: f64, depth: f64) -> (f64, f
     )
 }
 
+/// Diameters of the three threaded bodies (m): pitch diameters of screw, roller and nut.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Diameters {
+    /// Screw d_S (m).
+    pub screw: f64,
+    /// Roller d_R (m).
+    pub roller: f64,
+    /// Nut d_N (m).
+    pub nut: f64,
+}
+
 /// Tooth compliances of one thread contact (m/N), both teeth in series: (screw-roller,
-/// roller-nut). The load of one roller's contact spreads over the circumference that roller
-/// has on the screw and the nut (pi d_s / N, pi d_n / N) and over half the roller's own
-/// circumference (each roller tooth carries a screw and a nut contact) (A22).
+/// roller-nut), for `rollers` rollers, pitch `pitch` (m), contact angle `contact_angle` (rad),
+/// Young's modulus `e` (Pa) and Poisson's ratio `nu`. The load of one roller's contact spreads
+/// over the circumference that roller has on the screw and the nut (pi d_s / N, pi d_n / N) and
+/// over half the roller's own circumference (each roller tooth carries a screw and a nut
+/// contact) (A22).
 pub fn contact_compliances(
-    d_s: f64,
-    d_r: f64,
-    d_n: f64,
+    d: Diameters,
     rollers: usize,
     pitch: f64,
     contact_angle: f64,
@@ -164,9 +175,9 @@ pub fn contact_compliances(
     let pi = std::f64::consts::PI;
     let n = rollers as f64;
     let c = |w: f64| compliance(&prs_tooth(pitch, contact_angle, w), e, nu).total();
-    let screw = c(pi * d_s / n);
-    let nut = c(pi * d_n / n);
-    let roller = c(pi * d_r / 2.0);
+    let screw = c(pi * d.screw / n);
+    let nut = c(pi * d.nut / n);
+    let roller = c(pi * d.roller / 2.0);
     (screw + roller, roller + nut)
 }
 

@@ -15,10 +15,10 @@ pub mod state;
 
 use crate::contact::errors::MachiningErrors;
 use crate::contact::flank::FlankLaw;
+use crate::contact::flank::ThreadSetForce;
 use crate::friction::lugre::LuGre;
 use crate::friction::rolling::regularised_sign;
 use crate::network::condense::RollerLaw;
-use crate::contact::flank::ThreadSetForce;
 use crate::params::Params;
 use drive::Sources;
 use region_a::ScrewRotation;

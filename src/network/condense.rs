@@ -236,7 +236,7 @@ fn ladder(f_max: f64, per_side: usize, with_zero: bool) -> Vec<f64> {
 }
 
 /// Table nodes per load sign.
-pub const NODES_PER_SIDE: usize = 48;
+pub const NODES_PER_SIDE: usize = 32;
 
 /// The largest per-roller load the tables cover (N): eight times the paper's 16 kN scaled by
 /// N n d_R^2 as the report's loads (A19), plus eight preloads; beyond it the laws continue
@@ -279,26 +279,38 @@ pub fn roller_law(p: &Params, errors: &MachiningErrors, k: usize) -> Result<Roll
     let load_node = super::node_nut(n, 0);
     let screw_node = super::node_screw(n, attach);
     let mut rows = Vec::with_capacity(loads.len());
-    // Solve outward from the smallest loads on each branch (warm starts along the ladder).
+    // Solve outward from the smallest loads on each branch, each start predicted along the
+    // previous node's tangent du/df (continuation; the tangent is needed for the table anyway).
     let mid = loads.partition_point(|&f| f < 0.0);
-    let mut sols: Vec<Option<solve::Solution>> = vec![None; loads.len()];
-    let mut prev: Option<Vec<f64>> = None;
-    for j in mid..loads.len() {
-        let s = solve::solve(&net, loads[j], prev.as_deref())?;
-        prev = Some(s.u.clone());
-        sols[j] = Some(s);
-    }
-    prev = sols.get(mid).and_then(|s| s.as_ref().map(|s| s.u.clone()));
-    for j in (0..mid).rev() {
-        let s = solve::solve(&net, loads[j], prev.as_deref())?;
-        prev = Some(s.u.clone());
-        sols[j] = Some(s);
+    let mut sols: Vec<Option<(solve::Solution, Vec<f64>)>> = vec![None; loads.len()];
+    let order: Vec<usize> = (mid..loads.len()).chain((0..mid).rev()).collect();
+    let mut prev: Option<(f64, Vec<f64>, Vec<f64>)> = None;
+    for &j in &order {
+        if j + 1 == mid && mid < loads.len() {
+            // Start of the negative branch: from the smallest positive node.
+            prev = sols[mid]
+                .as_ref()
+                .map(|(s, du)| (loads[mid], s.u.clone(), du.clone()));
+            if has_gap {
+                prev = None;
+            }
+        }
+        let start = prev.as_ref().map(|(f0, u0, du)| {
+            u0.iter()
+                .zip(du)
+                .map(|(u, d)| u + d * (loads[j] - f0))
+                .collect::<Vec<f64>>()
+        });
+        let s = solve::solve(&net, loads[j], start.as_deref())?;
+        let du = solve::sensitivity(&net, &s)?;
+        prev = Some((loads[j], s.u.clone(), du.clone()));
+        sols[j] = Some((s, du));
     }
     // Stored energy at zero load (a preload's), split between the interfaces by their flank
     // energies (springs halved), so that the model's energy counts it as the per-thread law does.
     let mut stored = (0.0, 0.0);
     if !has_gap {
-        if let Some(s0) = sols[mid].as_ref() {
+        if let Some((s0, _)) = sols[mid].as_ref() {
             let mut flank = [0.0, 0.0];
             for (j, c) in net.contacts.iter().enumerate() {
                 let a = net.x(&s0.u, c.p) - net.x(&s0.u, c.q);
@@ -309,8 +321,7 @@ pub fn roller_law(p: &Params, errors: &MachiningErrors, k: usize) -> Result<Roll
         }
     }
     for (j, s) in sols.into_iter().enumerate() {
-        let s = s.expect("every load solved");
-        let du = solve::sensitivity(&net, &s)?;
+        let (s, du) = s.expect("every load solved");
         let rbar = mean_of(&net, &s.u, None);
         let drbar = mean_of(&net, &s.u, Some(&du));
         let x_load = net.x(&s.u, load_node);
@@ -445,5 +456,9 @@ pub fn roller_laws(p: &Params, errors: &MachiningErrors) -> Result<Vec<RollerLaw
         let one = roller_law(p, errors, 0)?;
         return Ok(vec![one; nr]);
     }
-    (0..nr).map(|k| roller_law(p, errors, k)).collect()
+    use rayon::prelude::*;
+    (0..nr)
+        .into_par_iter()
+        .map(|k| roller_law(p, errors, k))
+        .collect()
 }

@@ -58,7 +58,12 @@ fn network(p: &Params) -> Result<Network> {
 pub fn life(p: &Params, load_n: f64, c_a: f64) -> Result<f64> {
     let net = network(p)?;
     let sol = solve::solve(&net, load_n, None)?;
-    Ok(system_life(&contact_loads(&sol), c_a, p.rollers(), p.threads()))
+    Ok(system_life(
+        &contact_loads(&sol),
+        c_a,
+        p.rollers(),
+        p.threads(),
+    ))
 }
 
 /// Reverse-flank load (N) of a solution: the sum over every contact of the flank load opposing

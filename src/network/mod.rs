@@ -43,18 +43,29 @@ impl ContactLaw {
     /// Flank load Q (N) and tangent dQ/dd (N/m) at penetration `d` (m); zero when d <= 0.
     #[inline]
     pub fn load(&self, d: f64) -> (f64, f64) {
+        let (q, t, _) = self.evaluate(d);
+        (q, t)
+    }
+
+    /// Flank load Q (N), tangent dQ/dd (N/m) and stored energy (J) at penetration `d` (m), in
+    /// one evaluation. The energy is int_0^d Q dd = Q d - (3/5) K^(-2/3) Q^(5/3) - c Q^2 / 2
+    /// (the Legendre transform of the complementary energy).
+    #[inline]
+    pub fn evaluate(&self, d: f64) -> (f64, f64, f64) {
         if d <= 0.0 {
-            return (0.0, 0.0);
+            return (0.0, 0.0, 0.0);
         }
         let sd = d.sqrt();
         if self.c == 0.0 {
-            return (self.k * d * sd, 1.5 * self.k * sd);
+            let q = self.k * d * sd;
+            return (q, 1.5 * self.k * sd, 0.4 * q * d);
         }
         // s = Q^(1/3) solves c s^3 + a s^2 = d, a = K^(-2/3): convex and increasing in s > 0,
         // so Newton from the smaller of the two one-term roots (both above the root) decreases
         // monotonically to it.
-        let a = self.k.powf(-2.0 / 3.0);
-        let mut s = (sd / a.sqrt()).min((d / self.c).cbrt());
+        let kc = self.k.cbrt();
+        let a = 1.0 / (kc * kc);
+        let mut s = (sd * kc).min((d / self.c).cbrt());
         for _ in 0..60 {
             let f = self.c * s * s * s + a * s * s - d;
             let df = 3.0 * self.c * s * s + 2.0 * a * s;
@@ -65,21 +76,13 @@ impl ContactLaw {
             }
         }
         let q = s * s * s;
-        (q, 1.0 / (2.0 * a / (3.0 * s) + self.c))
+        let energy = q * d - 0.6 * a * q * s * s - 0.5 * self.c * q * q;
+        (q, 1.0 / (2.0 * a / (3.0 * s) + self.c), energy)
     }
 
-    /// Stored energy of one flank at penetration `d` (J): int_0^d Q dd = Q d - (3/5) K^(-2/3)
-    /// Q^(5/3) - c Q^2 / 2 (the Legendre transform of the complementary energy).
+    /// Stored energy of one flank at penetration `d` (J).
     pub fn energy(&self, d: f64) -> f64 {
-        if d <= 0.0 {
-            return 0.0;
-        }
-        let (q, _) = self.load(d);
-        if self.c == 0.0 {
-            return 0.4 * q * d;
-        }
-        let a = self.k.powf(-2.0 / 3.0);
-        q * d - 0.6 * a * q.powf(5.0 / 3.0) - 0.5 * self.c * q * q
+        self.evaluate(d).2
     }
 }
 
@@ -462,7 +465,11 @@ impl Network {
     /// The network of a resolved parameter set with the machining errors `errors`; `rollers`
     /// restricts it to one roller position (its errors, the screw and nut sections shared by
     /// N) for the per-roller condensation, `None` builds all rollers.
-    pub fn from_params(p: &Params, errors: &MachiningErrors, roller: Option<usize>) -> Result<Network> {
+    pub fn from_params(
+        p: &Params,
+        errors: &MachiningErrors,
+        roller: Option<usize>,
+    ) -> Result<Network> {
         let inp = &p.inputs;
         let (n, nr_all) = (p.threads(), p.rollers());
         let rigid = inp.load_sharing == LoadSharing::Uniform;
@@ -476,7 +483,10 @@ impl Network {
             k: p.k_screw,
             c: ct_s,
         };
-        let law_nut = ContactLaw { k: p.k_nut, c: ct_n };
+        let law_nut = ContactLaw {
+            k: p.k_nut,
+            c: ct_n,
+        };
         let nrf = nr_all as f64;
         // Base gap: clearance, or the interference that gives each flank P/(N n) (with the
         // tooth compliance in series), or zero for the double nut (its spacer preloads).
@@ -524,11 +534,7 @@ impl Network {
             law_nut,
             gaps_screw,
             gaps_nut,
-            preload: if double_nut {
-                inp.preload * share
-            } else {
-                0.0
-            },
+            preload: if double_nut { inp.preload * share } else { 0.0 },
         })
     }
 

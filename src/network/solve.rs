@@ -36,6 +36,8 @@ pub struct Solution {
     pub energy: f64,
     /// Newton iterations used.
     pub iterations: usize,
+    /// The banded Hessian at the solution (kept for the sensitivity solve).
+    pub(crate) hessian: Vec<f64>,
 }
 
 /// Energy, gradient and (optionally) the banded Hessian at `u` under load `f`.
@@ -85,9 +87,9 @@ pub(crate) fn assemble(
     }
     for c in &net.contacts {
         let a = net.x(u, c.p) - net.x(u, c.q);
-        let (qp, tp) = c.law.load(a - c.gap);
-        let (qm, tm) = c.law.load(-a - c.gap);
-        energy += c.law.energy(a - c.gap) + c.law.energy(-a - c.gap);
+        let (qp, tp, ep) = c.law.evaluate(a - c.gap);
+        let (qm, tm, em) = c.law.evaluate(-a - c.gap);
+        energy += ep + em;
         let net_q = qp - qm;
         let (vp, vq) = (net.node_var[c.p], net.node_var[c.q]);
         if vp != FIXED {
@@ -300,10 +302,17 @@ pub fn solve(net: &Network, f: f64, start_u: Option<&[f64]>) -> Result<Solution>
             }
         }
     }
-    Ok(finish(net, u, f, energy, iterations))
+    Ok(finish(net, u, f, energy, iterations, raw))
 }
 
-fn finish(net: &Network, u: Vec<f64>, f: f64, energy: f64, iterations: usize) -> Solution {
+fn finish(
+    net: &Network,
+    u: Vec<f64>,
+    f: f64,
+    energy: f64,
+    iterations: usize,
+    hessian: Vec<f64>,
+) -> Solution {
     let (n, nr) = (net.spec.threads, net.spec.rollers);
     let mut screw_force = vec![0.0; n * nr];
     let mut nut_force = vec![0.0; n * nr];
@@ -341,6 +350,7 @@ fn finish(net: &Network, u: Vec<f64>, f: f64, energy: f64, iterations: usize) ->
         max_penetration: pen.max(0.0),
         energy,
         iterations,
+        hessian,
     }
 }
 
@@ -363,11 +373,15 @@ pub fn stiffness(net: &Network, sol: &Solution) -> Result<f64> {
 pub fn sensitivity(net: &Network, sol: &Solution) -> Result<Vec<f64>> {
     let m = net.nvar;
     let w1 = net.band + 1;
-    let mut g = vec![0.0; m];
-    let mut raw = vec![0.0; m * w1];
-    assemble(net, &sol.u, sol.load, &mut g, Some(&mut raw));
     let mut h = Vec::with_capacity(m * w1);
-    factor(net, &mut h, &raw)?;
+    if sol.hessian.len() == m * w1 {
+        factor(net, &mut h, &sol.hessian)?;
+    } else {
+        let mut g = vec![0.0; m];
+        let mut raw = vec![0.0; m * w1];
+        assemble(net, &sol.u, sol.load, &mut g, Some(&mut raw));
+        factor(net, &mut h, &raw)?;
+    }
     let mut b = vec![0.0; m];
     let ln = super::node_nut(net.spec.threads, 0);
     let v = net.node_var[ln];

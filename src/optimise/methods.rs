@@ -18,7 +18,10 @@ pub struct MethodChoice {
 
 /// The predicted stiffness of an optimisation's best branch (N/m).
 fn stiffness(o: &Optimisation) -> f64 {
-    o.best.solution.as_ref().map_or(f64::NEG_INFINITY, |s| s.stiffness)
+    o.best
+        .solution
+        .as_ref()
+        .map_or(f64::NEG_INFINITY, |s| s.stiffness)
 }
 
 /// Runs the optimiser for both preload methods on `base` and keeps the stiffer optimum (the

@@ -944,9 +944,11 @@ impl Params {
             depth,
         );
         let (c_ts, c_tn) = crate::contact::tooth::contact_compliances(
-            inp.d_s,
-            inp.d_r,
-            inp.d_n,
+            crate::contact::tooth::Diameters {
+                screw: inp.d_s,
+                roller: inp.d_r,
+                nut: inp.d_n,
+            },
             inp.rollers as usize,
             inp.pitch,
             inp.contact_angle,
@@ -956,7 +958,8 @@ impl Params {
         let area_screw = override_or("area_screw", inp.area_screw, a_s)?;
         let area_nut = override_or("area_nut", inp.area_nut, a_n)?;
         let area_roller = override_or("area_roller", inp.area_roller, a_r)?;
-        let tooth_screw = override_tooth("tooth_compliance_screw", inp.tooth_compliance_screw, c_ts)?;
+        let tooth_screw =
+            override_tooth("tooth_compliance_screw", inp.tooth_compliance_screw, c_ts)?;
         let tooth_nut = override_tooth("tooth_compliance_nut", inp.tooth_compliance_nut, c_tn)?;
         for (f, v) in [
             ("area_screw", area_screw),

@@ -432,7 +432,12 @@ pub fn all(study: &Study, params: &[ParamRow]) -> Vec<(String, String)> {
             }
         }
         out.push(("thread_loads.csv".into(), t.text));
-        let mut t = Table::new(&["configuration", "load_n", "static_stiffness_n_per_m", "lift_off_n"]);
+        let mut t = Table::new(&[
+            "configuration",
+            "load_n",
+            "static_stiffness_n_per_m",
+            "lift_off_n",
+        ]);
         for c in &net.curves {
             for (f, k) in c.loads.iter().zip(&c.k) {
                 t.row(&[c.label.clone(), n(*f), n(*k), opt(c.lift_off)]);

@@ -327,8 +327,7 @@ pub fn summary(s: &Study, figures: &[String], runtime_s: f64) -> Value {
         let lf = |sharing: &str, mounting: &str| {
             net.profiles
                 .iter()
-                .filter(|p| p.sharing == sharing && p.mounting == mounting)
-                .next_back()
+                .rfind(|p| p.sharing == sharing && p.mounting == mounting)
                 .map(|p| json!({"load": p.load, "load_factor_nut": p.load_factor_nut, "load_factor_screw": p.load_factor_screw}))
         };
         m.insert(

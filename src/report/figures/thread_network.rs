@@ -25,12 +25,11 @@ pub fn thread_loads(study: &Study) -> Result<Figure> {
         let colour = PALETTE[j % PALETTE.len()];
         for pr in net.profiles.iter().filter(|p| p.load == f) {
             let n = pr.nut.len() as f64;
-            let pts: Vec<(f64, f64)> = pr
-                .z
-                .iter()
-                .zip(&pr.nut)
-                .map(|(z, q)| (z * 1e3, q / (f / n)))
-                .collect();
+            let pts: Vec<(f64, f64)> =
+                pr.z.iter()
+                    .zip(&pr.nut)
+                    .map(|(z, q)| (z * 1e3, q / (f / n)))
+                    .collect();
             let label = format!(
                 "{} kN {} {}: factor {:.2}",
                 short_kn(f),
@@ -43,11 +42,19 @@ pub fn thread_loads(study: &Study) -> Result<Figure> {
                     .series
                     .push(Series::new(label, pts, colour, Style::Dashed)),
                 ("elastic", "same_end") => {
-                    left.series
-                        .push(Series::new(label.clone(), pts.clone(), colour, Style::LinePoints));
-                    right.series.push(Series::new(label, pts, colour, Style::LinePoints));
+                    left.series.push(Series::new(
+                        label.clone(),
+                        pts.clone(),
+                        colour,
+                        Style::LinePoints,
+                    ));
+                    right
+                        .series
+                        .push(Series::new(label, pts, colour, Style::LinePoints));
                 }
-                _ => right.series.push(Series::new(label, pts, colour, Style::Dashed)),
+                _ => right
+                    .series
+                    .push(Series::new(label, pts, colour, Style::Dashed)),
             }
         }
     }
@@ -92,7 +99,8 @@ pub fn network_stiffness(study: &Study) -> Result<Figure> {
             .zip(&c.k)
             .map(|(f, k)| (f * 1e-3, k * 1e-6))
             .collect();
-        left.series.push(Series::new(c.label.clone(), pts.clone(), colour, style));
+        left.series
+            .push(Series::new(c.label.clone(), pts.clone(), colour, style));
         if let Some(l) = c.lift_off {
             // The stiffness at lift-off, interpolated on the curve.
             let x = l * 1e-3;
@@ -102,8 +110,12 @@ pub fn network_stiffness(study: &Study) -> Result<Figure> {
                 .map(|w| w[0].1 + (w[1].1 - w[0].1) * (x - w[0].0) / (w[1].0 - w[0].0))
                 .unwrap_or(f64::NAN);
             if y.is_finite() {
-                left.series
-                    .push(Series::new(String::new(), vec![(x, y)], colour, Style::Rings));
+                left.series.push(Series::new(
+                    String::new(),
+                    vec![(x, y)],
+                    colour,
+                    Style::Rings,
+                ));
             }
         }
     }
@@ -117,12 +129,26 @@ pub fn network_stiffness(study: &Study) -> Result<Figure> {
     )
     .with(Axis::LOG, Axis::LOG, Legend::LowerLeft);
     for (label, k, colour, style) in [
-        ("uniform (paper's rigid bodies)", &net.dynamic_uniform, PALETTE[0], Style::Dashed),
-        ("elastic (thread network)", &net.dynamic_elastic, PALETTE[1], Style::Line),
+        (
+            "uniform (paper's rigid bodies)",
+            &net.dynamic_uniform,
+            PALETTE[0],
+            Style::Dashed,
+        ),
+        (
+            "elastic (thread network)",
+            &net.dynamic_elastic,
+            PALETTE[1],
+            Style::Line,
+        ),
     ] {
         right.series.push(Series::new(
             label,
-            net.freqs.iter().zip(k).map(|(f, k)| (*f, k * 1e-6)).collect(),
+            net.freqs
+                .iter()
+                .zip(k)
+                .map(|(f, k)| (*f, k * 1e-6))
+                .collect(),
             colour,
             style,
         ));
