@@ -598,3 +598,10 @@ fn interference_lift_off_is_the_hertz_value_with_rigid_bodies() {
     let l = network::life::lift_off(&p).unwrap().unwrap();
     assert!(rel(l, 2f64.powf(1.5) * 2000.0) < 1e-5, "{l}");
 }
+
+/// A clearance with no load touches nothing: no stiffness, an error rather than the shift's.
+#[test]
+fn clearance_at_zero_load_has_no_stiffness() {
+    let p = params(|_| {});
+    assert!(network::loads(&p, 0.0).is_err());
+}

@@ -356,6 +356,16 @@ fn finish(
 
 /// Tangent network stiffness dF/dD at a solution (N/m), D the load node's displacement.
 pub fn stiffness(net: &Network, sol: &Solution) -> Result<f64> {
+    // No flank touching at all: only the Levenberg shift would hold the bodies.
+    let touching = net.contacts.iter().any(|c| {
+        let a = net.x(&sol.u, c.p) - net.x(&sol.u, c.q);
+        a - c.gap > 0.0 || -a - c.gap > 0.0
+    });
+    if !touching {
+        return Err(Error::NoStiffness(
+            "no thread is in contact (clearance with no load and no preload): the static stiffness is zero".into(),
+        ));
+    }
     let d = sensitivity(net, sol)?;
     let ln = super::node_nut(net.spec.threads, 0);
     let v = net.node_var[ln];
