@@ -20,6 +20,7 @@ pub mod fmu;
 pub mod friction;
 pub mod linear;
 pub mod model;
+pub mod network;
 pub mod optimise;
 pub mod report;
 pub mod review;

@@ -148,6 +148,12 @@ enum Command {
         #[arg(long)]
         library: Option<std::path::PathBuf>,
     },
+    /// Thread-resolved load distribution of the thread network at one axial load.
+    Loads {
+        /// Axial load (N; suffix N, kN).
+        #[arg(long, allow_hyphen_values = true)]
+        load: String,
+    },
     /// Stiffest clearance or preload under the config's [design_limits] (Clarabel), verified on
     /// the nonlinear model.
     Optimise {
@@ -404,6 +410,7 @@ fn run(cli: &Cli) -> Result<()> {
             force_flag("--load", load)?,
             count("--samples", samples)?,
         )?,
+        Command::Loads { load } => commands::loads(&params, force_flag("--load", load)?)?,
         Command::Optimise { no_verify } => commands::optimise(&params, !no_verify)?,
         Command::Fmu { out, library } => commands::fmu(&params, out, library.as_deref())?,
     };
