@@ -28,21 +28,16 @@ fn long_run(p: &Params, f: f64, mean: f64, amp: f64, cycles: usize) -> st::Stiff
     )
 }
 
-#[test]
-fn chord_point_equals_the_long_time_run_on_a_lightly_damped_preload() {
-    // Default assembly preloaded at 2 kN, 1 kN amplitude at 2 kHz, below the nut mode
-    // (2.9 kHz, zeta about 0.7 %): the free transient keeps exp(-zeta w_n T) = 0.94 of itself
-    // per cycle, so the plain run needs hundreds of cycles; 1600 cycles leave exp(-100).
-    let mut inp = Params::default_set().inputs.clone();
-    inp.clearance = 0.0;
-    inp.preload = 2000.0;
-    let p = Params::resolve(inp).unwrap();
-    let reference = long_run(&p, 2000.0, 0.0, 1000.0, 1600);
+/// The chord point at `f` (Hz) under `mean` + `amp` sin (N) converges within 100 cycles to
+/// the 1600-cycle plain run's periodic state, k and phase within 1e-4.
+fn assert_chord_matches_long_run(p: &Params, f: f64, mean: f64, amp: f64) {
+    let reference = long_run(p, f, mean, amp, 1600);
     let chord = point(
-        &p,
-        2000.0,
+        p,
+        f,
         &st::StiffnessSetup {
-            amplitude_n: 1000.0,
+            amplitude_n: amp,
+            mean_n: mean,
             tol: 1e-5,
             ..Default::default()
         },
@@ -56,11 +51,18 @@ fn chord_point_equals_the_long_time_run_on_a_lightly_damped_preload() {
         reference.k
     );
     assert!((chord.phase - reference.phase).abs() < 1e-4);
-    assert!(
-        chord.cycles < 100,
-        "the chord point took {} cycles",
-        chord.cycles
-    );
+    assert!(chord.cycles < 100, "{} cycles", chord.cycles);
+}
+
+#[test]
+fn chord_point_equals_the_long_time_run_on_a_lightly_damped_preload() {
+    // Default assembly preloaded at 2 kN, 1 kN amplitude at 2 kHz, below the nut mode
+    // (2.9 kHz, zeta about 0.7 %): the free transient keeps exp(-zeta w_n T) = 0.94 of itself
+    // per cycle, so the plain run needs hundreds of cycles; 1600 cycles leave exp(-100).
+    let mut inp = Params::default_set().inputs.clone();
+    inp.clearance = 0.0;
+    inp.preload = 2000.0;
+    assert_chord_matches_long_run(&Params::resolve(inp).unwrap(), 2000.0, 0.0, 1000.0);
 }
 
 #[test]
@@ -70,34 +72,16 @@ fn chord_point_equals_the_long_time_run_on_a_heavy_press_crossing_lift_off() {
     // 281 Hz: the plain run settles only after thousands of cycles.
     let text = std::fs::read_to_string("examples/configs/press.toml").unwrap();
     let p = Params::resolve(Inputs::from_toml(&text).unwrap()).unwrap();
-    let reference = long_run(&p, 281.0, 75_000.0, 75_000.0, 1600);
-    let chord = point(
-        &p,
-        281.0,
-        &st::StiffnessSetup {
-            amplitude_n: 75_000.0,
-            mean_n: 75_000.0,
-            tol: 1e-5,
-            ..Default::default()
-        },
-    );
-    assert!(chord.converged, "{chord:?}");
-    let rel = (chord.k / reference.k - 1.0).abs();
-    assert!(
-        rel < 1e-4,
-        "chord {} against long run {} ({rel:e})",
-        chord.k,
-        reference.k
-    );
-    assert!(chord.cycles < 100, "{} cycles", chord.cycles);
+    assert_chord_matches_long_run(&p, 281.0, 75_000.0, 75_000.0);
 }
 
 #[test]
 fn an_unstable_periodic_state_is_not_reported_as_converged() {
     // Press with a 10 um clearance under the same pulsating load at 158 Hz: the force touches
-    // zero each cycle and the nut rattles in its play. Chord steps find a period-1 state, but
-    // it is unstable (a flip: the cycle-to-cycle change grows about 1.5-fold per cycle), and
-    // the plain run never settles. The point must say so rather than report that state.
+    // zero each cycle and the nut rattles in its play. Chord steps find a period-1 state near
+    // the linear response, but it is unstable (on the rigid-body model a flip, the change
+    // growing about 1.5-fold a cycle; on the elastic network a weaker growth), and the plain
+    // run from rest never settles. The point must say so rather than report that state.
     let text = std::fs::read_to_string("examples/configs/press.toml").unwrap();
     let mut inp = Inputs::from_toml(&text).unwrap();
     inp.preload = 0.0;

@@ -110,9 +110,11 @@ pub const CHORD_MIN_MULTIPLIER: f64 = 0.5;
 pub const VERIFY_CYCLES: usize = 6;
 
 /// Growth of the mean cycle residual from the first to the second half of the verification
-/// cycles that marks the periodic state found by chord steps as unstable (a multiplier of 1.3
-/// grows it 2.2-fold in 3 cycles).
-pub const VERIFY_GROWTH: f64 = 2.0;
+/// cycles that marks the periodic state found by chord steps as unstable: a multiplier above
+/// about 1.05 (1.05^3 = 1.16). A stable state's nudge decays or, for a lightly damped mode,
+/// stays (multiplier at most 1); the nudge is far above the integrator's noise. A 2-fold bound
+/// let a weakly unstable state of the press with 10 um play (elastic network, 158 Hz) pass.
+pub const VERIFY_GROWTH: f64 = 1.15;
 
 /// Relative nudge of the state off the periodic state found by chord steps, (y - y_eq) times
 /// this, at the start of its verification: far above the integrator's noise, far below the
