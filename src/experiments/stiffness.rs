@@ -180,22 +180,26 @@ pub fn point(
     let period = 1.0 / f_hz;
     let m = setup.samples_per_cycle;
     let mut y = eq.y.clone();
-    let lin = crate::linear::jacobian::linearise(model, &eq.y, 0.0, [setup.mean_n, 0.0]);
-    if linear_start_holds(model, setup) {
+    let linear_start = linear_start_holds(model, setup);
+    let chord_allowed = setup.chord && !crosses_gap(model, setup);
+    // The linearisation is needed only by the linear start and the chord steps; a point
+    // across a gap uses neither.
+    let lin = (linear_start || chord_allowed)
+        .then(|| crate::linear::jacobian::linearise(model, &eq.y, 0.0, [setup.mean_n, 0.0]));
+    if let (true, Some(lin)) = (linear_start, &lin) {
         // Start on the linear periodic response, y = y_eq + F0 Im(X) at t = 0, so that only
         // the nonlinear remainder of the transient has to decay (see `linear_start_holds`).
-        let x = crate::linear::transfer::state_response(&lin, crate::linear::IN_FORCE, f_hz);
+        let x = crate::linear::transfer::state_response(lin, crate::linear::IN_FORCE, f_hz);
         for (yi, xi) in y.iter_mut().zip(&x) {
             *yi += setup.amplitude_n * xi.im;
         }
     }
     // Chord steps toward the periodic state (A33): on while they shrink the cycle residual.
-    let mut chord = if setup.chord && !crosses_gap(model, setup) {
-        crate::linear::monodromy::CycleStep::new(&lin, period)
+    let mut chord = match (&lin, chord_allowed) {
+        (Some(lin), true) => crate::linear::monodromy::CycleStep::new(lin, period)
             .ok()
-            .filter(|c| c.slowest_multiplier > CHORD_MIN_MULTIPLIER)
-    } else {
-        None
+            .filter(|c| c.slowest_multiplier > CHORD_MIN_MULTIPLIER),
+        _ => None,
     };
     // Verification after a chord run: the cycle that passed (its samples and harmonics) and
     // the cycle residuals since the nudge.
