@@ -79,6 +79,17 @@ fn hermite_integral(t: f64, h: f64, f0: f64, f1: f64, k0: f64, k1: f64) -> f64 {
     h * (i00 * f0 + i10 * h * k0 + i01 * f1 + i11 * h * k1)
 }
 
+/// A deflection's place in a condensed table ([`InterfaceTable::segment`]).
+#[derive(Debug, Clone, Copy)]
+enum Segment {
+    /// Inside the flat interval of the clearance that starts at node j (no force).
+    Gap(usize),
+    /// Inside the Hermite segment from node j, at t in [0, 1) of its length h (m).
+    Inside { j: usize, t: f64, h: f64 },
+    /// Beyond the end node j by x (m): linear extrapolation.
+    Beyond { j: usize, x: f64 },
+}
+
 impl InterfaceTable {
     /// Interval index j with delta_j <= d < delta_j+1, or None outside the table.
     #[inline]
@@ -92,33 +103,45 @@ impl InterfaceTable {
         Some(j - 1)
     }
 
-    /// Elastic force (N) and tangent (N/m) at deflection `d` (m).
+    /// Where deflection `d` (m) falls in the table: inside the clearance's flat interval,
+    /// inside a Hermite segment, or beyond an end (linear extrapolation from that node).
     #[inline]
-    pub fn elastic_force_and_stiffness(&self, d: f64) -> (f64, f64) {
+    fn segment(&self, d: f64) -> Segment {
         let n = self.delta.len();
         match self.interval(d) {
+            Some(j) if self.gap_after == Some(j) => Segment::Gap(j),
             Some(j) => {
-                if self.gap_after == Some(j) {
-                    return (0.0, 0.0);
-                }
                 let h = self.delta[j + 1] - self.delta[j];
-                let t = (d - self.delta[j]) / h;
-                hermite(
-                    t,
+                Segment::Inside {
+                    j,
+                    t: (d - self.delta[j]) / h,
                     h,
-                    self.force[j],
-                    self.force[j + 1],
-                    self.tangent[j],
-                    self.tangent[j + 1],
-                )
+                }
             }
             None => {
                 let j = if d < self.delta[0] { 0 } else { n - 1 };
-                (
-                    self.force[j] + self.tangent[j] * (d - self.delta[j]),
-                    self.tangent[j],
-                )
+                Segment::Beyond {
+                    j,
+                    x: d - self.delta[j],
+                }
             }
+        }
+    }
+
+    /// Elastic force (N) and tangent (N/m) at deflection `d` (m).
+    #[inline]
+    pub fn elastic_force_and_stiffness(&self, d: f64) -> (f64, f64) {
+        match self.segment(d) {
+            Segment::Gap(_) => (0.0, 0.0),
+            Segment::Inside { j, t, h } => hermite(
+                t,
+                h,
+                self.force[j],
+                self.force[j + 1],
+                self.tangent[j],
+                self.tangent[j + 1],
+            ),
+            Segment::Beyond { j, x } => (self.force[j] + self.tangent[j] * x, self.tangent[j]),
         }
     }
 
@@ -168,14 +191,9 @@ impl InterfaceTable {
 
     /// Stored energy (J) at deflection `d`.
     pub fn potential(&self, d: f64) -> f64 {
-        let n = self.delta.len();
-        match self.interval(d) {
-            Some(j) => {
-                if self.gap_after == Some(j) {
-                    return self.potential[j];
-                }
-                let h = self.delta[j + 1] - self.delta[j];
-                let t = (d - self.delta[j]) / h;
+        match self.segment(d) {
+            Segment::Gap(j) => self.potential[j],
+            Segment::Inside { j, t, h } => {
                 self.potential[j]
                     + hermite_integral(
                         t,
@@ -186,9 +204,7 @@ impl InterfaceTable {
                         self.tangent[j + 1],
                     )
             }
-            None => {
-                let j = if d < self.delta[0] { 0 } else { n - 1 };
-                let x = d - self.delta[j];
+            Segment::Beyond { j, x } => {
                 self.potential[j] + self.force[j] * x + 0.5 * self.tangent[j] * x * x
             }
         }
