@@ -138,6 +138,46 @@ unsafe fn slice_mut<'a, T>(p: *mut T, n: usize) -> &'a mut [T] {
     }
 }
 
+/// The body of the fmi2Get functions: each value reference of `kind`, read through the instance
+/// and converted by `to`.
+unsafe fn get_values<T>(
+    c: *mut c_void,
+    call: &str,
+    vr: *const c_uint,
+    nvr: usize,
+    value: *mut T,
+    kind: Kind,
+    to: impl Fn(f64) -> T,
+) -> c_int {
+    guarded(c, call, |i| {
+        let out = slice_mut(value, nvr);
+        for (o, &r) in out.iter_mut().zip(slice(vr, nvr)) {
+            *o = to(i.get(index_of(r, kind)?)?);
+        }
+        Ok(FMI2_OK)
+    })
+}
+
+/// The body of the fmi2Set functions: each value, converted by `from` (given the variable's
+/// index, it may refuse the value), set through the instance.
+unsafe fn set_values<T: Copy>(
+    c: *mut c_void,
+    call: &str,
+    vr: *const c_uint,
+    nvr: usize,
+    value: *const T,
+    kind: Kind,
+    from: impl Fn(usize, T) -> Result<f64, FmuError>,
+) -> c_int {
+    guarded(c, call, |i| {
+        for (&r, &v) in slice(vr, nvr).iter().zip(slice(value, nvr)) {
+            let k = index_of(r, kind)?;
+            i.set(k, from(k, v)?)?;
+        }
+        Ok(FMI2_OK)
+    })
+}
+
 fn index_of(vr: c_uint, kind: Kind) -> Result<usize, FmuError> {
     lookup(vr, kind)
         .map(|(i, _)| i)
@@ -323,13 +363,7 @@ pub unsafe extern "C" fn fmi2GetReal(
     nvr: usize,
     value: *mut f64,
 ) -> c_int {
-    guarded(c, "fmi2GetReal", |i| {
-        let out = slice_mut(value, nvr);
-        for (o, &r) in out.iter_mut().zip(slice(vr, nvr)) {
-            *o = i.get(index_of(r, Kind::Real)?)?;
-        }
-        Ok(FMI2_OK)
-    })
+    get_values(c, "fmi2GetReal", vr, nvr, value, Kind::Real, |v| v)
 }
 
 /// fmi2GetInteger.
@@ -340,12 +374,8 @@ pub unsafe extern "C" fn fmi2GetInteger(
     nvr: usize,
     value: *mut c_int,
 ) -> c_int {
-    guarded(c, "fmi2GetInteger", |i| {
-        let out = slice_mut(value, nvr);
-        for (o, &r) in out.iter_mut().zip(slice(vr, nvr)) {
-            *o = i.get(index_of(r, Kind::Integer)?)? as c_int;
-        }
-        Ok(FMI2_OK)
+    get_values(c, "fmi2GetInteger", vr, nvr, value, Kind::Integer, |v| {
+        v as c_int
     })
 }
 
@@ -357,12 +387,8 @@ pub unsafe extern "C" fn fmi2GetBoolean(
     nvr: usize,
     value: *mut c_int,
 ) -> c_int {
-    guarded(c, "fmi2GetBoolean", |i| {
-        let out = slice_mut(value, nvr);
-        for (o, &r) in out.iter_mut().zip(slice(vr, nvr)) {
-            *o = c_int::from(i.get(index_of(r, Kind::Boolean)?)? != 0.0);
-        }
-        Ok(FMI2_OK)
+    get_values(c, "fmi2GetBoolean", vr, nvr, value, Kind::Boolean, |v| {
+        c_int::from(v != 0.0)
     })
 }
 
@@ -391,12 +417,7 @@ pub unsafe extern "C" fn fmi2SetReal(
     nvr: usize,
     value: *const f64,
 ) -> c_int {
-    guarded(c, "fmi2SetReal", |i| {
-        for (&r, &v) in slice(vr, nvr).iter().zip(slice(value, nvr)) {
-            i.set(index_of(r, Kind::Real)?, v)?;
-        }
-        Ok(FMI2_OK)
-    })
+    set_values(c, "fmi2SetReal", vr, nvr, value, Kind::Real, |_, v| Ok(v))
 }
 
 /// fmi2SetInteger (the seed, 0 to 2^31 - 1).
@@ -407,13 +428,15 @@ pub unsafe extern "C" fn fmi2SetInteger(
     nvr: usize,
     value: *const c_int,
 ) -> c_int {
-    guarded(c, "fmi2SetInteger", |i| {
-        for (&r, &v) in slice(vr, nvr).iter().zip(slice(value, nvr)) {
-            let k = index_of(r, Kind::Integer)?;
-            i.set(k, integral_value(k, v)?)?;
-        }
-        Ok(FMI2_OK)
-    })
+    set_values(
+        c,
+        "fmi2SetInteger",
+        vr,
+        nvr,
+        value,
+        Kind::Integer,
+        integral_value,
+    )
 }
 
 /// fmi2SetBoolean (friction on or off).
@@ -424,12 +447,15 @@ pub unsafe extern "C" fn fmi2SetBoolean(
     nvr: usize,
     value: *const c_int,
 ) -> c_int {
-    guarded(c, "fmi2SetBoolean", |i| {
-        for (&r, &v) in slice(vr, nvr).iter().zip(slice(value, nvr)) {
-            i.set(index_of(r, Kind::Boolean)?, f64::from(u8::from(v != 0)))?;
-        }
-        Ok(FMI2_OK)
-    })
+    set_values(
+        c,
+        "fmi2SetBoolean",
+        vr,
+        nvr,
+        value,
+        Kind::Boolean,
+        |_, v| Ok(f64::from(u8::from(v != 0))),
+    )
 }
 
 /// fmi2SetString: the FMU has no string variables.
