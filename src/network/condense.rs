@@ -131,7 +131,13 @@ impl InterfaceTable {
     /// Elastic force (N) and tangent (N/m) at deflection `d` (m).
     #[inline]
     pub fn elastic_force_and_stiffness(&self, d: f64) -> (f64, f64) {
-        match self.segment(d) {
+        self.elastic_in(self.segment(d))
+    }
+
+    /// [`Self::elastic_force_and_stiffness`] in a located segment.
+    #[inline]
+    fn elastic_in(&self, seg: Segment) -> (f64, f64) {
+        match seg {
             Segment::Gap(_) => (0.0, 0.0),
             Segment::Inside { j, t, h } => hermite(
                 t,
@@ -148,19 +154,17 @@ impl InterfaceTable {
     /// Linear interpolation of a tabulated column at `d`, held at the ends.
     #[inline]
     fn column(&self, col: &[f64], d: f64) -> f64 {
-        let n = self.delta.len();
-        match self.interval(d) {
-            Some(j) => {
-                let t = (d - self.delta[j]) / (self.delta[j + 1] - self.delta[j]);
-                col[j] + t * (col[j + 1] - col[j])
-            }
-            None => {
-                if d < self.delta[0] {
-                    col[0]
-                } else {
-                    col[n - 1]
-                }
-            }
+        self.column_in(col, self.segment(d), d)
+    }
+
+    /// [`Self::column`] in the segment `seg` located for `d`.
+    #[inline]
+    fn column_in(&self, col: &[f64], seg: Segment, d: f64) -> f64 {
+        let lerp = |j: usize, t: f64| col[j] + t * (col[j + 1] - col[j]);
+        match seg {
+            Segment::Inside { j, t, .. } => lerp(j, t),
+            Segment::Gap(j) => lerp(j, (d - self.delta[j]) / (self.delta[j + 1] - self.delta[j])),
+            Segment::Beyond { j, .. } => col[j],
         }
     }
 
@@ -169,8 +173,9 @@ impl InterfaceTable {
     /// pulling, as the per-flank law of `contact::flank`.
     #[inline]
     pub fn force(&self, d: f64, dd: f64) -> ThreadSetForce {
-        let (f, _) = self.elastic_force_and_stiffness(d);
-        let e = f.abs() + self.column(&self.elastic_excess, d).max(0.0);
+        let seg = self.segment(d);
+        let (f, _) = self.elastic_in(seg);
+        let e = f.abs() + self.column_in(&self.elastic_excess, seg, d).max(0.0);
         let front = 0.5 * (e + f);
         let back = 0.5 * (e - f);
         let full = self.flanks * self.ramp_force;

@@ -1,5 +1,6 @@
 //! Statics of the thread network: Newton's method on the total potential with a backtracking
-//! (Armijo) line search and a Levenberg shift, on a banded Cholesky factorisation.
+//! (Armijo) line search and a Levenberg shift, on a banded L D L^T factorisation (Cholesky
+//! without square roots).
 //!
 //! The potential Pi(u) = sum springs k e^2/2 + sum flanks U(d) - F x_load is convex (each term
 //! is a convex function of a linear map of u), so a Newton step on its Hessian is a descent
@@ -121,46 +122,63 @@ fn noise_floor(net: &Network, u: &[f64], raw: &[f64]) -> f64 {
     16.0 * f64::EPSILON * dmax * xmax
 }
 
-/// In-place banded Cholesky H = U^T U of a symmetric positive definite matrix stored as rows of
-/// the upper band (`w1` = half-bandwidth + 1 entries per row); false when not positive definite.
-pub(crate) fn band_cholesky(h: &mut [f64], m: usize, w1: usize) -> bool {
+/// In-place banded factorisation H = L D L^T of a symmetric positive definite matrix stored as
+/// rows of the upper band (`w1` = half-bandwidth + 1 entries per row, entries beyond the last
+/// column zero); false when not positive definite. Row i keeps 1 / d_i on its diagonal and
+/// L^T's unit-diagonal row beside it. Right-looking: each finished row updates the rows below
+/// it along contiguous slices; no square roots, one division per row.
+pub(crate) fn band_ldlt(h: &mut [f64], m: usize, w1: usize) -> bool {
+    let h = &mut h[..m * w1];
     for i in 0..m {
-        let jmax = (i + w1).min(m);
-        for j in i..jmax {
-            let mut s = h[i * w1 + (j - i)];
-            let kmin = j.saturating_sub(w1 - 1);
-            for k in kmin..i {
-                s -= h[k * w1 + (i - k)] * h[k * w1 + (j - k)];
-            }
-            if j == i {
-                if s <= 0.0 || !s.is_finite() {
-                    return false;
+        let (head, tail) = h.split_at_mut((i + 1) * w1);
+        let width = w1.min(m - i);
+        let row = &mut head[i * w1..i * w1 + width];
+        let d = row[0];
+        if d <= 0.0 || !d.is_finite() {
+            return false;
+        }
+        let inv = 1.0 / d;
+        row[0] = inv;
+        // Row i + a of the trailing band loses h_ia h_ib / d_i at its column b - a.
+        for a in 1..width {
+            let ha = row[a];
+            if ha != 0.0 {
+                let la = ha * inv;
+                let below = &mut tail[(a - 1) * w1..(a - 1) * w1 + (width - a)];
+                for (t, &hb) in below.iter_mut().zip(&row[a..width]) {
+                    *t -= la * hb;
                 }
-                h[i * w1] = s.sqrt();
-            } else {
-                h[i * w1 + (j - i)] = s / h[i * w1];
             }
+        }
+        for x in &mut row[1..] {
+            *x *= inv;
         }
     }
     true
 }
 
-/// Solves U^T U x = b in place with the factor of [`band_cholesky`].
+/// Solves L D L^T x = b in place with the factor of [`band_ldlt`].
 pub(crate) fn band_solve(h: &[f64], m: usize, w1: usize, b: &mut [f64]) {
+    let b = &mut b[..m];
+    // L y = b, column-oriented: y_i final, then pushed into the rows below.
     for i in 0..m {
-        let mut s = b[i];
-        let kmin = i.saturating_sub(w1 - 1);
-        for k in kmin..i {
-            s -= h[k * w1 + (i - k)] * b[k];
+        let width = w1.min(m - i);
+        let row = &h[i * w1..i * w1 + width];
+        let yi = b[i];
+        for (bj, &l) in b[i + 1..i + width].iter_mut().zip(&row[1..]) {
+            *bj -= l * yi;
         }
-        b[i] = s / h[i * w1];
     }
+    // D z = y, then L^T x = z.
     for i in (0..m).rev() {
-        let mut s = b[i];
-        for j in (i + 1)..(i + w1).min(m) {
-            s -= h[i * w1 + (j - i)] * b[j];
-        }
-        b[i] = s / h[i * w1];
+        let width = w1.min(m - i);
+        let row = &h[i * w1..i * w1 + width];
+        let s: f64 = row[1..]
+            .iter()
+            .zip(&b[i + 1..i + width])
+            .map(|(l, x)| l * x)
+            .sum();
+        b[i] = b[i] * row[0] - s;
     }
 }
 
@@ -177,7 +195,7 @@ fn factor(net: &Network, h: &mut Vec<f64>, raw: &[f64]) -> Result<()> {
         for i in 0..m {
             h[i * w1] += mu;
         }
-        if band_cholesky(h, m, w1) {
+        if band_ldlt(h, m, w1) {
             return Ok(());
         }
         mu *= 100.0;
@@ -246,7 +264,7 @@ pub fn solve(net: &Network, f: f64, start_u: Option<&[f64]>) -> Result<Solution>
     for it in 0..300 {
         iterations = it;
         let res = g.iter().fold(0.0f64, |a, x| a.max(x.abs()));
-        if res <= tol.max(noise_floor(net, &u, &raw)).min(1e-9 * scale) {
+        if res <= tol || (res <= 1e-9 * scale && res <= noise_floor(net, &u, &raw)) {
             break;
         }
         factor(net, &mut h, &raw)?;
