@@ -18,66 +18,89 @@ fn model(clearance: f64, preload: f64) -> Model {
     Model::new(&Params::resolve(inp).expect("valid"), 0)
 }
 
-/// Preloaded at 2 kN, 8 kN mean load: H = 1 against 1 / |G(j w)| of the linearisation at the
-/// static equilibrium over 10 Hz - 5 kHz. At F0 = 0.01 % of the mean load they agree to 1e-4
-/// everywhere, resonance included; at F0 = 0.1 % the difference reaches 4.8e-3 at the nut
-/// resonance (1.6e-4 outside +-20 % of it): the model's own nonlinearity (at resonance the Hertz
-/// contacts' deformation amplitude is several % of the static one), since it falls faster than
-/// F0^2 from 0.1 % to 0.01 %. The 1e-4 of issue 13 at 0.1 % is therefore not met by the model
-/// itself; the limit is checked where the model is linear.
+/// The largest relative difference between the H = 1 branch at amplitude `share` x `mean` and
+/// 1 / |G(j w)| of the linearisation at the static equilibrium, over 10 Hz - 5 kHz: (worst,
+/// its frequency), the same outside +-20 % of the resonance, and the resonance frequency.
+fn linear_limit_error(m: &Model, mean: f64, share: f64) -> ((f64, f64), (f64, f64), f64) {
+    let eq = statics::solve(m, mean, 0.0).expect("equilibrium");
+    let lin = jacobian::linearise(m, &eq.y, 0.0, [mean, 0.0]);
+    let setup = FrfSetup {
+        amplitude_n: share * mean,
+        mean_n: mean,
+        f_lo: 10.0,
+        f_hi: 5000.0,
+        harmonics: Some(1),
+        stability: false,
+        ..FrfSetup::default()
+    };
+    let r = branch(m, &setup).expect("branch");
+    assert!(r.converged, "{:?}", r.reason);
+    let k_min = r
+        .points
+        .iter()
+        .map(|p| (p.k, p.f))
+        .fold((f64::INFINITY, 0.0), |a, b| if b.0 < a.0 { b } else { a });
+    let (mut worst, mut worst_out) = ((0.0f64, 0.0), (0.0f64, 0.0));
+    for p in &r.points {
+        let g = transfer::frequency_response(&lin, OUT_DEFORMATION, IN_FORCE, p.f);
+        let k_lin = 1.0 / g.norm();
+        let e = ((p.k - k_lin) / k_lin).abs();
+        if e > worst.0 {
+            worst = (e, p.f);
+        }
+        if (p.f / k_min.1 - 1.0).abs() > 0.2 && e > worst_out.0 {
+            worst_out = (e, p.f);
+        }
+    }
+    eprintln!(
+        "mean {mean} N, F0 = {share:e} of it: {} points; worst relative difference {:.2e} at {:.1} Hz, outside +-20 % of the resonance {:.2e} at {:.1} Hz; stiffness minimum {:.3} N/um at {:.1} Hz",
+        r.points.len(),
+        worst.0,
+        worst.1,
+        worst_out.0,
+        worst_out.1,
+        k_min.0 * 1e-6,
+        k_min.1
+    );
+    // The resonance (the stiffness minimum) lies inside the range, not at an end.
+    assert!(k_min.1 > 1000.0 && k_min.1 < 4900.0, "{k_min:?}");
+    (worst, worst_out, k_min.1)
+}
+
+/// Preloaded at P = 2 kN and operated inside the preload, at mean loads of 1 and 2 kN: below the
+/// load at which the unloaded flanks lift off, 2^(3/2) P = 5.66 kN for Hertz flanks on rigid
+/// bodies and less (toward 2 P = 4 kN) with tooth compliance, so every flank carries load on
+/// both sides and the contacts work push-pull. At F0 = 0.1 % of the mean load, H = 1 harmonic
+/// balance equals 1 / |G(j w)| of the linearisation at the static equilibrium to 1e-4 over
+/// 10 Hz - 5 kHz, resonance included (issue 13's linear limit).
 #[test]
 fn linear_limit_equals_the_transfer_function() {
     let m = model(0.0, 2000.0);
-    let mean = 8000.0;
-    let eq = statics::solve(&m, mean, 0.0).expect("equilibrium");
-    let lin = jacobian::linearise(&m, &eq.y, 0.0, [mean, 0.0]);
-    let mut worst_all = Vec::new();
-    for share in [1e-3, 1e-4] {
-        let setup = FrfSetup {
-            amplitude_n: share * mean,
-            mean_n: mean,
-            f_lo: 10.0,
-            f_hi: 5000.0,
-            harmonics: Some(1),
-            stability: false,
-            ..FrfSetup::default()
-        };
-        let r = branch(&m, &setup).expect("branch");
-        assert!(r.converged, "{:?}", r.reason);
-        let k_min = r
-            .points
-            .iter()
-            .map(|p| (p.k, p.f))
-            .fold((f64::INFINITY, 0.0), |a, b| if b.0 < a.0 { b } else { a });
-        let (mut worst, mut worst_out) = ((0.0f64, 0.0), (0.0f64, 0.0));
-        for p in &r.points {
-            let g = transfer::frequency_response(&lin, OUT_DEFORMATION, IN_FORCE, p.f);
-            let k_lin = 1.0 / g.norm();
-            let e = ((p.k - k_lin) / k_lin).abs();
-            if e > worst.0 {
-                worst = (e, p.f);
-            }
-            if (p.f / k_min.1 - 1.0).abs() > 0.2 && e > worst_out.0 {
-                worst_out = (e, p.f);
-            }
-        }
-        eprintln!(
-            "F0 = {share:e} of the mean: {} points; worst relative difference {:.2e} at {:.1} Hz, outside +-20 % of the resonance {:.2e} at {:.1} Hz; stiffness minimum {:.3} N/um at {:.1} Hz",
-            r.points.len(),
-            worst.0,
-            worst.1,
-            worst_out.0,
-            worst_out.1,
-            k_min.0 * 1e-6,
-            k_min.1
-        );
-        // The resonance (the stiffness minimum) lies inside the range, not at an end.
-        assert!(k_min.1 > 1000.0 && k_min.1 < 4900.0, "{k_min:?}");
-        worst_all.push(worst.0);
+    for mean in [1000.0, 2000.0] {
+        let (worst, _, _) = linear_limit_error(&m, mean, 1e-3);
+        assert!(worst.0 < 1e-4, "mean {mean} N: {worst:?}");
     }
-    assert!(worst_all[0] < 1e-2, "{worst_all:?}");
-    assert!(worst_all[1] < 1e-4, "{worst_all:?}");
-    assert!(worst_all[0] > 50.0 * worst_all[1], "{worst_all:?}");
+}
+
+/// The same preload at 8 kN mean load, beyond lift-off: one flank of each contact carries the
+/// load alone, a Hertz spring with no opposing partner, and the model is nonlinear at first
+/// order. Away from the resonance the difference follows the describing function of a smooth
+/// nonlinearity, proportional to F0^2 (a tenth of the amplitude gives a hundredth of the
+/// difference, within 10 %); at the resonance the hardening shifts the peak by an amount
+/// proportional to F0^2 within a peak whose width is set by the damping, so the difference
+/// there exceeds 1e-4 at F0 = 0.1 % and falls faster than F0^2, and is below 1e-4 at 0.01 %.
+#[test]
+fn beyond_lift_off_the_difference_follows_the_amplitude_squared() {
+    let m = model(0.0, 2000.0);
+    let (w3, out3, _) = linear_limit_error(&m, 8000.0, 1e-3);
+    let (w4, out4, _) = linear_limit_error(&m, 8000.0, 1e-4);
+    let ratio = out3.0 / out4.0;
+    assert!(
+        (ratio / 100.0 - 1.0).abs() < 0.1,
+        "F0^2 law away from resonance: {ratio}"
+    );
+    assert!(w4.0 < 1e-4, "{w4:?}");
+    assert!(w3.0 > 1e-4 && w3.0 > 100.0 * w4.0, "{w3:?} {w4:?}");
 }
 
 /// Preloaded 2 kN under 16 kN zero mean (the load crosses the Hertz lift-off every cycle): the
