@@ -40,10 +40,11 @@ pub fn section(o: &mut String, s: &Study) {
          the preload with every limit (drag torque, system life, lift-off, lost motion) holding on at least 95 % \
          of them: CVaR (Rockafellar-Uryasev) linear program on Clarabel over {m} draws per grade, verified by a \
          fresh Monte Carlo of {m} draws with another seed (docs/robust.md). To keep its run time the report uses {m} \
-         draws, the fewest a 5 % quantile claim accepts, and samples the design band at {} frequencies (its ends); \
+         draws, the fewest a 5 % quantile claim accepts, and samples the design band at {} frequencies \
+         (its ends, or the configured band when a mode inside it makes the ends a poor sample); \
          <code>optimise --robust --samples M</code> uses the configured band and may take more draws. \
          Target: <code>[design_limits] target_stiffness</code> = {} N/µm; coarsest grade meeting it: <b>{}</b>.</p>",
-        s.settings.robust_band_points,
+        t.band_points,
         t.target * 1e-6,
         t.grade.as_deref().unwrap_or("none")
     );

@@ -231,11 +231,26 @@ fn robust_study(
         quantile: 0.05,
         samples: s.robust_draws,
     };
-    let mut lim = crate::optimise::limits_of(params);
-    lim.band_points = lim.band_points.min(s.robust_band_points.max(1));
-    let mut inp = params.inputs.clone();
-    let target = lim.target_stiffness;
-    inp.design_limits = Some(lim);
-    let p = Params::resolve(inp).map_err(|e| e.to_string())?;
-    crate::robust::cvar::grades(&p, &st, target).map_err(|e| e.to_string())
+    let full = crate::optimise::limits_of(params);
+    let run = |band_points: u32| {
+        let mut lim = full.clone();
+        lim.band_points = band_points;
+        let mut inp = params.inputs.clone();
+        inp.design_limits = Some(lim);
+        let p = Params::resolve(inp)?;
+        crate::robust::cvar::grades(&p, &st, full.target_stiffness)
+    };
+    let reduced = full.band_points.min(s.robust_band_points.max(1));
+    match run(reduced) {
+        Ok(t) => Ok(t),
+        // A mode inside the band can make its ends alone a poor sample of the band (the band
+        // compliance at the upper end then need not fall with preload, and the surrogate fit
+        // fails): the configured band.
+        Err(crate::error::Error::BadInput { field, .. })
+            if field == "optimise" && reduced < full.band_points =>
+        {
+            run(full.band_points).map_err(|e| e.to_string())
+        }
+        Err(e) => Err(e.to_string()),
+    }
 }

@@ -689,6 +689,10 @@ pub struct GradeTable {
     /// The grades' optima (finest first; none where infeasible).
     #[serde(skip)]
     pub optima: Vec<Option<RobustOptimum>>,
+    /// Frequencies at which the design band was sampled (`[design_limits] band_points` of the
+    /// run).
+    #[serde(skip)]
+    pub band_points: u32,
 }
 
 /// The robust optimum at every grade IT5 ... IT9 of the assembly `base` and the coarsest grade
@@ -740,6 +744,7 @@ pub fn grades(base: &Params, st: &RobustSettings, target: f64) -> Result<GradeTa
         grade,
         rows,
         optima,
+        band_points: crate::optimise::limits_of(base).band_points,
     })
 }
 
