@@ -213,7 +213,7 @@ fn no_convergence_at_the_start_names_the_range() {
         f_hi: 200.0,
         harmonics: Some(1),
         stability: false,
-        tol: 1e-300,
+        tol: Some(1e-300),
         ..FrfSetup::default()
     };
     match branch(&m, &setup) {

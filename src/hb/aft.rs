@@ -184,6 +184,23 @@ impl Grid {
         }
         t.analyse(self.harmonics, &g, n)
     }
+
+    /// The sample Jacobians dg/dy at the N samples of coefficients `y`,
+    /// `[j * n * n + r * n + c]`.
+    ///
+    /// Sequential on purpose: one residual or Jacobian takes a few milliseconds, and a
+    /// fork-join that fine loses more than it gains where the cores are shared with other
+    /// work (measured: the bench's branch 3.97 s on one thread, 5.67 s on two with these
+    /// loops in parallel, docs/performance.md); the parallelism is over whole points instead.
+    pub fn sample_jacobians<S: Periodic + ?Sized>(&self, sys: &S, y: &[f64]) -> Vec<f64> {
+        let n = sys.dim();
+        let ys = self.synthesise(y, n);
+        let mut jac = vec![0.0; self.samples * n * n];
+        for (j, jj) in jac.chunks_mut(n * n).enumerate() {
+            sys.jacobian(&ys[j * n..(j + 1) * n], self.tau(j), jj);
+        }
+        jac
+    }
 }
 
 /// Residual, Jacobian and frequency derivative at one point.
@@ -235,12 +252,7 @@ pub fn linearise<S: Periodic + ?Sized>(sys: &S, grid: &Grid, y: &[f64], omega: f
     let hh = grid.harmonics;
     let rows = grid.rows();
     let m = rows * n;
-    let ys = grid.synthesise(y, n);
-    let mut jac = vec![0.0; ns * n * n];
-    for j in 0..ns {
-        let yj = &ys[j * n..(j + 1) * n];
-        sys.jacobian(yj, grid.tau(j), &mut jac[j * n * n..(j + 1) * n * n]);
-    }
+    let jac = grid.sample_jacobians(sys, y);
     let r = balance(sys, grid, y, omega, &grid.rhs_coefficients(sys, y));
     let mut jm = Mat::<f64>::zeros(m, m);
     let np = 2 * hh + 1;

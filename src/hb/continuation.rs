@@ -37,6 +37,11 @@ pub struct Settings {
     pub target_iter: usize,
     /// Points at most on a branch.
     pub max_points: usize,
+    /// Whether the corrector keeps its Jacobian while the updates contract by at least
+    /// [`CHORD_RATE`] per iteration (chord iterations: one residual each), instead of a fresh
+    /// Jacobian every iteration (Newton). Pays where the Jacobian costs more than a residual
+    /// and Newton is linear anyway (the PRS, A36).
+    pub chord: bool,
 }
 
 impl Default for Settings {
@@ -50,6 +55,7 @@ impl Default for Settings {
             max_dlog_f: 0.08,
             target_iter: 4,
             max_points: 2000,
+            chord: false,
         }
     }
 }
@@ -172,6 +178,29 @@ impl Scaled<'_> {
     }
 }
 
+impl Scaled<'_> {
+    /// R~ only (the chord iterations of the corrector).
+    fn residual<S: Periodic + ?Sized>(
+        &self,
+        sys: &S,
+        grid: &Grid,
+        y: &[f64],
+        omega: f64,
+        w_ref: f64,
+    ) -> Vec<f64> {
+        let n = self.n;
+        aft::residual(sys, grid, y, omega)
+            .iter()
+            .enumerate()
+            .map(|(r, v)| v / (w_ref * self.sc[r % n]))
+            .collect()
+    }
+}
+
+/// A corrector keeps its Jacobian (chord iterations) while each update is at most this
+/// fraction of the previous one; a slower one takes a fresh Jacobian.
+pub const CHORD_RATE: f64 = 0.5;
+
 /// Unit tangent of the augmented Jacobian `a` (m x (m + 1)) oriented along `prev` (scaled).
 fn tangent(a: &Mat<f64>, prev: &[f64]) -> Option<Vec<f64>> {
     let m = a.nrows();
@@ -183,6 +212,27 @@ fn tangent(a: &Mat<f64>, prev: &[f64]) -> Option<Vec<f64>> {
         return None;
     }
     let mut v: Vec<f64> = (0..=m).map(|i| t[(i, 0)] / norm).collect();
+    if v.iter().zip(prev).map(|(a, b)| a * b).sum::<f64>() < 0.0 {
+        v.iter_mut().for_each(|x| *x = -*x);
+    }
+    Some(v)
+}
+
+/// The unit tangent from the LU of the bordered matrix [dR~/dz; prev] (the corrector's, whose
+/// border row is the predictor's tangent `prev`), oriented along `prev`: the same vector as
+/// [`tangent`] without a second factorisation.
+fn tangent_from_lu(
+    lu: &faer::linalg::solvers::PartialPivLu<f64>,
+    prev: &[f64],
+) -> Option<Vec<f64>> {
+    let m1 = prev.len();
+    let rhs = Mat::<f64>::from_fn(m1, 1, |r, _| if r + 1 == m1 { 1.0 } else { 0.0 });
+    let t = lu.solve(&rhs);
+    let norm = (0..m1).map(|i| t[(i, 0)].powi(2)).sum::<f64>().sqrt();
+    if !norm.is_finite() || norm == 0.0 {
+        return None;
+    }
+    let mut v: Vec<f64> = (0..m1).map(|i| t[(i, 0)] / norm).collect();
     if v.iter().zip(prev).map(|(a, b)| a * b).sum::<f64>() < 0.0 {
         v.iter_mut().for_each(|x| *x = -*x);
     }
@@ -216,17 +266,30 @@ fn correct<S: Periodic + ?Sized>(
     let mut y = y_pred.to_vec();
     let mut lw = lw_pred;
     let mut prev_step = f64::INFINITY;
+    // With `set.chord` the bordered matrix [dR~/dz; t] and its LU are kept while the updates
+    // shrink at least by CHORD_RATE per iteration (then only the residual is evaluated), and a
+    // slower iteration refreshes them at the current iterate; without, every iteration is fresh.
+    let mut fresh: Option<faer::linalg::solvers::PartialPivLu<f64>> = None;
+    let mut refresh = true;
     for it in 1..=set.max_iter {
-        let (r, a) = s.eval(sys, grid, &y, lw.exp(), w_ref);
+        let r = if refresh || fresh.is_none() {
+            let (r, a) = s.eval(sys, grid, &y, lw.exp(), w_ref);
+            let full =
+                Mat::<f64>::from_fn(m + 1, m + 1, |rr, c| if rr < m { a[(rr, c)] } else { t[c] });
+            fresh = Some(full.partial_piv_lu());
+            r
+        } else {
+            s.residual(sys, grid, &y, lw.exp(), w_ref)
+        };
+        let jac_fresh = refresh;
+        let lu = fresh.as_ref().expect("set above");
         // Constraint t . (z - z_p) in scaled units.
         let mut g = (lw - lw_pred) * t[m];
         for i in 0..m {
             g += (y[i] - y_pred[i]) / sc[i % n] * t[i];
         }
-        let full =
-            Mat::<f64>::from_fn(m + 1, m + 1, |rr, c| if rr < m { a[(rr, c)] } else { t[c] });
         let rhs = Mat::<f64>::from_fn(m + 1, 1, |rr, _| if rr < m { -r[rr] } else { -g });
-        let dz = full.partial_piv_lu().solve(&rhs);
+        let dz = lu.solve(&rhs);
         let mut step = 0.0f64;
         for i in 0..m {
             y[i] += dz[(i, 0)] * sc[i % n];
@@ -238,12 +301,15 @@ fn correct<S: Periodic + ?Sized>(
             return None;
         }
         let rn = r.iter().fold(0.0f64, |a, b| a.max(b.abs()));
-        let stalled = step < STALL_FACTOR * set.tol && step > 0.9 * prev_step;
+        // A stall counts only with a fresh Jacobian (a slow chord iteration refreshes first).
+        let stalled = jac_fresh && step < STALL_FACTOR * set.tol && step > 0.9 * prev_step;
+        refresh = !set.chord || step > CHORD_RATE * prev_step;
         prev_step = step;
         if (step < set.tol || stalled) && rn < 1e3 * set.tol {
-            // The tangent from the last iteration's Jacobian (one update away from the
-            // solution): it only predicts; folds come from the secants.
-            let tan = tangent(&a, t)?;
+            // The tangent from the last Jacobian (at most a few updates away from the
+            // solution), by the corrector's own factorisation: it only predicts; folds come
+            // from the secants.
+            let tan = tangent_from_lu(lu, t)?;
             return Some(Corrected {
                 y,
                 omega: lw.exp(),

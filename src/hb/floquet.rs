@@ -107,10 +107,14 @@ pub fn product<S: Periodic + ?Sized>(sys: &S, samples: &[f64], omega: f64) -> St
     )
 }
 
-/// The solution and n copies perturbed along each state, integrated together.
+/// The solution and n perturbed copies, integrated together; each copy is carried as its
+/// scaled difference from the solution, w_c = (y_c - y) / eps (eps_i = 1e-7 of state i's
+/// scale, w_c = e_c at the start), so that the integrator's error control acts on the
+/// differences, i.e. on the variational solution itself, and not only on the copies' states.
 struct Variational<'a, S: ?Sized> {
     base: AtFrequency<'a, S>,
     n: usize,
+    eps: Vec<f64>,
 }
 
 impl<S: Periodic + ?Sized> OdeSystem for Variational<'_, S> {
@@ -119,16 +123,34 @@ impl<S: Periodic + ?Sized> OdeSystem for Variational<'_, S> {
     }
     fn rhs(&self, t: f64, y: &[f64], dy: &mut [f64]) {
         let n = self.n;
-        for c in 0..=n {
-            self.base
-                .rhs(t, &y[c * n..(c + 1) * n], &mut dy[c * n..(c + 1) * n]);
+        let (y0, w) = y.split_at(n);
+        let (f0, dw) = dy.split_at_mut(n);
+        self.base.rhs(t, y0, f0);
+        let mut yp = vec![0.0; n];
+        let mut fp = vec![0.0; n];
+        for c in 0..n {
+            for i in 0..n {
+                yp[i] = y0[i] + self.eps[i] * w[c * n + i];
+            }
+            self.base.rhs(t, &yp, &mut fp);
+            for i in 0..n {
+                dw[c * n + i] = (fp[i] - f0[i]) / self.eps[i];
+            }
         }
     }
 }
 
 /// Monodromy by integrating the solution from `y0` (its state at tau = 0) and n copies offset
 /// by 1e-7 of each state's scale over one period at `omega` (rad/s), with `opts` (relative
-/// tolerance; the absolute tolerances are per model state and repeated for the copies).
+/// tolerance and the model states' absolute tolerances; the copies are carried as scaled
+/// differences with absolute tolerance [`VARIATIONAL_ATOL`], A37).
+///
+/// Carrying the copies as full states (as before) left their differences outside the error
+/// control: where a step stage fell inside a contact's 1 nm damping ramp (A7) the copies saw
+/// the ramp's slope c zdot / ramp over the whole stage instead of its integral c, an error
+/// of that order in the monodromy that no tolerance on the states detects. On the preloaded
+/// branch of `benches/hb.rs` that gave a multiplier of 3.03 at 2873.5 Hz between stable
+/// neighbours (0.82 with the differences controlled; docs/hb.md).
 pub fn integrated_monodromy<S: Periodic + ?Sized>(
     sys: &S,
     y0: &[f64],
@@ -136,28 +158,37 @@ pub fn integrated_monodromy<S: Periodic + ?Sized>(
     opts: &Options,
 ) -> Result<Mat<f64>, crate::solver::SolverError> {
     let n = sys.dim();
+    let eps: Vec<f64> = (0..n).map(|i| 1e-7 * sys.scale(i)).collect();
     let var = Variational {
         base: AtFrequency { sys, omega },
         n,
+        eps,
     };
-    let h: Vec<f64> = (0..n).map(|i| 1e-7 * sys.scale(i)).collect();
     let mut y = vec![0.0; n * (n + 1)];
-    for c in 0..=n {
-        y[c * n..(c + 1) * n].copy_from_slice(y0);
-        if c > 0 {
-            y[c * n + c - 1] += h[c - 1];
-        }
+    y[..n].copy_from_slice(y0);
+    for c in 0..n {
+        y[n + c * n + c] = 1.0;
     }
     let mut o = opts.clone();
-    o.atol = (0..=n).flat_map(|_| opts.atol.iter().copied()).collect();
+    o.atol = opts
+        .atol
+        .iter()
+        .copied()
+        .chain(std::iter::repeat_n(VARIATIONAL_ATOL, n * n))
+        .collect();
     o.h_init = None;
     dopri5::integrate(&var, 0.0, &mut y, std::f64::consts::TAU / omega, &o, |_| {
         Control::Continue
     })?;
+    // Phi_rc = d y_r(T) / d y_c(0) = w_c,r(T) eps_r / eps_c.
     Ok(Mat::<f64>::from_fn(n, n, |r, c| {
-        (y[(c + 1) * n + r] - y[r]) / h[c]
+        y[n + c * n + r] * var.eps[r] / var.eps[c]
     }))
 }
+
+/// Absolute tolerance of the scaled differences of [`integrated_monodromy`] (their start is
+/// 1): the multipliers to about this, relative to the unit perturbation.
+pub const VARIATIONAL_ATOL: f64 = 1e-6;
 
 /// Stability from the integrated variational equation ([`integrated_monodromy`]).
 pub fn integrated<S: Periodic + ?Sized>(

@@ -23,6 +23,7 @@ use crate::params::Params;
 use crate::solver::{dopri5, Control};
 use crate::statics;
 use num_complex::Complex64;
+use rayon::prelude::*;
 use std::f64::consts::TAU;
 
 /// Largest relative change of the first-harmonic stiffness k when H doubles that counts as a
@@ -32,10 +33,24 @@ pub const H_TOL: f64 = 1e-3;
 /// Harmonic count the adaptive choice starts from.
 pub const H_START: usize = 4;
 
-/// Samples per period of the residual by default (A36): the contact damping switches on within
-/// 1 nm of penetration, far inside one sample interval, so the residual's quadrature error is
-/// first order in 1/N_r; evaluations of g are cheap next to the Jacobian's 2n per sample.
-pub const RESIDUAL_SAMPLES: usize = 4096;
+/// Samples per period of the residual by default where the nut and the rollers are held by
+/// contact (A36): the contact damping switches on within 1 nm of penetration, far inside one
+/// sample interval, so the residual's quadrature error is first order in 1/N_r. Chosen from the
+/// measured convergence in N_r on the preloaded branch of `benches/hb.rs` (H = 4, with
+/// [`TOL`]): k and phase at 150, 1000, 2830 and 4000 Hz within 4.3e-6 and 7e-6 rad of N_r = 4096
+/// at tolerance 1e-7, the worst at the resonance (docs/hb.md).
+pub const RESIDUAL_SAMPLES: usize = 1024;
+
+/// Samples per period of the residual by default across a clearance (floating nut and
+/// rollers, A35, A36): not measured below this, where the branch stalls (docs/hb.md).
+pub const RESIDUAL_SAMPLES_FLOATING: usize = 4096;
+
+/// Newton tolerance on the scaled unknowns by default where the nut and the rollers are held
+/// (A36; measured with [`RESIDUAL_SAMPLES`], see there).
+pub const TOL: f64 = 1e-6;
+
+/// Newton tolerance by default across a clearance (A36).
+pub const TOL_FLOATING: f64 = 1e-7;
 
 /// Samples per period of the output quantities (k_elastic, k_pp).
 pub const OUTPUT_SAMPLES: usize = 512;
@@ -78,6 +93,27 @@ impl Periodic for HeldScrew<'_> {
     fn scale(&self, i: usize) -> f64 {
         crate::linear::jacobian::typical(self.model, i)
     }
+    /// One-sided differences with steps sqrt(eps) max(|y_i|, scale_i): n + 1 evaluations per
+    /// sample instead of the default's 2n. Newton's rate and the product monodromy (A37) do not
+    /// need more than their relative error of about 1e-8.
+    fn jacobian(&self, y: &[f64], tau: f64, jac: &mut [f64]) {
+        let n = self.dim();
+        let src = self.sources(tau);
+        let mut f0 = vec![0.0; n];
+        let mut fp = vec![0.0; n];
+        self.model.derivatives(y, &src, &mut f0);
+        let mut yp = y.to_vec();
+        let eps = f64::EPSILON.sqrt();
+        for c in 0..n {
+            yp[c] = y[c] + eps * y[c].abs().max(self.scale(c));
+            let h = yp[c] - y[c];
+            self.model.derivatives(&yp, &src, &mut fp);
+            yp[c] = y[c];
+            for r in 0..n {
+                jac[r * n + c] = (fp[r] - f0[r]) / h;
+            }
+        }
+    }
     fn pinned(&self) -> Vec<Pin> {
         let eq = &self.equilibrium;
         let pin = |row: usize, st: usize| Pin {
@@ -116,17 +152,38 @@ pub struct FrfSetup {
     pub stability: bool,
     /// Samples per period N of the Jacobian; `None` for [`aft::default_samples`].
     pub samples: Option<usize>,
-    /// Samples per period of the residual (at least N, A36).
-    pub residual_samples: usize,
+    /// Samples per period of the residual (at least N, A36); `None` for [`RESIDUAL_SAMPLES`],
+    /// or [`RESIDUAL_SAMPLES_FLOATING`] across a clearance.
+    pub residual_samples: Option<usize>,
     /// Whether, across a gap, the nut's and the rollers' mean places are pinned (A35).
     pub pin_play: bool,
     /// Largest step in ln f along the branch ([`Settings::max_dlog_f`]): 0.02 resolves a
     /// resonance of 3.5 % damping (half-power band 7 %) with about four points.
     pub max_dlog_f: f64,
-    /// Newton tolerance on the scaled unknowns (continuation [`Settings::tol`]); the contact
-    /// damping switches on within 1 nm of penetration, far inside one sample interval, so the
-    /// AFT residual carries a floor of about 1e-4 that a tighter tolerance cannot pass (A36).
-    pub tol: f64,
+    /// Newton tolerance on the scaled unknowns (continuation [`Settings::tol`]); `None` for
+    /// [`TOL`], or [`TOL_FLOATING`] across a clearance. The contact damping switches on within
+    /// 1 nm of penetration, far inside one sample interval, so the AFT residual carries a floor
+    /// that a much tighter tolerance cannot pass (A36).
+    pub tol: Option<f64>,
+}
+
+impl FrfSetup {
+    /// The residual's samples for the system `sys` (at least `ns`).
+    fn residual_samples_for(&self, sys: &HeldScrew, ns: usize) -> usize {
+        self.residual_samples
+            .unwrap_or(if sys.floating {
+                RESIDUAL_SAMPLES_FLOATING
+            } else {
+                RESIDUAL_SAMPLES
+            })
+            .max(ns)
+    }
+
+    /// The Newton tolerance for the system `sys`.
+    fn tol_for(&self, sys: &HeldScrew) -> f64 {
+        self.tol
+            .unwrap_or(if sys.floating { TOL_FLOATING } else { TOL })
+    }
 }
 
 impl Default for FrfSetup {
@@ -140,10 +197,10 @@ impl Default for FrfSetup {
             at: Vec::new(),
             stability: true,
             samples: None,
-            residual_samples: RESIDUAL_SAMPLES,
+            residual_samples: None,
             max_dlog_f: 0.02,
             pin_play: true,
-            tol: 1e-7,
+            tol: None,
         }
     }
 }
@@ -243,10 +300,7 @@ fn point(
     let mut p = outputs(sys, y, grid.harmonics, out);
     p.f = omega / TAU;
     if stability {
-        let y0 = &grid.synthesise(y, sys.dim())[..sys.dim()];
-        let mut opts = crate::experiments::default_options(sys.model);
-        opts.h_max = opts.h_max.min(TAU / omega / 8.0);
-        match floquet::integrated(sys, y0, omega, &opts) {
+        match stability_of(sys, grid, y, omega) {
             Ok(s) => {
                 p.stable = s.stable;
                 p.max_multiplier = s.max_multiplier;
@@ -258,6 +312,28 @@ fn point(
         }
     }
     p
+}
+
+/// The Floquet stability of the solution `y` at `omega` (rad/s), A37: where the nut and the
+/// rollers are held by contact (not `floating`), the exponential-midpoint product over the N
+/// sample Jacobians of the solution ([`floquet::product`]), which agrees with the integrated
+/// variational equation within 2.5e-2 in the largest multiplier along the preloaded branch of
+/// `benches/hb.rs` at a fiftieth of its cost (docs/hb.md); across a clearance, where the
+/// product misses the impacts' damping switch, the integrated variational equation
+/// ([`floquet::integrated`]).
+pub fn stability_of(
+    sys: &HeldScrew,
+    grid: &Grid,
+    y: &[f64],
+    omega: f64,
+) -> std::result::Result<floquet::Stability, crate::solver::SolverError> {
+    if !sys.floating {
+        return Ok(floquet::product(sys, &grid.sample_jacobians(sys, y), omega));
+    }
+    let y0 = &grid.synthesise(y, sys.dim())[..sys.dim()];
+    let mut opts = crate::experiments::default_options(sys.model);
+    opts.h_max = opts.h_max.min(TAU / omega / 8.0);
+    floquet::integrated(sys, y0, omega, &opts)
 }
 
 /// The start coefficients at `f_hz`: the linear periodic response where it holds, else the
@@ -346,18 +422,25 @@ fn doubling_change(
         return None;
     }
     let picks = 6.min(pts.len());
-    let mut worst: Option<f64> = None;
-    for q in 0..picks {
-        let p = pts[q * (pts.len() - 1) / (picks - 1).max(1)];
-        let k1 = outputs(sys, &p.y, grid.harmonics, &out).k;
-        let y2 = g2.resize(&p.y, n);
-        if let Ok((y, _)) = continuation::solve_fixed(sys, &g2, &y2, p.omega, set) {
-            let k2 = outputs(sys, &y, h2, &out).k;
-            let c = ((k2 - k1) / k2).abs();
-            worst = Some(worst.map_or(c, |w: f64| w.max(c)));
-        }
-    }
-    worst
+    // Independent solves: in parallel, combined in order.
+    let changes: Vec<Option<f64>> = (0..picks)
+        .into_par_iter()
+        .map(|q| {
+            let p = pts[q * (pts.len() - 1) / (picks - 1).max(1)];
+            let k1 = outputs(sys, &p.y, grid.harmonics, &out).k;
+            let y2 = g2.resize(&p.y, n);
+            continuation::solve_fixed(sys, &g2, &y2, p.omega, set)
+                .ok()
+                .map(|(y, _)| {
+                    let k2 = outputs(sys, &y, h2, &out).k;
+                    ((k2 - k1) / k2).abs()
+                })
+        })
+        .collect();
+    changes
+        .into_iter()
+        .flatten()
+        .fold(None, |w: Option<f64>, c| Some(w.map_or(c, |w| w.max(c))))
 }
 
 /// Checks the setup (bad input names its flag).
@@ -415,12 +498,14 @@ pub fn branch(model: &Model, setup: &FrfSetup) -> Result<Frf> {
     check(setup)?;
     let sys = HeldScrew::new(model, setup)?;
     let set = Settings {
-        tol: setup.tol,
+        tol: setup.tol_for(&sys),
         max_dlog_f: setup.max_dlog_f,
         // Newton converges linearly here (the Jacobian's 128 samples against the residual's
-        // 4096, A36): about 0.4 per iteration, so 8 iterations is the normal count.
+        // 1024 or 4096, A36), and the corrector keeps its Jacobian while it contracts (chord
+        // iterations, `continuation::CHORD_RATE`): up to 8 iterations are normal.
         target_iter: 8,
         max_iter: 20,
+        chord: true,
         ..Settings::default()
     };
     let mut h = setup.harmonics.unwrap_or(H_START);
@@ -430,7 +515,7 @@ pub fn branch(model: &Model, setup: &FrfSetup) -> Result<Frf> {
             .samples
             .unwrap_or_else(|| aft::default_samples(h))
             .max(4 * h + 1);
-        let grid = Grid::oversampled(h, ns, setup.residual_samples.max(ns));
+        let grid = Grid::oversampled(h, ns, setup.residual_samples_for(&sys, ns));
         let out = Grid::new(h, OUTPUT_SAMPLES.max(4 * h + 1));
         let guess = start_guess(&sys, &grid, setup.f_lo).map_err(|e| {
             Error::bad(
@@ -456,7 +541,9 @@ pub fn branch(model: &Model, setup: &FrfSetup) -> Result<Frf> {
         let h_converged = change.is_some_and(|c| c <= H_TOL);
         if h_converged || setup.harmonics.is_some() || 2 * h > MAX_HARMONICS {
             let pts = |y: &[f64], w: f64| point(&sys, &grid, &out, y, w, setup.stability);
-            let points = br.points.iter().map(|p| pts(&p.y, p.omega)).collect();
+            // The points are independent: in parallel, in order (the result does not depend
+            // on the thread count).
+            let points = br.points.par_iter().map(|p| pts(&p.y, p.omega)).collect();
             let folds = br
                 .folds
                 .iter()
@@ -496,9 +583,9 @@ pub fn solve_point<'a>(
 ) -> Result<(HeldScrew<'a>, Grid, Vec<f64>)> {
     let sys = HeldScrew::new(model, setup)?;
     let ns = aft::default_samples(harmonics);
-    let grid = Grid::oversampled(harmonics, ns, setup.residual_samples.max(ns));
+    let grid = Grid::oversampled(harmonics, ns, setup.residual_samples_for(&sys, ns));
     let set = Settings {
-        tol: setup.tol,
+        tol: setup.tol_for(&sys),
         ..Settings::default()
     };
     let guess = start_guess(&sys, &grid, f_hz)?;
