@@ -281,3 +281,62 @@ fn clearance_branch_agrees_with_time_runs() {
     }
     assert!(ok, "see the lines above");
 }
+
+/// The preloaded branch of `benches/hb.rs` (2 kN preload, 16 kN zero mean, H = 4, 10 Hz -
+/// 5 kHz) is stable at every point, and its largest multiplier changes smoothly from point to
+/// point (by less than 0.05; it rises from about 0 to 0.89 over the range): the integrated
+/// monodromy whose copies were outside the error control marked one point at the 2.87 kHz
+/// resonance unstable (1.0105 in the bench, 3.03 at the same frequency in another trace)
+/// between neighbours at 0.82. At that frequency the multiplier the branch uses (the product
+/// of the sample exponentials, A37) agrees within 0.03 with the error-controlled integration
+/// of the variational equation, an independent method (adaptive steps that resolve the
+/// damping ramp).
+#[test]
+fn preloaded_branch_is_stable_without_isolated_marks() {
+    use rollerscrew::hb::{floquet, prs, Periodic};
+    let m = model(0.0, 2000.0);
+    let f_res = 2873.5;
+    let setup = FrfSetup {
+        harmonics: Some(4),
+        at: vec![f_res],
+        ..FrfSetup::default()
+    };
+    let r = branch(&m, &setup).expect("branch");
+    assert!(r.converged, "{:?}", r.reason);
+    let worst = r
+        .points
+        .iter()
+        .map(|p| p.max_multiplier)
+        .fold(0.0f64, f64::max);
+    let jump = r
+        .points
+        .windows(2)
+        .map(|w| ((w[1].max_multiplier - w[0].max_multiplier).abs(), w[1].f))
+        .fold((0.0f64, 0.0), |a, b| if b.0 > a.0 { b } else { a });
+    eprintln!(
+        "{} points, largest multiplier {worst:.4}, largest change between neighbours {:.4} at {:.1} Hz",
+        r.points.len(),
+        jump.0,
+        jump.1
+    );
+    assert!(r
+        .points
+        .iter()
+        .all(|p| p.stable && p.max_multiplier.is_finite()));
+    assert!(jump.0 < 0.05, "{jump:?}");
+    assert_eq!(r.at.len(), 1);
+    let (sys, grid, y) = prs::solve_point(&m, &setup, f_res, 4).expect("solution");
+    let w = std::f64::consts::TAU * f_res;
+    let product = prs::stability_of(&sys, &grid, &y, w).expect("product");
+    let y0 = grid.synthesise(&y, sys.dim())[..sys.dim()].to_vec();
+    let mut opts = rollerscrew::experiments::default_options(&m);
+    opts.h_max = opts.h_max.min(1.0 / f_res / 8.0);
+    let integrated = floquet::integrated(&sys, &y0, w, &opts).expect("monodromy");
+    eprintln!(
+        "{f_res} Hz: branch {:.4}, product {:.4}, integrated {:.4}",
+        r.at[0].max_multiplier, product.max_multiplier, integrated.max_multiplier
+    );
+    assert!(integrated.stable && product.stable && r.at[0].stable);
+    assert!((product.max_multiplier - integrated.max_multiplier).abs() < 0.03);
+    assert!((r.at[0].max_multiplier - product.max_multiplier).abs() < 0.01);
+}
