@@ -57,24 +57,39 @@ fn eigenvalues(phi: &Mat<f64>) -> Vec<c64> {
         .unwrap_or_else(|_| vec![c64::new(f64::NAN, f64::NAN); phi.nrows()])
 }
 
-/// exp(a) by scaling and squaring with a degree-12 Taylor polynomial.
+/// exp(a) by scaling and squaring with the degree-12 Taylor polynomial, evaluated by
+/// Paterson-Stockmeyer (B^2, B^3, B^4 and two Horner steps in B^4: five products instead of
+/// twelve) on B = a / 2^s with |B|_1 <= 1, where the truncation error is below
+/// e / 13! = 4.4e-10 (relative).
 fn expm(a: &Mat<f64>) -> Mat<f64> {
     let n = a.nrows();
     let norm = (0..n)
         .map(|c| (0..n).map(|r| a[(r, c)].abs()).sum::<f64>())
         .fold(0.0, f64::max);
-    let s = if norm > 0.5 {
-        (norm / 0.5).log2().ceil() as i32
+    let s = if norm > 1.0 {
+        norm.log2().ceil() as i32
     } else {
         0
     };
     let b = a * faer::Scale(0.5f64.powi(s));
-    let mut term = Mat::<f64>::identity(n, n);
-    let mut sum = Mat::<f64>::identity(n, n);
-    for k in 1..=12 {
-        term = &term * &b * faer::Scale(1.0 / k as f64);
-        sum += &term;
+    let b2 = &b * &b;
+    let b3 = &b2 * &b;
+    let b4 = &b2 * &b2;
+    // c_k = 1 / k!.
+    let mut c = [1.0f64; 13];
+    for k in 1..13 {
+        c[k] = c[k - 1] / k as f64;
     }
+    let eye = Mat::<f64>::identity(n, n);
+    let block = |i: usize| -> Mat<f64> {
+        &eye * faer::Scale(c[4 * i])
+            + &b * faer::Scale(c[4 * i + 1])
+            + &b2 * faer::Scale(c[4 * i + 2])
+            + &b3 * faer::Scale(c[4 * i + 3])
+    };
+    let inner = block(2) + &b4 * faer::Scale(c[12]);
+    let mid = block(1) + &b4 * &inner;
+    let mut sum = block(0) + &b4 * &mid;
     for _ in 0..s {
         sum = &sum * &sum;
     }
@@ -105,6 +120,39 @@ pub fn product<S: Periodic + ?Sized>(sys: &S, samples: &[f64], omega: f64) -> St
         eigenvalues(&product_monodromy(sys, samples, omega)),
         sys.neutral(),
     )
+}
+
+/// Stability from the exponential midpoint rule over N / `group` intervals, each with the mean
+/// of its `group` consecutive sample Jacobians (the trapezoid-like mean of J over the interval):
+/// `group` times fewer matrix exponentials than [`product`]. On the preloaded branch of
+/// `benches/hb.rs` (H = 4, N = 128, 25 points compared) groups of 4 change the largest
+/// multiplier against [`product`] by at most 3e-4 except at one point near the resonance
+/// (2637 Hz: 0.8130 against 0.8033, where the integrated reference gives 0.8137), and stay
+/// within 0.016 of the integrated variational equation, as [`product`] does
+/// (`examples/hb_diag.rs`, docs/hb.md).
+pub fn product_averaged<S: Periodic + ?Sized>(
+    sys: &S,
+    samples: &[f64],
+    omega: f64,
+    group: usize,
+) -> Stability {
+    let nn = sys.dim() * sys.dim();
+    let ns = samples.len() / nn;
+    assert!(
+        group > 0 && ns % group == 0,
+        "the group must divide the samples"
+    );
+    let inv = 1.0 / group as f64;
+    let mean: Vec<f64> = (0..ns / group * nn)
+        .map(|q| {
+            let (i, e) = (q / nn, q % nn);
+            (0..group)
+                .map(|g| samples[(i * group + g) * nn + e])
+                .sum::<f64>()
+                * inv
+        })
+        .collect();
+    product(sys, &mean, omega)
 }
 
 /// The solution and n perturbed copies, integrated together; each copy is carried as its

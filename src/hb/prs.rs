@@ -314,11 +314,15 @@ fn point(
     p
 }
 
+/// Sample Jacobians averaged per interval of the stability product ([`stability_of`]).
+pub const PRODUCT_GROUP: usize = 4;
+
 /// The Floquet stability of the solution `y` at `omega` (rad/s), A37: where the nut and the
-/// rollers are held by contact (not `floating`), the exponential-midpoint product over the N
-/// sample Jacobians of the solution ([`floquet::product`]), which agrees with the integrated
+/// rollers are held by contact (not `floating`), the exponential-midpoint product over N / 4
+/// intervals, each with the mean of its 4 sample Jacobians of the solution
+/// ([`floquet::product_averaged`], [`PRODUCT_GROUP`]), which agrees with the integrated
 /// variational equation within 2.5e-2 in the largest multiplier along the preloaded branch of
-/// `benches/hb.rs` at a fiftieth of its cost (docs/hb.md); across a clearance, where the
+/// `benches/hb.rs` at a small fraction of its cost (docs/hb.md); across a clearance, where the
 /// product misses the impacts' damping switch, the integrated variational equation
 /// ([`floquet::integrated`]).
 pub fn stability_of(
@@ -328,7 +332,13 @@ pub fn stability_of(
     omega: f64,
 ) -> std::result::Result<floquet::Stability, crate::solver::SolverError> {
     if !sys.floating {
-        return Ok(floquet::product(sys, &grid.sample_jacobians(sys, y), omega));
+        let samples = grid.sample_jacobians(sys, y);
+        let group = if grid.samples % PRODUCT_GROUP == 0 {
+            PRODUCT_GROUP
+        } else {
+            1
+        };
+        return Ok(floquet::product_averaged(sys, &samples, omega, group));
     }
     let y0 = &grid.synthesise(y, sys.dim())[..sys.dim()];
     let mut opts = crate::experiments::default_options(sys.model);
