@@ -6,9 +6,12 @@
 //!   with dt = T / N, from the sample Jacobians that the last Newton step computed anyway (so
 //!   it costs N small matrix exponentials). Second order in dt where J is smooth, first order
 //!   across a contact switch (docs/hb.md, A37).
+//!   [`product_averaged`] takes the mean of consecutive sample Jacobians over fewer, longer
+//!   intervals (the PRS uses 4 per interval: a quarter of the exponentials).
 //! - [`integrated`]: the variational equation integrated with the existing Dormand-Prince
 //!   integrator by internal numerical differentiation (the solution and n perturbed copies in
-//!   one system, so they share every step and the differences are consistent).
+//!   one system, so they share every step and the differences are consistent), the copies
+//!   carried as scaled differences so that the error control covers them (A37).
 //!
 //! The zero modes (the pinned states, A35) have multipliers 1 or, for the bristles, just below;
 //! the `neutral` count of them closest to 1 are listed apart so that rounding cannot mark a
