@@ -142,7 +142,7 @@ pub fn product_averaged<S: Periodic + ?Sized>(
     let nn = sys.dim() * sys.dim();
     let ns = samples.len() / nn;
     assert!(
-        group > 0 && ns % group == 0,
+        group > 0 && ns.is_multiple_of(group),
         "the group must divide the samples"
     );
     let inv = 1.0 / group as f64;

@@ -333,7 +333,7 @@ pub fn stability_of(
 ) -> std::result::Result<floquet::Stability, crate::solver::SolverError> {
     if !sys.floating {
         let samples = grid.sample_jacobians(sys, y);
-        let group = if grid.samples % PRODUCT_GROUP == 0 {
+        let group = if grid.samples.is_multiple_of(PRODUCT_GROUP) {
             PRODUCT_GROUP
         } else {
             1
