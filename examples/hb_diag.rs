@@ -3,11 +3,12 @@
 //! evaluations and corrector iterations counted, then the largest Floquet multiplier of every
 //! k-th point (and of the points within 30 Hz of 2873.5 Hz) by the monodromies of
 //! `hb::floquet`: integrated (copies under error control, the reference), the product of the
-//! sample exponentials on the 128 Jacobian samples and on 512, and the product over groups of
-//! 2, 4 and 8 averaged samples (`product_averaged`; 4 is what `frf` uses).
+//! sample exponentials on the N Jacobian samples of the grid and on 512, and the product over
+//! 32 and 16 intervals of averaged samples (`product_averaged`; 32 is what `frf` uses).
 //!
 //! `cargo run --release --example hb_diag -- [k]` (k = 15 by default, 0 for the trace only);
-//! `NR` and `TOL` override the residual samples and the Newton tolerance.
+//! `NR`, `TOL` and `JS` override the residual samples, the Newton tolerance and the Jacobian
+//! samples N.
 use rollerscrew::hb::continuation::{self, Settings};
 use rollerscrew::hb::prs::{solve_point, FrfSetup};
 use rollerscrew::hb::{aft, floquet, Periodic};
@@ -59,6 +60,11 @@ fn main() {
     };
     let t = Instant::now();
     let (sys, grid, y0) = solve_point(&m, &setup, 10.0, 4).expect("start");
+    // `JS` overrides the Jacobian's samples N (the residual's stay).
+    let grid = match std::env::var("JS").ok().and_then(|s| s.parse().ok()) {
+        Some(js) => aft::Grid::oversampled(4, js, grid.residual_samples),
+        None => grid,
+    };
     println!(
         "start (time run and Newton at 10 Hz): {:.2} s",
         t.elapsed().as_secs_f64()
@@ -115,9 +121,11 @@ fn main() {
         let t = Instant::now();
         let pr = floquet::product(&sys, &lin.samples, p.omega);
         let t_p = t.elapsed().as_secs_f64();
-        let grouped =
-            |g: usize| floquet::product_averaged(&sys, &lin.samples, p.omega, g).max_multiplier;
-        let (g2, g4, g8) = (grouped(2), grouped(4), grouped(8));
+        let ns = lin.samples.len() / (n * n);
+        let intervals = |k: usize| {
+            floquet::product_averaged(&sys, &lin.samples, p.omega, (ns / k).max(1)).max_multiplier
+        };
+        let (i32, i16) = (intervals(32), intervals(16));
         let g512 = aft::Grid::new(4, 512);
         let pr512 = floquet::product(
             &sys,
@@ -125,7 +133,7 @@ fn main() {
             p.omega,
         );
         println!(
-            "f {f:9.3} it {:2}: integrated {:.4} ({:.3} s), product128 {:.4} ({:.4} s + lin {:.4} s), product512 {:.4}, groups of 2/4/8: {g2:.4} {g4:.4} {g8:.4}",
+            "f {f:9.3} it {:2}: integrated {:.4} ({:.3} s), product on the N = {ns} samples {:.4} ({:.4} s + lin {:.4} s), on 512 {:.4}, over 32 / 16 intervals: {i32:.4} {i16:.4}",
             p.iterations, s.max_multiplier, t_int, pr.max_multiplier, t_p, t_l, pr512.max_multiplier
         );
     }

@@ -41,6 +41,13 @@ pub const H_START: usize = 4;
 /// at tolerance 1e-7, the worst at the resonance (docs/hb.md).
 pub const RESIDUAL_SAMPLES: usize = 1024;
 
+/// Fewest samples per period of the Jacobian by default where the nut and the rollers are
+/// held (A36): 64 for H <= 7 (the generic [`aft::default_samples`] gives 128). Measured on the
+/// preloaded branch of `benches/hb.rs` (H = 4): the trace's model evaluations 1.86 M -> 1.38 M
+/// and the stability product still within 0.016 of the integrated multipliers (docs/hb.md); the
+/// Jacobian sets Newton's rate and the product, not the solution.
+pub const JACOBIAN_SAMPLES_MIN: usize = 64;
+
 /// Samples per period of the residual by default across a clearance (floating nut and
 /// rollers, A35, A36): not measured below this, where the branch stalls (docs/hb.md).
 pub const RESIDUAL_SAMPLES_FLOATING: usize = 4096;
@@ -150,7 +157,8 @@ pub struct FrfSetup {
     pub at: Vec<f64>,
     /// Whether the Floquet multipliers of every point are computed.
     pub stability: bool,
-    /// Samples per period N of the Jacobian; `None` for [`aft::default_samples`].
+    /// Samples per period N of the Jacobian; `None` for the default
+    /// ([`JACOBIAN_SAMPLES_MIN`], or [`aft::default_samples`] across a clearance).
     pub samples: Option<usize>,
     /// Samples per period of the residual (at least N, A36); `None` for [`RESIDUAL_SAMPLES`],
     /// or [`RESIDUAL_SAMPLES_FLOATING`] across a clearance.
@@ -168,6 +176,23 @@ pub struct FrfSetup {
 }
 
 impl FrfSetup {
+    /// The Jacobian's samples N for the system `sys` with `harmonics` H: the given ones, else
+    /// where the nut and the rollers are held the power of two at least 4 (2H + 1) and at least
+    /// [`JACOBIAN_SAMPLES_MIN`], across a clearance [`aft::default_samples`]; above 4H always.
+    fn jacobian_samples_for(&self, sys: &HeldScrew, harmonics: usize) -> usize {
+        self.samples
+            .unwrap_or_else(|| {
+                if sys.floating {
+                    aft::default_samples(harmonics)
+                } else {
+                    (4 * (2 * harmonics + 1))
+                        .max(JACOBIAN_SAMPLES_MIN)
+                        .next_power_of_two()
+                }
+            })
+            .max(4 * harmonics + 1)
+    }
+
     /// The residual's samples for the system `sys` (at least `ns`).
     fn residual_samples_for(&self, sys: &HeldScrew, ns: usize) -> usize {
         self.residual_samples
@@ -314,13 +339,14 @@ fn point(
     p
 }
 
-/// Sample Jacobians averaged per interval of the stability product ([`stability_of`]).
-pub const PRODUCT_GROUP: usize = 4;
+/// Intervals of the stability product ([`stability_of`]), each with the mean of its N / 32
+/// sample Jacobians.
+pub const PRODUCT_INTERVALS: usize = 32;
 
 /// The Floquet stability of the solution `y` at `omega` (rad/s), A37: where the nut and the
-/// rollers are held by contact (not `floating`), the exponential-midpoint product over N / 4
-/// intervals, each with the mean of its 4 sample Jacobians of the solution
-/// ([`floquet::product_averaged`], [`PRODUCT_GROUP`]), which agrees with the integrated
+/// rollers are held by contact (not `floating`), the exponential-midpoint product over 32
+/// intervals, each with the mean of its N / 32 sample Jacobians of the solution
+/// ([`floquet::product_averaged`], [`PRODUCT_INTERVALS`]), which agrees with the integrated
 /// variational equation within 2.5e-2 in the largest multiplier along the preloaded branch of
 /// `benches/hb.rs` at a small fraction of its cost (docs/hb.md); across a clearance, where the
 /// product misses the impacts' damping switch, the integrated variational equation
@@ -333,8 +359,8 @@ pub fn stability_of(
 ) -> std::result::Result<floquet::Stability, crate::solver::SolverError> {
     if !sys.floating {
         let samples = grid.sample_jacobians(sys, y);
-        let group = if grid.samples.is_multiple_of(PRODUCT_GROUP) {
-            PRODUCT_GROUP
+        let group = if grid.samples.is_multiple_of(PRODUCT_INTERVALS) {
+            grid.samples / PRODUCT_INTERVALS
         } else {
             1
         };
@@ -521,10 +547,7 @@ pub fn branch(model: &Model, setup: &FrfSetup) -> Result<Frf> {
     let mut h = setup.harmonics.unwrap_or(H_START);
     let (w_lo, w_hi) = (TAU * setup.f_lo, TAU * setup.f_hi);
     loop {
-        let ns = setup
-            .samples
-            .unwrap_or_else(|| aft::default_samples(h))
-            .max(4 * h + 1);
+        let ns = setup.jacobian_samples_for(&sys, h);
         let grid = Grid::oversampled(h, ns, setup.residual_samples_for(&sys, ns));
         let out = Grid::new(h, OUTPUT_SAMPLES.max(4 * h + 1));
         let guess = start_guess(&sys, &grid, setup.f_lo).map_err(|e| {
@@ -592,7 +615,7 @@ pub fn solve_point<'a>(
     harmonics: usize,
 ) -> Result<(HeldScrew<'a>, Grid, Vec<f64>)> {
     let sys = HeldScrew::new(model, setup)?;
-    let ns = aft::default_samples(harmonics);
+    let ns = setup.jacobian_samples_for(&sys, harmonics);
     let grid = Grid::oversampled(harmonics, ns, setup.residual_samples_for(&sys, ns));
     let set = Settings {
         tol: setup.tol_for(&sys),
