@@ -37,7 +37,7 @@ pub const H_START: usize = 4;
 /// contact (A36): the contact damping switches on within 1 nm of penetration, far inside one
 /// sample interval, so the residual's quadrature error is first order in 1/N_r. Chosen from the
 /// measured convergence in N_r on the preloaded branch of `benches/hb.rs` (H = 4, with
-/// [`TOL`]): k and phase at 150, 1000, 2830 and 4000 Hz within 4.3e-6 and 7e-6 rad of N_r = 4096
+/// [`TOL`]): k and phase at 150, 1000, 2830 and 4000 Hz within 4.5e-6 and 7e-6 rad of N_r = 4096
 /// at tolerance 1e-7, the worst at the resonance (docs/hb.md).
 pub const RESIDUAL_SAMPLES: usize = 1024;
 
