@@ -6,9 +6,12 @@
 //!   with dt = T / N, from the sample Jacobians that the last Newton step computed anyway (so
 //!   it costs N small matrix exponentials). Second order in dt where J is smooth, first order
 //!   across a contact switch (docs/hb.md, A37).
+//!   [`product_averaged`] takes the mean of consecutive sample Jacobians over fewer, longer
+//!   intervals (the PRS uses 4 per interval: a quarter of the exponentials).
 //! - [`integrated`]: the variational equation integrated with the existing Dormand-Prince
 //!   integrator by internal numerical differentiation (the solution and n perturbed copies in
-//!   one system, so they share every step and the differences are consistent).
+//!   one system, so they share every step and the differences are consistent), the copies
+//!   carried as scaled differences so that the error control covers them (A37).
 //!
 //! The zero modes (the pinned states, A35) have multipliers 1 or, for the bristles, just below;
 //! the `neutral` count of them closest to 1 are listed apart so that rounding cannot mark a
@@ -57,24 +60,39 @@ fn eigenvalues(phi: &Mat<f64>) -> Vec<c64> {
         .unwrap_or_else(|_| vec![c64::new(f64::NAN, f64::NAN); phi.nrows()])
 }
 
-/// exp(a) by scaling and squaring with a degree-12 Taylor polynomial.
+/// exp(a) by scaling and squaring with the degree-12 Taylor polynomial, evaluated by
+/// Paterson-Stockmeyer (B^2, B^3, B^4 and two Horner steps in B^4: five products instead of
+/// twelve) on B = a / 2^s with |B|_1 <= 1, where the truncation error is below
+/// e / 13! = 4.4e-10 (relative).
 fn expm(a: &Mat<f64>) -> Mat<f64> {
     let n = a.nrows();
     let norm = (0..n)
         .map(|c| (0..n).map(|r| a[(r, c)].abs()).sum::<f64>())
         .fold(0.0, f64::max);
-    let s = if norm > 0.5 {
-        (norm / 0.5).log2().ceil() as i32
+    let s = if norm > 1.0 {
+        norm.log2().ceil() as i32
     } else {
         0
     };
     let b = a * faer::Scale(0.5f64.powi(s));
-    let mut term = Mat::<f64>::identity(n, n);
-    let mut sum = Mat::<f64>::identity(n, n);
-    for k in 1..=12 {
-        term = &term * &b * faer::Scale(1.0 / k as f64);
-        sum += &term;
+    let b2 = &b * &b;
+    let b3 = &b2 * &b;
+    let b4 = &b2 * &b2;
+    // c_k = 1 / k!.
+    let mut c = [1.0f64; 13];
+    for k in 1..13 {
+        c[k] = c[k - 1] / k as f64;
     }
+    let eye = Mat::<f64>::identity(n, n);
+    let block = |i: usize| -> Mat<f64> {
+        &eye * faer::Scale(c[4 * i])
+            + &b * faer::Scale(c[4 * i + 1])
+            + &b2 * faer::Scale(c[4 * i + 2])
+            + &b3 * faer::Scale(c[4 * i + 3])
+    };
+    let inner = block(2) + &b4 * faer::Scale(c[12]);
+    let mid = block(1) + &b4 * &inner;
+    let mut sum = block(0) + &b4 * &mid;
     for _ in 0..s {
         sum = &sum * &sum;
     }
@@ -107,10 +125,47 @@ pub fn product<S: Periodic + ?Sized>(sys: &S, samples: &[f64], omega: f64) -> St
     )
 }
 
-/// The solution and n copies perturbed along each state, integrated together.
+/// Stability from the exponential midpoint rule over N / `group` intervals, each with the mean
+/// of its `group` consecutive sample Jacobians (the trapezoid-like mean of J over the interval):
+/// `group` times fewer matrix exponentials than [`product`]. On the preloaded branch of
+/// `benches/hb.rs` (H = 4, N = 128, 25 points compared) groups of 4 change the largest
+/// multiplier against [`product`] by at most 3e-4 except at one point near the resonance
+/// (2637 Hz: 0.8130 against 0.8033, where the integrated reference gives 0.8137), and stay
+/// within 0.016 of the integrated variational equation, as [`product`] does
+/// (`examples/hb_diag.rs`, docs/hb.md).
+pub fn product_averaged<S: Periodic + ?Sized>(
+    sys: &S,
+    samples: &[f64],
+    omega: f64,
+    group: usize,
+) -> Stability {
+    let nn = sys.dim() * sys.dim();
+    let ns = samples.len() / nn;
+    assert!(
+        group > 0 && ns.is_multiple_of(group),
+        "the group must divide the samples"
+    );
+    let inv = 1.0 / group as f64;
+    let mean: Vec<f64> = (0..ns / group * nn)
+        .map(|q| {
+            let (i, e) = (q / nn, q % nn);
+            (0..group)
+                .map(|g| samples[(i * group + g) * nn + e])
+                .sum::<f64>()
+                * inv
+        })
+        .collect();
+    product(sys, &mean, omega)
+}
+
+/// The solution and n perturbed copies, integrated together; each copy is carried as its
+/// scaled difference from the solution, w_c = (y_c - y) / eps (eps_i = 1e-7 of state i's
+/// scale, w_c = e_c at the start), so that the integrator's error control acts on the
+/// differences, i.e. on the variational solution itself, and not only on the copies' states.
 struct Variational<'a, S: ?Sized> {
     base: AtFrequency<'a, S>,
     n: usize,
+    eps: Vec<f64>,
 }
 
 impl<S: Periodic + ?Sized> OdeSystem for Variational<'_, S> {
@@ -119,16 +174,34 @@ impl<S: Periodic + ?Sized> OdeSystem for Variational<'_, S> {
     }
     fn rhs(&self, t: f64, y: &[f64], dy: &mut [f64]) {
         let n = self.n;
-        for c in 0..=n {
-            self.base
-                .rhs(t, &y[c * n..(c + 1) * n], &mut dy[c * n..(c + 1) * n]);
+        let (y0, w) = y.split_at(n);
+        let (f0, dw) = dy.split_at_mut(n);
+        self.base.rhs(t, y0, f0);
+        let mut yp = vec![0.0; n];
+        let mut fp = vec![0.0; n];
+        for c in 0..n {
+            for i in 0..n {
+                yp[i] = y0[i] + self.eps[i] * w[c * n + i];
+            }
+            self.base.rhs(t, &yp, &mut fp);
+            for i in 0..n {
+                dw[c * n + i] = (fp[i] - f0[i]) / self.eps[i];
+            }
         }
     }
 }
 
 /// Monodromy by integrating the solution from `y0` (its state at tau = 0) and n copies offset
 /// by 1e-7 of each state's scale over one period at `omega` (rad/s), with `opts` (relative
-/// tolerance; the absolute tolerances are per model state and repeated for the copies).
+/// tolerance and the model states' absolute tolerances; the copies are carried as scaled
+/// differences with absolute tolerance [`VARIATIONAL_ATOL`], A37).
+///
+/// Carrying the copies as full states (as before) left their differences outside the error
+/// control: where a step stage fell inside a contact's 1 nm damping ramp (A7) the copies saw
+/// the ramp's slope c zdot / ramp over the whole stage instead of its integral c, an error
+/// of that order in the monodromy that no tolerance on the states detects. On the preloaded
+/// branch of `benches/hb.rs` that gave a multiplier of 3.03 at 2873.5 Hz between stable
+/// neighbours (0.82 with the differences controlled; docs/hb.md).
 pub fn integrated_monodromy<S: Periodic + ?Sized>(
     sys: &S,
     y0: &[f64],
@@ -136,28 +209,37 @@ pub fn integrated_monodromy<S: Periodic + ?Sized>(
     opts: &Options,
 ) -> Result<Mat<f64>, crate::solver::SolverError> {
     let n = sys.dim();
+    let eps: Vec<f64> = (0..n).map(|i| 1e-7 * sys.scale(i)).collect();
     let var = Variational {
         base: AtFrequency { sys, omega },
         n,
+        eps,
     };
-    let h: Vec<f64> = (0..n).map(|i| 1e-7 * sys.scale(i)).collect();
     let mut y = vec![0.0; n * (n + 1)];
-    for c in 0..=n {
-        y[c * n..(c + 1) * n].copy_from_slice(y0);
-        if c > 0 {
-            y[c * n + c - 1] += h[c - 1];
-        }
+    y[..n].copy_from_slice(y0);
+    for c in 0..n {
+        y[n + c * n + c] = 1.0;
     }
     let mut o = opts.clone();
-    o.atol = (0..=n).flat_map(|_| opts.atol.iter().copied()).collect();
+    o.atol = opts
+        .atol
+        .iter()
+        .copied()
+        .chain(std::iter::repeat_n(VARIATIONAL_ATOL, n * n))
+        .collect();
     o.h_init = None;
     dopri5::integrate(&var, 0.0, &mut y, std::f64::consts::TAU / omega, &o, |_| {
         Control::Continue
     })?;
+    // Phi_rc = d y_r(T) / d y_c(0) = w_c,r(T) eps_r / eps_c.
     Ok(Mat::<f64>::from_fn(n, n, |r, c| {
-        (y[(c + 1) * n + r] - y[r]) / h[c]
+        y[n + c * n + r] * var.eps[r] / var.eps[c]
     }))
 }
+
+/// Absolute tolerance of the scaled differences of [`integrated_monodromy`] (their start is
+/// 1): the multipliers to about this, relative to the unit perturbation.
+pub const VARIATIONAL_ATOL: f64 = 1e-6;
 
 /// Stability from the integrated variational equation ([`integrated_monodromy`]).
 pub fn integrated<S: Periodic + ?Sized>(
