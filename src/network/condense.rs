@@ -269,7 +269,45 @@ pub fn table_range(p: &Params) -> f64 {
 
 /// Builds the condensed law of roller position `k` of `p` with machining errors `errors`.
 pub fn roller_law(p: &Params, errors: &MachiningErrors, k: usize) -> Result<RollerLaw> {
+    roller_law_with(p, errors, k, true)
+}
+
+/// Whether the network's potential is even, Pi(-u; -F) = Pi(u; F): no spacer (its
+/// interference is a rest length) and no node offset, every contact's two flanks with one gap.
+/// Then u(-F) = -u(F) and du/dF(-F) = du/dF(F), so the negative branch of a table is the
+/// mirror of the positive one (docs/model.md A27).
+fn is_even(net: &Network) -> bool {
+    net.springs.iter().all(|s| s.rest == 0.0) && net.node_off.iter().all(|&o| o == 0.0)
+}
+
+/// The solution of an even network under the opposite load.
+fn mirrored(s: &solve::Solution) -> solve::Solution {
+    let neg = |v: &[f64]| v.iter().map(|x| -x).collect::<Vec<f64>>();
+    solve::Solution {
+        u: neg(&s.u),
+        load: -s.load,
+        screw_force: neg(&s.screw_force),
+        nut_force: neg(&s.nut_force),
+        screw_elastic: s.screw_elastic.clone(),
+        nut_elastic: s.nut_elastic.clone(),
+        deflection: -s.deflection,
+        max_penetration: s.max_penetration,
+        energy: s.energy,
+        iterations: s.iterations,
+        hessian: s.hessian.clone(),
+    }
+}
+
+/// [`roller_law`]; `mirror` takes the negative branch of an even network ([`is_even`]) as the
+/// mirror of the positive one instead of solving it.
+pub(crate) fn roller_law_with(
+    p: &Params,
+    errors: &MachiningErrors,
+    k: usize,
+    mirror: bool,
+) -> Result<RollerLaw> {
     let net = Network::from_params(p, errors, Some(k))?;
+    let mirror = mirror && is_even(&net);
     let n = p.threads();
     // A gap separates the two branches when nothing is loaded at zero force.
     let has_gap = p.inputs.preload <= 0.0 && net.contacts.iter().all(|c| c.gap > 0.0);
@@ -332,13 +370,25 @@ pub fn roller_law(p: &Params, errors: &MachiningErrors, k: usize) -> Result<Roll
         sols[j] = Some((s, du));
         (mid + 1, seed)
     };
-    let up_seed = seed.clone();
-    let (up, down) = rayon::join(
-        || branch((first_up..loads.len()).collect(), up_seed),
-        || branch((0..mid).rev().collect(), seed),
-    );
-    for (j, node) in up?.into_iter().chain(down?) {
-        sols[j] = Some(node);
+    if mirror {
+        for (j, node) in branch((first_up..loads.len()).collect(), seed)? {
+            sols[j] = Some(node);
+        }
+        // The ladder is symmetric: node j carries the opposite load of node len - 1 - j.
+        let len = loads.len();
+        for j in 0..mid {
+            let (s, du) = sols[len - 1 - j].as_ref().expect("positive branch solved");
+            sols[j] = Some((mirrored(s), du.clone()));
+        }
+    } else {
+        let up_seed = seed.clone();
+        let (up, down) = rayon::join(
+            || branch((first_up..loads.len()).collect(), up_seed),
+            || branch((0..mid).rev().collect(), seed),
+        );
+        for (j, node) in up?.into_iter().chain(down?) {
+            sols[j] = Some(node);
+        }
     }
     // Stored energy at zero load (a preload's), split between the interfaces by their flank
     // energies (springs halved), so that the model's energy counts it as the per-thread law does.
@@ -495,4 +545,57 @@ pub fn roller_laws(p: &Params, errors: &MachiningErrors) -> Result<Vec<RollerLaw
         .into_par_iter()
         .map(|k| roller_law(p, errors, k))
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::params::{Inputs, LoadSharing, PreloadMethod};
+
+    fn rel(a: f64, b: f64) -> f64 {
+        (a - b).abs() / b.abs().max(1e-300)
+    }
+
+    /// The mirrored negative branch equals the solved one (the network's potential is even in
+    /// (u, F) without a spacer): force, deflection and tangent of both interfaces at every node,
+    /// for a clearance and an interference preload with machining errors; a double nut (spacer
+    /// interference, not even) is never mirrored.
+    #[test]
+    fn mirrored_branch_equals_the_solved_one() {
+        for (clearance, preload) in [(2e-5, 0.0), (0.0, 2000.0)] {
+            let p = Params::resolve(Inputs {
+                clearance,
+                preload,
+                load_sharing: LoadSharing::Elastic,
+                ..Inputs::default()
+            })
+            .unwrap();
+            let e = MachiningErrors::draw(7, 0, 1e-6, p.rollers(), p.threads());
+            for k in [0, 3] {
+                let net = Network::from_params(&p, &e, Some(k)).unwrap();
+                assert!(is_even(&net));
+                let a = roller_law_with(&p, &e, k, true).unwrap();
+                let b = roller_law_with(&p, &e, k, false).unwrap();
+                for (ta, tb) in [(&a.screw, &b.screw), (&a.nut, &b.nut)] {
+                    assert_eq!(ta.delta.len(), tb.delta.len());
+                    for j in 0..ta.delta.len() {
+                        assert_eq!(ta.force[j], tb.force[j]);
+                        let scale = tb.delta.iter().fold(0.0f64, |m, d| m.max(d.abs()));
+                        assert!((ta.delta[j] - tb.delta[j]).abs() <= 1e-9 * scale, "{j}");
+                        assert!(rel(ta.tangent[j], tb.tangent[j]) < 1e-6, "{j}");
+                    }
+                }
+            }
+        }
+        let p = Params::resolve(Inputs {
+            clearance: 0.0,
+            preload: 2000.0,
+            preload_method: PreloadMethod::DoubleNut,
+            ..Inputs::default()
+        })
+        .unwrap();
+        let e = MachiningErrors::draw(7, 0, 0.0, p.rollers(), p.threads());
+        let net = Network::from_params(&p, &e, Some(0)).unwrap();
+        assert!(!is_even(&net));
+    }
 }
