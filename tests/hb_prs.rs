@@ -31,6 +31,9 @@ fn linear_limit_error(m: &Model, mean: f64, share: f64) -> ((f64, f64), (f64, f6
         f_hi: 5000.0,
         harmonics: Some(1),
         stability: false,
+        // Far below the differences measured (nothing switches along these cycles, so the AFT
+        // floor of A36 does not apply).
+        tol: Some(1e-10),
         ..FrfSetup::default()
     };
     let r = branch(m, &setup).expect("branch");
@@ -67,40 +70,80 @@ fn linear_limit_error(m: &Model, mean: f64, share: f64) -> ((f64, f64), (f64, f6
     (worst, worst_out, k_min.1)
 }
 
-/// Preloaded at P = 2 kN and operated inside the preload, at mean loads of 1 and 2 kN: below the
-/// load at which the unloaded flanks lift off, 2^(3/2) P = 5.66 kN for Hertz flanks on rigid
-/// bodies and less (toward 2 P = 4 kN) with tooth compliance, so every flank carries load on
-/// both sides and the contacts work push-pull. At F0 = 0.1 % of the mean load, H = 1 harmonic
-/// balance equals 1 / |G(j w)| of the linearisation at the static equilibrium to 1e-4 over
-/// 10 Hz - 5 kHz, resonance included (issue 13's linear limit).
+/// The smallest load of a flank opposing the net force over every thread contact of the full
+/// network of `p` (machining errors of stream 0, as `Model::new(p, 0)`) under axial load `f`
+/// (N): (elastic sum - |net|) / 2, positive while every contact works push-pull.
+fn least_reverse_flank_load(p: &Params, f: f64) -> f64 {
+    use rollerscrew::contact::errors::MachiningErrors;
+    use rollerscrew::network::{solve, Network};
+    let i = &p.inputs;
+    let e = MachiningErrors::draw(i.seed, 0, i.sd, p.rollers(), p.threads());
+    let net = Network::from_params(p, &e, None).expect("network");
+    let s = solve::solve(&net, f, None).expect("statics");
+    let rev = |el: &[f64], net: &[f64]| {
+        el.iter()
+            .zip(net)
+            .map(|(e, n)| 0.5 * (e - n.abs()))
+            .fold(f64::INFINITY, f64::min)
+    };
+    rev(&s.screw_elastic, &s.screw_force).min(rev(&s.nut_elastic, &s.nut_force))
+}
+
+fn preloaded_params() -> Params {
+    Params::resolve(Inputs {
+        clearance: 0.0,
+        preload: 2000.0,
+        ..Inputs::default()
+    })
+    .expect("valid")
+}
+
+/// Preloaded at P = 2 kN and operated inside the preload, at mean loads of 1 and 2 kN: every
+/// thread contact of the full network (elastic, IT5 errors) keeps both flanks loaded up to
+/// 1.25 times the mean load, checked here, far beyond the resonant contact-force amplitude of
+/// F0 / (2 zeta) = 14 F0 = 1.4 % of the mean at the nut mode's 3.6 % damping. The contacts work push-pull. At
+/// F0 = 0.1 % of the mean load, H = 1 harmonic balance equals 1 / |G(j w)| of the linearisation
+/// at the static equilibrium to 1e-4 over 10 Hz - 5 kHz, resonance included (issue 13's linear
+/// limit).
 #[test]
 fn linear_limit_equals_the_transfer_function() {
-    let m = model(0.0, 2000.0);
+    let p = preloaded_params();
+    let m = Model::new(&p, 0);
     for mean in [1000.0, 2000.0] {
+        let rev = least_reverse_flank_load(&p, 1.25 * mean);
+        assert!(
+            rev > 0.0,
+            "a flank lifts off below {} N: {rev}",
+            1.25 * mean
+        );
         let (worst, _, _) = linear_limit_error(&m, mean, 1e-3);
         assert!(worst.0 < 1e-4, "mean {mean} N: {worst:?}");
     }
 }
 
-/// The same preload at 8 kN mean load, beyond lift-off: one flank of each contact carries the
-/// load alone, a Hertz spring with no opposing partner, and the model is nonlinear at first
-/// order. Away from the resonance the difference follows the describing function of a smooth
-/// nonlinearity, proportional to F0^2 (a tenth of the amplitude gives a hundredth of the
-/// difference, within 10 %); at the resonance the hardening shifts the peak by an amount
-/// proportional to F0^2 within a peak whose width is set by the damping, so the difference
-/// there exceeds 1e-4 at F0 = 0.1 % and falls faster than F0^2, and is below 1e-4 at 0.01 %.
+/// The same preload at 16 kN mean load, far beyond lift-off (checked: some flank carries no
+/// load from 8 kN on): one flank of each loaded contact carries the load alone, a Hertz spring
+/// with no push-pull partner, and the model is nonlinear at first order. The difference between
+/// the balance and the transfer function then follows the describing function of a smooth
+/// nonlinearity, proportional to F0^2: a tenth of the amplitude gives a hundredth of the
+/// difference (within 10 %), away from the resonance and over the whole range.
 #[test]
 fn beyond_lift_off_the_difference_follows_the_amplitude_squared() {
-    let m = model(0.0, 2000.0);
-    let (w3, out3, _) = linear_limit_error(&m, 8000.0, 1e-3);
-    let (w4, out4, _) = linear_limit_error(&m, 8000.0, 1e-4);
-    let ratio = out3.0 / out4.0;
+    let p = preloaded_params();
+    assert!(least_reverse_flank_load(&p, 8000.0) <= 0.0);
+    let m = Model::new(&p, 0);
+    let (w3, out3, _) = linear_limit_error(&m, 16000.0, 1e-3);
+    let (w4, out4, _) = linear_limit_error(&m, 16000.0, 1e-4);
+    let away = out3.0 / out4.0;
     assert!(
-        (ratio / 100.0 - 1.0).abs() < 0.1,
-        "F0^2 law away from resonance: {ratio}"
+        (away / 100.0 - 1.0).abs() < 0.1,
+        "F0^2 law away from resonance: {away}"
     );
-    assert!(w4.0 < 1e-4, "{w4:?}");
-    assert!(w3.0 > 1e-4 && w3.0 > 100.0 * w4.0, "{w3:?} {w4:?}");
+    let worst = w3.0 / w4.0;
+    assert!(
+        (worst / 100.0 - 1.0).abs() < 0.1,
+        "F0^2 law at the worst point: {worst}"
+    );
 }
 
 /// Preloaded 2 kN under 16 kN zero mean (the load crosses the Hertz lift-off every cycle): the

@@ -7,7 +7,7 @@
 //!   it costs N small matrix exponentials). Second order in dt where J is smooth, first order
 //!   across a contact switch (docs/hb.md, A37).
 //!   [`product_averaged`] takes the mean of consecutive sample Jacobians over fewer, longer
-//!   intervals (the PRS uses 4 per interval: a quarter of the exponentials).
+//!   intervals (the PRS uses 32 intervals, N / 32 samples each: 2 at N = 64).
 //! - [`integrated`]: the variational equation integrated with the existing Dormand-Prince
 //!   integrator by internal numerical differentiation (the solution and n perturbed copies in
 //!   one system, so they share every step and the differences are consistent), the copies

@@ -74,8 +74,11 @@ pub struct HeldScrew<'a> {
     /// Static equilibrium under F_m (the pinned means, A35).
     pub equilibrium: Vec<f64>,
     /// Whether the load cycle crosses a clearance, so that the nut and the rollers float in
-    /// their play ([`crate::experiments::stiffness::crosses_gap`]) and their mean places are
-    /// pinned too.
+    /// their play ([`crate::experiments::stiffness::crosses_gap`]): it chooses the sample
+    /// counts, the tolerance and the stability method measured for that case.
+    pub crosses_gap: bool,
+    /// Whether the nut's and the rollers' mean places in their play are pinned (A35): across a
+    /// clearance with `FrfSetup::pin_play`.
     pub floating: bool,
 }
 
@@ -182,7 +185,7 @@ impl FrfSetup {
     fn jacobian_samples_for(&self, sys: &HeldScrew, harmonics: usize) -> usize {
         self.samples
             .unwrap_or_else(|| {
-                if sys.floating {
+                if sys.crosses_gap {
                     aft::default_samples(harmonics)
                 } else {
                     (4 * (2 * harmonics + 1))
@@ -196,7 +199,7 @@ impl FrfSetup {
     /// The residual's samples for the system `sys` (at least `ns`).
     fn residual_samples_for(&self, sys: &HeldScrew, ns: usize) -> usize {
         self.residual_samples
-            .unwrap_or(if sys.floating {
+            .unwrap_or(if sys.crosses_gap {
                 RESIDUAL_SAMPLES_FLOATING
             } else {
                 RESIDUAL_SAMPLES
@@ -207,7 +210,7 @@ impl FrfSetup {
     /// The Newton tolerance for the system `sys`.
     fn tol_for(&self, sys: &HeldScrew) -> f64 {
         self.tol
-            .unwrap_or(if sys.floating { TOL_FLOATING } else { TOL })
+            .unwrap_or(if sys.crosses_gap { TOL_FLOATING } else { TOL })
     }
 }
 
@@ -344,10 +347,10 @@ fn point(
 pub const PRODUCT_INTERVALS: usize = 32;
 
 /// The Floquet stability of the solution `y` at `omega` (rad/s), A37: where the nut and the
-/// rollers are held by contact (not `floating`), the exponential-midpoint product over 32
+/// rollers are held by contact (the load cycle crosses no clearance), the exponential-midpoint product over 32
 /// intervals, each with the mean of its N / 32 sample Jacobians of the solution
 /// ([`floquet::product_averaged`], [`PRODUCT_INTERVALS`]), which agrees with the integrated
-/// variational equation within 2.5e-2 in the largest multiplier along the preloaded branch of
+/// variational equation within 0.016 in the largest multiplier along the preloaded branch of
 /// `benches/hb.rs` at a small fraction of its cost (docs/hb.md); across a clearance, where the
 /// product misses the impacts' damping switch, the integrated variational equation
 /// ([`floquet::integrated`]).
@@ -357,7 +360,7 @@ pub fn stability_of(
     y: &[f64],
     omega: f64,
 ) -> std::result::Result<floquet::Stability, crate::solver::SolverError> {
-    if !sys.floating {
+    if !sys.crosses_gap {
         let samples = grid.sample_jacobians(sys, y);
         let group = if grid.samples.is_multiple_of(PRODUCT_INTERVALS) {
             grid.samples / PRODUCT_INTERVALS
@@ -524,6 +527,7 @@ impl<'a> HeldScrew<'a> {
             mean_n: setup.mean_n,
             amplitude_n: setup.amplitude_n,
             equilibrium: eq.y,
+            crosses_gap: crosses_gap(model, &st),
             floating: setup.pin_play && crosses_gap(model, &st),
         })
     }
@@ -631,4 +635,43 @@ pub fn solve_point<'a>(
 pub fn study(p: &Params, setup: &FrfSetup) -> Result<Frf> {
     check(setup)?;
     branch(&Model::new(p, 0), setup)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::params::Inputs;
+
+    /// Across a clearance the sample counts, the tolerance and the stability method measured
+    /// for that case apply whether or not the play's means are pinned (`pin_play`): pinning is a
+    /// choice of unknowns, the numerics follow the physics of the load cycle.
+    #[test]
+    fn clearance_numerics_do_not_depend_on_pinning() {
+        let m = Model::new(
+            &Params::resolve(Inputs {
+                clearance: 2e-5,
+                ..Inputs::default()
+            })
+            .unwrap(),
+            0,
+        );
+        for pin_play in [true, false] {
+            let setup = FrfSetup {
+                pin_play,
+                ..FrfSetup::default()
+            };
+            let sys = HeldScrew::new(&m, &setup).unwrap();
+            assert!(sys.crosses_gap);
+            assert_eq!(sys.floating, pin_play);
+            assert_eq!(
+                setup.residual_samples_for(&sys, 0),
+                RESIDUAL_SAMPLES_FLOATING
+            );
+            assert_eq!(setup.tol_for(&sys), TOL_FLOATING);
+            assert_eq!(
+                setup.jacobian_samples_for(&sys, 4),
+                aft::default_samples(4).max(17)
+            );
+        }
+    }
 }

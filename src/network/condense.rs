@@ -557,7 +557,7 @@ mod tests {
     }
 
     /// The mirrored negative branch equals the solved one (the network's potential is even in
-    /// (u, F) without a spacer): force, deflection and tangent of both interfaces at every node,
+    /// (u, F) without a spacer): every column of both interfaces' tables at every node,
     /// for a clearance and an interference preload with machining errors; a double nut (spacer
     /// interference, not even) is never mirrored.
     #[test]
@@ -578,11 +578,16 @@ mod tests {
                 let b = roller_law_with(&p, &e, k, false).unwrap();
                 for (ta, tb) in [(&a.screw, &b.screw), (&a.nut, &b.nut)] {
                     assert_eq!(ta.delta.len(), tb.delta.len());
+                    let scale = tb.delta.iter().fold(0.0f64, |m, d| m.max(d.abs()));
+                    let e_scale = tb.potential.iter().fold(0.0f64, |m, d| m.max(d.abs()));
                     for j in 0..ta.delta.len() {
                         assert_eq!(ta.force[j], tb.force[j]);
-                        let scale = tb.delta.iter().fold(0.0f64, |m, d| m.max(d.abs()));
-                        assert!((ta.delta[j] - tb.delta[j]).abs() <= 1e-9 * scale, "{j}");
-                        assert!(rel(ta.tangent[j], tb.tangent[j]) < 1e-6, "{j}");
+                        assert!((ta.delta[j] - tb.delta[j]).abs() <= 1e-12 * scale, "{j}");
+                        assert!(rel(ta.tangent[j], tb.tangent[j]) < 1e-9, "{j}");
+                        let ex = tb.elastic_excess[j].abs().max(1e-9 * tb.force[j].abs());
+                        assert!((ta.elastic_excess[j] - tb.elastic_excess[j]).abs() <= 1e-9 * ex);
+                        assert!((ta.penetration[j] - tb.penetration[j]).abs() <= 1e-12 * scale);
+                        assert!((ta.potential[j] - tb.potential[j]).abs() <= 1e-12 * e_scale);
                     }
                 }
             }

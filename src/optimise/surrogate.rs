@@ -369,6 +369,10 @@ fn max_rel(samples: &[Sample]) -> f64 {
         .fold(0.0, f64::max)
 }
 
+/// Why [`fit_preload`] fails: the reason of its `optimise` error.
+pub const NO_PRELOAD_SURROGATE: &str =
+    "the band compliance does not fall with preload as the Hertz law says: no preload surrogate";
+
 /// Fits the preload surrogate to band compliances at preloads `p` (N): first with the amplitude
 /// term, then, if a fitted power coefficient is not positive, with the Hertz term alone.
 pub fn fit_preload(p: &[f64], compliance: &[f64], peak: f64) -> Result<PreloadSurrogate> {
@@ -407,10 +411,7 @@ pub fn fit_preload(p: &[f64], compliance: &[f64], peak: f64) -> Result<PreloadSu
         s.max_fit_error = max_rel(&s.samples);
         return Ok(s);
     }
-    Err(Error::bad(
-        "optimise",
-        "the band compliance does not fall with preload as the Hertz law says: no preload surrogate",
-    ))
+    Err(Error::bad("optimise", NO_PRELOAD_SURROGATE))
 }
 
 /// Fits the clearance surrogate to band compliances at clearances `b` (m).

@@ -40,11 +40,15 @@ pub fn section(o: &mut String, s: &Study) {
          the preload with every limit (drag torque, system life, lift-off, lost motion) holding on at least 95 % \
          of them: CVaR (Rockafellar-Uryasev) linear program on Clarabel over {m} draws per grade, verified by a \
          fresh Monte Carlo of {m} draws with another seed (docs/robust.md). To keep its run time the report uses {m} \
-         draws, the fewest a 5 % quantile claim accepts, and samples the design band at {} frequencies \
-         (its ends, or the configured band when a mode inside it makes the ends a poor sample); \
+         draws, the fewest a 5 % quantile claim accepts, and samples the design band at {} frequencies{}; \
          <code>optimise --robust --samples M</code> uses the configured band and may take more draws. \
          Target: <code>[design_limits] target_stiffness</code> = {} N/µm; coarsest grade meeting it: <b>{}</b>.</p>",
         t.band_points,
+        if t.band_points > s.settings.robust_band_points {
+            " (the configured band: its two ends alone could not be fitted by the preload surrogate, a mode lies inside the band)"
+        } else {
+            " (its ends)"
+        },
         t.target * 1e-6,
         t.grade.as_deref().unwrap_or("none")
     );
@@ -164,6 +168,7 @@ pub fn summary(t: &GradeTable) -> Value {
     json!({
         "quantile": first.map(|o| o.settings.quantile),
         "samples": first.map(|o| o.settings.samples),
+        "band_points": t.band_points,
         "target_stiffness": t.target,
         "grade": t.grade,
         "quantile_stiffness": first.map(|o| o.verification.quantile_stiffness),

@@ -246,8 +246,10 @@ fn robust_study(
         // A mode inside the band can make its ends alone a poor sample of the band (the band
         // compliance at the upper end then need not fall with preload, and the surrogate fit
         // fails): the configured band.
-        Err(crate::error::Error::BadInput { field, .. })
-            if field == "optimise" && reduced < full.band_points =>
+        Err(crate::error::Error::BadInput { field, reason })
+            if field == "optimise"
+                && reason == crate::optimise::surrogate::NO_PRELOAD_SURROGATE
+                && reduced < full.band_points =>
         {
             run(full.band_points).map_err(|e| e.to_string())
         }
