@@ -151,6 +151,12 @@ struct Scaled<'a> {
 }
 
 impl Scaled<'_> {
+    /// The scale 1 / (w_ref s_i) of residual row `r`.
+    #[inline]
+    fn row_scale(&self, r: usize, w_ref: f64) -> f64 {
+        1.0 / (w_ref * self.sc[r % self.n])
+    }
+
     /// dR~/dz (m x (m + 1)) and R~ at physical (y, w), with rows scaled by 1 / (w_ref s_i).
     fn eval<S: Periodic + ?Sized>(
         &self,
@@ -164,10 +170,10 @@ impl Scaled<'_> {
         let m = y.len();
         let n = self.n;
         let r: Vec<f64> = (0..m)
-            .map(|r| lin.r[r] / (w_ref * self.sc[r % n]))
+            .map(|r| lin.r[r] * self.row_scale(r, w_ref))
             .collect();
         let a = Mat::<f64>::from_fn(m, m + 1, |r, c| {
-            let rs = 1.0 / (w_ref * self.sc[r % n]);
+            let rs = self.row_scale(r, w_ref);
             if c < m {
                 lin.j[(r, c)] * self.sc[c % n] * rs
             } else {
@@ -176,9 +182,7 @@ impl Scaled<'_> {
         });
         (r, a)
     }
-}
 
-impl Scaled<'_> {
     /// R~ only (the chord iterations of the corrector).
     fn residual<S: Periodic + ?Sized>(
         &self,
@@ -188,11 +192,10 @@ impl Scaled<'_> {
         omega: f64,
         w_ref: f64,
     ) -> Vec<f64> {
-        let n = self.n;
         aft::residual(sys, grid, y, omega)
             .iter()
             .enumerate()
-            .map(|(r, v)| v / (w_ref * self.sc[r % n]))
+            .map(|(r, v)| v * self.row_scale(r, w_ref))
             .collect()
     }
 }

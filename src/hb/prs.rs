@@ -522,13 +522,14 @@ impl<'a> HeldScrew<'a> {
             mean_n: setup.mean_n,
             ..StiffnessSetup::default()
         };
+        let crosses = crosses_gap(model, &st);
         Ok(HeldScrew {
             model,
             mean_n: setup.mean_n,
             amplitude_n: setup.amplitude_n,
             equilibrium: eq.y,
-            crosses_gap: crosses_gap(model, &st),
-            floating: setup.pin_play && crosses_gap(model, &st),
+            crosses_gap: crosses,
+            floating: setup.pin_play && crosses,
         })
     }
 }
@@ -647,31 +648,41 @@ mod tests {
     /// choice of unknowns, the numerics follow the physics of the load cycle.
     #[test]
     fn clearance_numerics_do_not_depend_on_pinning() {
-        let m = Model::new(
-            &Params::resolve(Inputs {
-                clearance: 2e-5,
+        let model = |clearance: f64, preload: f64| {
+            let inp = Inputs {
+                clearance,
+                preload,
                 ..Inputs::default()
-            })
-            .unwrap(),
-            0,
-        );
-        for pin_play in [true, false] {
-            let setup = FrfSetup {
-                pin_play,
-                ..FrfSetup::default()
             };
-            let sys = HeldScrew::new(&m, &setup).unwrap();
-            assert!(sys.crosses_gap);
-            assert_eq!(sys.floating, pin_play);
-            assert_eq!(
-                setup.residual_samples_for(&sys, 0),
-                RESIDUAL_SAMPLES_FLOATING
-            );
-            assert_eq!(setup.tol_for(&sys), TOL_FLOATING);
-            assert_eq!(
-                setup.jacobian_samples_for(&sys, 4),
-                aft::default_samples(4).max(17)
-            );
-        }
+            Model::new(&Params::resolve(inp).unwrap(), 0)
+        };
+        let numerics = |sys: &HeldScrew, setup: &FrfSetup| {
+            (
+                setup.residual_samples_for(sys, 0),
+                setup.tol_for(sys),
+                setup.jacobian_samples_for(sys, 4),
+            )
+        };
+        let pinned = FrfSetup::default();
+        let unpinned = FrfSetup {
+            pin_play: false,
+            ..FrfSetup::default()
+        };
+        let clear = model(2e-5, 0.0);
+        let a = HeldScrew::new(&clear, &pinned).unwrap();
+        let b = HeldScrew::new(&clear, &unpinned).unwrap();
+        assert!(a.crosses_gap && b.crosses_gap);
+        assert!(a.floating && !b.floating);
+        assert_eq!(numerics(&a, &pinned), numerics(&b, &unpinned));
+        // ... and they are the clearance's, not the held screw's.
+        let held_model = model(0.0, 2000.0);
+        let held = FrfSetup {
+            amplitude_n: 1000.0,
+            mean_n: 8000.0,
+            ..FrfSetup::default()
+        };
+        let h = HeldScrew::new(&held_model, &held).unwrap();
+        assert!(!h.crosses_gap);
+        assert_ne!(numerics(&a, &pinned), numerics(&h, &held));
     }
 }

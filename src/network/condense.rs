@@ -294,7 +294,9 @@ fn mirrored(s: &solve::Solution) -> solve::Solution {
         max_penetration: s.max_penetration,
         energy: s.energy,
         iterations: s.iterations,
-        hessian: s.hessian.clone(),
+        // The table needs no sensitivity solve at a mirrored node (its du/dF is the positive
+        // node's); an empty Hessian makes `solve::sensitivity` assemble one if ever asked.
+        hessian: Vec::new(),
     }
 }
 
