@@ -269,11 +269,15 @@ fn no_convergence_at_the_start_names_the_range() {
     }
 }
 
-/// Where the time-domain point converges, the branch agrees within 1 % in k and 0.02 rad in
-/// phase (16 kN zero mean, clearances 0.01 to 0.03 mm), at the frequencies reached.
+/// Where the time-domain point converges, `frf` agrees within 1 % in k and 0.02 rad in phase
+/// (16 kN zero mean, clearances 0.01 to 0.03 mm): across a clearance `frf` is a shooting
+/// branch (docs/hb.md), and its solutions at the `at` frequencies are compared with
+/// independent `stiffness` time runs from the static equilibrium there (of several coexisting
+/// solutions, the one the time run settled on: the nearest in k). A time-domain point that
+/// converged with no `frf` solution at its frequency fails the test.
 #[test]
-#[ignore = "the branch across a clearance stalls below 1 kHz (docs/hb.md, open problems); run with --ignored to measure"]
 fn clearance_branch_agrees_with_time_runs() {
+    let freqs = [10.0, 100.0, 300.0, 1000.0, 2000.0, 3000.0];
     let mut ok = true;
     for b in [1e-5, 2e-5, 3e-5] {
         let m = model(b, 0.0);
@@ -282,44 +286,48 @@ fn clearance_branch_agrees_with_time_runs() {
             mean_n: 0.0,
             f_lo: 10.0,
             f_hi: 5000.0,
-            harmonics: Some(4),
-            stability: false,
+            at: freqs.to_vec(),
+            max_dlog_f: 0.05,
             ..FrfSetup::default()
         };
+        let t0 = std::time::Instant::now();
         let r = branch(&m, &setup).expect("branch");
         let f_end = r.points.iter().map(|p| p.f).fold(0.0, f64::max);
         eprintln!(
-            "b = {b:e}: {} points up to {f_end:.1} Hz, converged {}, {:?}",
+            "b = {b:e}: {} points up to {f_end:.1} Hz in {:.1?}, converged {}, {:?}",
             r.points.len(),
+            t0.elapsed(),
             r.converged,
             r.reason
         );
         let st = StiffnessSetup::default();
         let st = stiffness::with_physics_bounds(&m, &st).expect("bounds");
         let opts = rollerscrew::experiments::default_options(&m);
-        for f in [10.0, 30.0, 100.0, 300.0, 1000.0, 2000.0, 3000.0] {
-            if f > f_end {
-                continue;
-            }
+        for f in freqs {
             let t = stiffness::point(&m, f, &st, &opts).expect("time point");
             if !t.converged {
+                eprintln!("  b = {b:e}, f = {f}: time run did not converge");
                 continue;
             }
-            let near = r
-                .points
-                .windows(2)
-                .find(|w| (w[0].f - f) * (w[1].f - f) <= 0.0)
-                .expect("bracket");
-            let s = (f - near[0].f) / (near[1].f - near[0].f);
-            let k = near[0].k + s * (near[1].k - near[0].k);
-            let ph = near[0].phase + s * (near[1].phase - near[0].phase);
+            let near =
+                r.at.iter()
+                    .filter(|p| (p.f - f).abs() < 1e-9 * f)
+                    .min_by(|a, b| (a.k - t.k).abs().total_cmp(&(b.k - t.k).abs()));
+            let Some(p) = near else {
+                eprintln!("  b = {b:e}, f = {f}: no frf solution");
+                ok = false;
+                continue;
+            };
             eprintln!(
-                "  b = {b:e}, f = {f}: k HB {:.3} time {:.3} N/um, phase HB {ph:.4} time {:.4}",
-                k * 1e-6,
+                "  b = {b:e}, f = {f}: k frf {:.3} time {:.3} N/um, phase frf {:.4} time {:.4}, stable {} ({:.3})",
+                p.k * 1e-6,
                 t.k * 1e-6,
-                t.phase
+                p.phase,
+                t.phase,
+                p.stable,
+                p.max_multiplier
             );
-            ok &= ((k - t.k) / t.k).abs() < 0.01 && (ph - t.phase).abs() < 0.02;
+            ok &= ((p.k - t.k) / t.k).abs() < 0.01 && (p.phase - t.phase).abs() < 0.02;
         }
     }
     assert!(ok, "see the lines above");

@@ -13,6 +13,8 @@ pub mod aft;
 pub mod continuation;
 pub mod floquet;
 pub mod prs;
+pub mod shooting;
+pub mod vibro;
 
 /// A first-order system whose forcing depends on time only through the forcing phase
 /// tau = w t (rad): y'(t) = g(y, tau). The period in tau is 2 pi whatever the frequency w.

@@ -287,14 +287,20 @@ pub struct Frf {
 
 /// The first-harmonic stiffness of a solution and the other outputs.
 fn outputs(sys: &HeldScrew, y: &[f64], harmonics: usize, out: &Grid) -> FrfPoint {
+    let n = sys.model.dim();
+    let ys = out.synthesise(&out.resize(y, n), n);
+    outputs_of_samples(sys, &ys, harmonics)
+}
+
+/// The outputs of a period given by its states `ys` (row j at tau_j = 2 pi j / N, N rows).
+fn outputs_of_samples(sys: &HeldScrew, ys: &[f64], harmonics: usize) -> FrfPoint {
     let m = sys.model;
     let n = m.dim();
-    let ys = out.synthesise(&out.resize(y, n), n);
-    let ns = out.samples;
+    let ns = ys.len() / n;
     let mut x = vec![0.0; ns];
     let mut x_el = vec![0.0; ns];
     for j in 0..ns {
-        let src = sys.sources(out.tau(j));
+        let src = sys.sources(TAU * j as f64 / ns as f64);
         x[j] = m.deformation(&ys[j * n..(j + 1) * n], &src);
         x_el[j] = m.elastic_deformation(&ys[j * n..(j + 1) * n], &src);
     }
@@ -515,7 +521,7 @@ impl<'a> HeldScrew<'a> {
     /// The held screw of `model` under the forcing of `setup`, about its static equilibrium at
     /// the mean load; the nut's and rollers' places in their play float (are pinned in the mean)
     /// when `setup.pin_play` and the load cycle crosses a clearance.
-    fn new(model: &'a Model, setup: &FrfSetup) -> Result<HeldScrew<'a>> {
+    pub fn new(model: &'a Model, setup: &FrfSetup) -> Result<HeldScrew<'a>> {
         let eq = statics::solve(model, setup.mean_n, 0.0)?;
         let st = StiffnessSetup {
             amplitude_n: setup.amplitude_n,
@@ -538,6 +544,10 @@ impl<'a> HeldScrew<'a> {
 pub fn branch(model: &Model, setup: &FrfSetup) -> Result<Frf> {
     check(setup)?;
     let sys = HeldScrew::new(model, setup)?;
+    if sys.crosses_gap {
+        // A vibro-impact response: shooting, not harmonic balance (docs/hb.md, A38).
+        return super::vibro::branch(&sys, setup);
+    }
     let set = Settings {
         tol: setup.tol_for(&sys),
         max_dlog_f: setup.max_dlog_f,
@@ -636,6 +646,49 @@ pub fn solve_point<'a>(
 pub fn study(p: &Params, setup: &FrfSetup) -> Result<Frf> {
     check(setup)?;
     branch(&Model::new(p, 0), setup)
+}
+
+/// Samples per period at which a shooting orbit's outputs are evaluated.
+pub const ORBIT_SAMPLES: usize = OUTPUT_SAMPLES;
+
+/// The outputs and the Floquet stability of a periodic orbit found by shooting
+/// ([`super::shooting`]): the period is integrated once more from the orbit's start and
+/// sampled at [`ORBIT_SAMPLES`] phases; the multipliers are the eigenvalues of the orbit's
+/// monodromy. `harmonics` is 0: the orbit is not truncated to a harmonic count.
+pub fn orbit_point(
+    sys: &HeldScrew,
+    orbit: &super::shooting::Orbit,
+    opts: &crate::solver::Options,
+) -> Result<FrfPoint> {
+    let n = sys.model.dim();
+    let omega = orbit.omega;
+    let period = TAU / omega;
+    let ode = super::AtFrequency { sys, omega };
+    let ns = ORBIT_SAMPLES;
+    let mut ys = vec![0.0; ns * n];
+    let mut y = orbit.y0.clone();
+    let mut next = 0;
+    dopri5::integrate(&ode, 0.0, &mut y, period, opts, |sv| {
+        while next < ns {
+            let t = next as f64 * period / ns as f64;
+            if t > sv.t1 {
+                break;
+            }
+            sv.interpolate_all(t, &mut ys[next * n..(next + 1) * n]);
+            next += 1;
+        }
+        Control::Continue
+    })?;
+    let mut p = outputs_of_samples(sys, &ys, 0);
+    p.f = omega / TAU;
+    let m = faer::Mat::<f64>::from_fn(n, n, |r, c| orbit.map.monodromy[r * n + c]);
+    let mults = m
+        .eigenvalues()
+        .map_err(|e| Error::Statics(format!("shooting: monodromy eigenvalues failed: {e:?}")))?;
+    let s = floquet::classify(mults, 0);
+    p.stable = s.stable;
+    p.max_multiplier = s.max_multiplier;
+    Ok(p)
 }
 
 #[cfg(test)]

@@ -95,7 +95,9 @@ impl InterfaceTable {
     #[inline]
     fn interval(&self, d: f64) -> Option<usize> {
         let n = self.delta.len();
-        if d < self.delta[0] || d >= self.delta[n - 1] {
+        // Written so that a NaN deflection falls outside (and propagates as NaN) instead of
+        // indexing below the first node.
+        if !(d >= self.delta[0] && d < self.delta[n - 1]) {
             return None;
         }
         // partition_point: first node > d.

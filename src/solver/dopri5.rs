@@ -53,6 +53,78 @@ pub fn integrate<S: OdeSystem + ?Sized>(
     integrate_resumable(sys, t0, y, t_end, opts, observe).map(|(stats, _)| stats)
 }
 
+/// Stage vectors of one step, allocated once.
+struct Work {
+    k1: Vec<f64>,
+    k2: Vec<f64>,
+    k3: Vec<f64>,
+    k4: Vec<f64>,
+    k5: Vec<f64>,
+    k6: Vec<f64>,
+    k7: Vec<f64>,
+    yt: Vec<f64>,
+    ynew: Vec<f64>,
+}
+
+impl Work {
+    fn new(n: usize) -> Self {
+        let z = || vec![0.0; n];
+        Work {
+            k1: z(),
+            k2: z(),
+            k3: z(),
+            k4: z(),
+            k5: z(),
+            k6: z(),
+            k7: z(),
+            yt: z(),
+            ynew: z(),
+        }
+    }
+
+    /// One step of size `h` from (`t`, `y`) with k1 = f(t, y) already in place: fills k2..k7
+    /// and the fifth-order solution `ynew` (six RHS evaluations; k7 = f(t + h, ynew), FSAL).
+    fn step<S: OdeSystem + ?Sized>(&mut self, sys: &S, t: f64, h: f64, y: &[f64]) {
+        let n = y.len();
+        let Work {
+            k1,
+            k2,
+            k3,
+            k4,
+            k5,
+            k6,
+            k7,
+            yt,
+            ynew,
+        } = self;
+        for i in 0..n {
+            yt[i] = y[i] + h * A21 * k1[i];
+        }
+        sys.rhs(t + C2 * h, yt, k2);
+        for i in 0..n {
+            yt[i] = y[i] + h * (A31 * k1[i] + A32 * k2[i]);
+        }
+        sys.rhs(t + C3 * h, yt, k3);
+        for i in 0..n {
+            yt[i] = y[i] + h * (A41 * k1[i] + A42 * k2[i] + A43 * k3[i]);
+        }
+        sys.rhs(t + C4 * h, yt, k4);
+        for i in 0..n {
+            yt[i] = y[i] + h * (A51 * k1[i] + A52 * k2[i] + A53 * k3[i] + A54 * k4[i]);
+        }
+        sys.rhs(t + C5 * h, yt, k5);
+        for i in 0..n {
+            yt[i] =
+                y[i] + h * (A61 * k1[i] + A62 * k2[i] + A63 * k3[i] + A64 * k4[i] + A65 * k5[i]);
+        }
+        sys.rhs(t + h, yt, k6);
+        for i in 0..n {
+            ynew[i] = y[i] + h * (B1 * k1[i] + B3 * k3[i] + B4 * k4[i] + B5 * k5[i] + B6 * k6[i]);
+        }
+        sys.rhs(t + h, ynew, k7);
+    }
+}
+
 /// As [`integrate`], and also returns the step (s) the controller proposes after the last
 /// accepted one, not shortened to land on `t_end`: passed back as `h_init`, the next call over
 /// a following interval goes on with the same sub-step (co-simulation, `crate::fmu`).
@@ -65,23 +137,15 @@ pub fn integrate_resumable<S: OdeSystem + ?Sized>(
     mut observe: impl FnMut(&StepView) -> Control,
 ) -> Result<(Stats, f64), SolverError> {
     let n = y.len();
-    let mut k1 = vec![0.0; n];
-    let mut k2 = vec![0.0; n];
-    let mut k3 = vec![0.0; n];
-    let mut k4 = vec![0.0; n];
-    let mut k5 = vec![0.0; n];
-    let mut k6 = vec![0.0; n];
-    let mut k7 = vec![0.0; n];
-    let mut yt = vec![0.0; n];
-    let mut ynew = vec![0.0; n];
+    let mut w = Work::new(n);
     let mut err = vec![0.0; n];
     let mut stats = Stats::default();
     let mut t = t0;
-    sys.rhs(t, y, &mut k1);
+    sys.rhs(t, y, &mut w.k1);
     stats.rhs_evals += 1;
     let mut h = opts
         .h_init
-        .unwrap_or_else(|| initial_step(y, &k1, opts, t_end - t0));
+        .unwrap_or_else(|| initial_step(y, &w.k1, opts, t_end - t0));
     let mut err_old: f64 = 1e-4;
     let mut rejected_last = false;
     while t < t_end {
@@ -96,47 +160,28 @@ pub fn integrate_resumable<S: OdeSystem + ?Sized>(
         h = h_wanted.min(t_end - t);
         let clipped = h < h_wanted;
         if h < opts.h_min && t_end - t > opts.h_min {
-            let (_, worst) = error_norm(&err, y, &ynew, opts.rtol, &opts.atol);
+            let (_, worst) = error_norm(&err, y, &w.ynew, opts.rtol, &opts.atol);
             return Err(SolverError::StepTooSmall {
                 t,
                 h,
                 state: sys.state_name(worst),
             });
         }
-        for i in 0..n {
-            yt[i] = y[i] + h * A21 * k1[i];
-        }
-        sys.rhs(t + C2 * h, &yt, &mut k2);
-        for i in 0..n {
-            yt[i] = y[i] + h * (A31 * k1[i] + A32 * k2[i]);
-        }
-        sys.rhs(t + C3 * h, &yt, &mut k3);
-        for i in 0..n {
-            yt[i] = y[i] + h * (A41 * k1[i] + A42 * k2[i] + A43 * k3[i]);
-        }
-        sys.rhs(t + C4 * h, &yt, &mut k4);
-        for i in 0..n {
-            yt[i] = y[i] + h * (A51 * k1[i] + A52 * k2[i] + A53 * k3[i] + A54 * k4[i]);
-        }
-        sys.rhs(t + C5 * h, &yt, &mut k5);
-        for i in 0..n {
-            yt[i] =
-                y[i] + h * (A61 * k1[i] + A62 * k2[i] + A63 * k3[i] + A64 * k4[i] + A65 * k5[i]);
-        }
         let t_new = t + h;
-        sys.rhs(t_new, &yt, &mut k6);
-        for i in 0..n {
-            ynew[i] = y[i] + h * (B1 * k1[i] + B3 * k3[i] + B4 * k4[i] + B5 * k5[i] + B6 * k6[i]);
-        }
-        sys.rhs(t_new, &ynew, &mut k7);
+        w.step(sys, t, h, y);
         stats.rhs_evals += 6;
         for i in 0..n {
-            err[i] =
-                h * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]);
+            err[i] = h
+                * (E1 * w.k1[i]
+                    + E3 * w.k3[i]
+                    + E4 * w.k4[i]
+                    + E5 * w.k5[i]
+                    + E6 * w.k6[i]
+                    + E7 * w.k7[i]);
         }
-        let (en, _) = error_norm(&err, y, &ynew, opts.rtol, &opts.atol);
+        let (en, _) = error_norm(&err, y, &w.ynew, opts.rtol, &opts.atol);
         if !en.is_finite() {
-            let bad = ynew.iter().position(|v| !v.is_finite()).unwrap_or(0);
+            let bad = w.ynew.iter().position(|v| !v.is_finite()).unwrap_or(0);
             if h <= opts.h_min {
                 return Err(SolverError::NonFinite {
                     t,
@@ -158,12 +203,12 @@ pub fn integrate_resumable<S: OdeSystem + ?Sized>(
                 t0: t,
                 t1: t_new,
                 y0: y,
-                y1: &ynew,
-                f0: &k1,
-                f1: &k7,
+                y1: &w.ynew,
+                f0: &w.k1,
+                f1: &w.k7,
             });
-            y.copy_from_slice(&ynew);
-            std::mem::swap(&mut k1, &mut k7);
+            y.copy_from_slice(&w.ynew);
+            std::mem::swap(&mut w.k1, &mut w.k7);
             t = t_new;
             // A step shortened to land on t_end says nothing against the controller's proposal.
             h = if clipped {
@@ -183,6 +228,40 @@ pub fn integrate_resumable<S: OdeSystem + ?Sized>(
         }
     }
     Ok((stats, h))
+}
+
+/// Integrates `sys` over a given mesh of times `mesh` (t_0 < t_1 < ... , at least two), with
+/// the fifth-order solution and no error control, updating `y` (the state at t_0) in place.
+/// With the mesh fixed, the end state is a smooth function of the start state and of the
+/// system's parameters wherever the right-hand side is, which the adaptive integrator's
+/// accept/reject decisions are not: shooting's period map (`crate::hb::shooting`) uses it.
+/// Returns the RHS evaluations made; a non-finite state is an error.
+pub fn integrate_mesh<S: OdeSystem + ?Sized>(
+    sys: &S,
+    y: &mut [f64],
+    mesh: &[f64],
+) -> Result<usize, SolverError> {
+    let n = y.len();
+    let mut w = Work::new(n);
+    let Some(&t0) = mesh.first() else {
+        return Ok(0);
+    };
+    sys.rhs(t0, y, &mut w.k1);
+    let mut evals = 1;
+    for pair in mesh.windows(2) {
+        let (t, h) = (pair[0], pair[1] - pair[0]);
+        w.step(sys, t, h, y);
+        evals += 6;
+        if let Some(bad) = w.ynew.iter().position(|v| !v.is_finite()) {
+            return Err(SolverError::NonFinite {
+                t,
+                state: sys.state_name(bad),
+            });
+        }
+        y.copy_from_slice(&w.ynew);
+        std::mem::swap(&mut w.k1, &mut w.k7);
+    }
+    Ok(evals)
 }
 
 #[cfg(test)]

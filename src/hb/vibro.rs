@@ -1,0 +1,217 @@
+//! The `frf` branch across a clearance: the held PRS whose load cycle crosses its play is a
+//! vibro-impact system, and its periodic responses are found by shooting
+//! ([`super::shooting`]) instead of harmonic balance (docs/hb.md, "Across a clearance"; A38).
+//!
+//! The branch starts from a converged time run at the range's lower end (the `stiffness`
+//! point's final state, one Newton correction), is traced by pseudo-arclength continuation with
+//! restarts past non-smooth points, and every orbit gives the outputs of `stiffness` (k,
+//! k_elastic, k_pp, phase) from one more period sampled at [`super::prs::ORBIT_SAMPLES`]
+//! phases and its Floquet multipliers from its monodromy. `harmonics` is 0 on these points:
+//! the orbit is integrated, not truncated to a harmonic count; `h_converged` reports instead
+//! whether the orbit's k changes by less than [`super::prs::H_TOL`] when the integrator's
+//! tolerances are divided by 10 ([`DISCRETISATION_TOL_FACTOR`]).
+
+use super::prs::{orbit_point, Fold, Frf, FrfPoint, FrfSetup, HeldScrew, H_TOL};
+use super::shooting::{self, Orbit, ShootSettings, TraceSettings};
+use crate::error::{Error, Result};
+use crate::experiments::{
+    default_options,
+    stiffness::{self, StiffnessSetup},
+};
+use crate::solver::Options;
+use rayon::prelude::*;
+use std::f64::consts::TAU;
+
+/// Tolerances of the discretisation check are the branch's divided by this.
+pub const DISCRETISATION_TOL_FACTOR: f64 = 10.0;
+
+/// Corrector tolerance of the shooting branch: the cycle residual at most this share of every
+/// state's half range. The map is smooth on its frozen mesh, so Newton reaches it in a few
+/// iterations; the outputs change by far less than the time runs' own spread (docs/hb.md).
+pub const SHOOT_TOL: f64 = 1e-6;
+
+/// Orbits of one branch at most: at least ln(f_hi / f_lo) / max_dlog_f are needed (311 for
+/// 10 Hz - 5 kHz at 0.02), and the non-smooth points add about as many again (docs/hb.md).
+pub const MAX_POINTS: usize = 4000;
+
+/// Integrator options of the shooting orbits: the time runs' (`experiments::default_options`).
+fn options(sys: &HeldScrew) -> Options {
+    default_options(sys.model)
+}
+
+/// The final state (at tau = 0) of the `stiffness` time run at `f_hz` from `y0` (from the
+/// static equilibrium when `None`): the run length, cycle limit and convergence rule of the
+/// time-domain points.
+fn time_run(
+    sys: &HeldScrew,
+    f_hz: f64,
+    y0: Option<&[f64]>,
+    opts: &Options,
+) -> std::result::Result<Vec<f64>, String> {
+    let setup = StiffnessSetup {
+        amplitude_n: sys.amplitude_n,
+        mean_n: sys.mean_n,
+        ..StiffnessSetup::default()
+    };
+    let setup = stiffness::with_physics_bounds(sys.model, &setup).map_err(|e| e.to_string())?;
+    let mut o = opts.clone();
+    o.h_max = o.h_max.min(1.0 / f_hz / 8.0);
+    stiffness::point_from(sys.model, f_hz, &setup, &o, y0)
+        .map(|(_, y)| y)
+        .map_err(|e| e.to_string())
+}
+
+/// The start orbit at `f_hz`: the converged `stiffness` time run's final state, corrected by
+/// Newton's method on the period map.
+fn start(sys: &HeldScrew, f_hz: f64, opts: &Options) -> std::result::Result<Orbit, String> {
+    let y = time_run(sys, f_hz, None, opts)?;
+    let set = ShootSettings {
+        tol: SHOOT_TOL,
+        ..ShootSettings::default()
+    };
+    shooting::solve(sys, TAU * f_hz, &y, opts, &set)
+}
+
+/// Every orbit at `f_hz` on the branch `orbits`: Newton from the nearer end of each pair of
+/// consecutive orbits that brackets it (after a few settled periods where Newton from the
+/// orbit itself fails); solutions closer than 1e-6 in k to one found already are the same.
+fn orbits_at(sys: &HeldScrew, orbits: &[Orbit], f_hz: f64, opts: &Options) -> Vec<Orbit> {
+    let omega = TAU * f_hz;
+    let set = ShootSettings {
+        tol: SHOOT_TOL,
+        ..ShootSettings::default()
+    };
+    let mut found: Vec<(Orbit, f64)> = Vec::new();
+    for w in orbits.windows(2) {
+        if (w[0].omega - omega) * (w[1].omega - omega) > 0.0 {
+            continue;
+        }
+        let near = if (w[0].omega - omega).abs() <= (w[1].omega - omega).abs() {
+            &w[0]
+        } else {
+            &w[1]
+        };
+        let o = shooting::solve(sys, omega, &near.y0, opts, &set).or_else(|_| {
+            time_run(sys, f_hz, Some(&near.y0), opts)
+                .and_then(|y| shooting::solve(sys, omega, &y, opts, &set))
+        });
+        let Ok(o) = o else { continue };
+        let Ok(p) = orbit_point(sys, &o, opts) else {
+            continue;
+        };
+        if !found.iter().any(|(_, k)| ((k - p.k) / p.k).abs() < 1e-6) {
+            found.push((o, p.k));
+        }
+    }
+    if found.is_empty() {
+        // Not on the branch (a gap, or beyond where it stopped): the start rule, a converged
+        // time run from the static equilibrium, then Newton.
+        if let Ok(o) = time_run(sys, f_hz, None, opts)
+            .and_then(|y| shooting::solve(sys, omega, &y, opts, &set))
+        {
+            return vec![o];
+        }
+    }
+    found.into_iter().map(|(o, _)| o).collect()
+}
+
+/// The relative change of k at the orbit `o` when the integrator's tolerances are divided by
+/// [`DISCRETISATION_TOL_FACTOR`] (Newton from the orbit on the tighter mesh).
+fn discretisation_change(sys: &HeldScrew, o: &Orbit, k: f64, opts: &Options) -> Option<f64> {
+    let mut tight = opts.clone();
+    tight.rtol /= DISCRETISATION_TOL_FACTOR;
+    tight
+        .atol
+        .iter_mut()
+        .for_each(|a| *a /= DISCRETISATION_TOL_FACTOR);
+    let set = ShootSettings {
+        tol: SHOOT_TOL / DISCRETISATION_TOL_FACTOR,
+        ..ShootSettings::default()
+    };
+    let o2 = shooting::solve(sys, o.omega, &o.y0, &tight, &set).ok()?;
+    let p = orbit_point(sys, &o2, &tight).ok()?;
+    Some(((p.k - k) / k).abs())
+}
+
+/// The `frf` branch of the held screw `sys` (whose load cycle crosses its play) for `setup`.
+pub fn branch(sys: &HeldScrew, setup: &FrfSetup) -> Result<Frf> {
+    let opts = options(sys);
+    let start = start(sys, setup.f_lo, &opts).map_err(|e| {
+        Error::bad(
+            "--freqs",
+            format!(
+                "no periodic orbit at LO = {} Hz by shooting from a time run: {e}",
+                setup.f_lo
+            ),
+        )
+    })?;
+    let set = TraceSettings {
+        tol: SHOOT_TOL,
+        max_dlog_f: setup.max_dlog_f,
+        max_points: MAX_POINTS,
+        ..TraceSettings::default()
+    };
+    // Restarts past non-smooth points from a converged time run, as the time-domain sweep.
+    let restart = |y: &[f64], w: f64| time_run(sys, w / TAU, Some(y), &opts);
+    let br = shooting::trace(sys, start, TAU * setup.f_hi, &opts, &set, &restart);
+    let point = |o: &Orbit| -> FrfPoint {
+        orbit_point(sys, o, &opts).unwrap_or(FrfPoint {
+            f: o.omega / TAU,
+            k: f64::NAN,
+            k_elastic: f64::NAN,
+            k_pp: f64::NAN,
+            phase: f64::NAN,
+            stable: false,
+            max_multiplier: f64::NAN,
+            harmonics: 0,
+        })
+    };
+    // The orbits are independent: their outputs in parallel, in order.
+    let points: Vec<FrfPoint> = br.orbits.par_iter().map(point).collect();
+    let folds = br
+        .folds
+        .iter()
+        .map(|&i| Fold {
+            f: points[i].f,
+            k: points[i].k,
+        })
+        .collect();
+    let at = setup
+        .at
+        .iter()
+        .flat_map(|&f| orbits_at(sys, &br.orbits, f, &opts))
+        .map(|o| point(&o))
+        .collect();
+    // The discretisation check at the first and the last orbit.
+    let changes: Vec<Option<f64>> = [0, br.orbits.len() - 1]
+        .par_iter()
+        .map(|&i| discretisation_change(sys, &br.orbits[i], points[i].k, &opts))
+        .collect();
+    let h_change = changes
+        .iter()
+        .map(|c| c.unwrap_or(f64::INFINITY))
+        .fold(0.0, f64::max);
+    let mut reason = br.reason;
+    if !br.gaps.is_empty() {
+        let gaps: Vec<String> = br
+            .gaps
+            .iter()
+            .map(|(a, b)| format!("{a:.1}-{b:.1} Hz"))
+            .collect();
+        let note = format!(
+            "no orbit of one period between {} (restarts stepped over)",
+            gaps.join(", ")
+        );
+        reason = Some(reason.map_or(note.clone(), |r| format!("{r}; {note}")));
+    }
+    Ok(Frf {
+        points,
+        at,
+        folds,
+        h_converged: h_change <= H_TOL,
+        h_change,
+        harmonics: 0,
+        converged: br.converged,
+        reason,
+    })
+}
