@@ -343,6 +343,9 @@ pub struct TraceSettings {
     pub restart_periods: usize,
     /// Widest gap in ln w that restarts may step over before the branch stops.
     pub max_gap_dlog_f: f64,
+    /// A restart's time run whose state changes over one period by more than this share of
+    /// the half ranges is not periodic, and no orbit is shot for from it.
+    pub aperiodic: f64,
 }
 
 impl Default for TraceSettings {
@@ -359,6 +362,7 @@ impl Default for TraceSettings {
             restart_dlog_f: 0.01,
             restart_periods: 4,
             max_gap_dlog_f: 0.4,
+            aperiodic: 0.05,
         }
     }
 }
@@ -657,6 +661,16 @@ pub fn trace<S: Periodic + ?Sized>(
                         Ok(y) => y,
                         Err(e2) => break Err(format!("the restart's time run failed: {e2}")),
                     };
+                    // A response that is not periodic to `aperiodic` (an irregular one above a
+                    // resonance, for example) has no orbit of one period nearby to shoot for.
+                    work.1 += 1;
+                    let periodic = reference(sys, &y, omega, opts).is_ok_and(|rf| {
+                        let r: Vec<f64> = rf.end.iter().zip(&y).map(|(e, s)| e - s).collect();
+                        residual_norm(&r, &scales_of(sys, &rf)) <= set.aperiodic
+                    });
+                    if !periodic {
+                        continue;
+                    }
                     let shoot = ShootSettings {
                         tol: set.tol,
                         max_iterations: set.max_newton * 2,

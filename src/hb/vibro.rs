@@ -12,6 +12,7 @@
 //! tolerances are divided by 10 ([`DISCRETISATION_TOL_FACTOR`]).
 
 use super::prs::{orbit_point, Fold, Frf, FrfPoint, FrfSetup, HeldScrew, H_TOL};
+use super::floquet;
 use super::shooting::{self, Orbit, ShootSettings, TraceSettings};
 use crate::error::{Error, Result};
 use crate::experiments::{
@@ -133,6 +134,38 @@ fn discretisation_change(sys: &HeldScrew, o: &Orbit, k: f64, opts: &Options) -> 
     Some(((p.k - k) / k).abs())
 }
 
+/// Where the monodromy on the frozen mesh marks a point unstable, its multipliers again from
+/// the variational equation integrated under error control ([`floquet::integrated_monodromy`],
+/// A37), which resolves the contacts' 1 nm damping ramps by its steps: on a fixed mesh a stage
+/// that lands inside a ramp puts the ramp's slope c zdot / ramp into the differences (docs/hb.md;
+/// measured: the same orbit at 1000 Hz, 0.03 mm, 1.27 on one mesh and 0.62 on another, and a
+/// time run started on it stays on it). Stable marks are kept: that error only adds growth.
+fn confirm_instability(
+    sys: &HeldScrew,
+    orbits: &[Orbit],
+    points: &mut [FrfPoint],
+    opts: &Options,
+) {
+    let redo: Vec<usize> = (0..points.len()).filter(|&i| !points[i].stable).collect();
+    let fixed: Vec<Option<(bool, f64)>> = redo
+        .par_iter()
+        .map(|&i| {
+            let o = &orbits[i];
+            let mut op = opts.clone();
+            op.h_max = op.h_max.min(TAU / o.omega / 8.0);
+            let m = floquet::integrated_monodromy(sys, &o.y0, o.omega, &op).ok()?;
+            let s = floquet::classify(m.eigenvalues().ok()?, 0);
+            Some((s.stable, s.max_multiplier))
+        })
+        .collect();
+    for (&i, f) in redo.iter().zip(fixed) {
+        if let Some((stable, max)) = f {
+            points[i].stable = stable;
+            points[i].max_multiplier = max;
+        }
+    }
+}
+
 /// The `frf` branch of the held screw `sys` (whose load cycle crosses its play) for `setup`.
 pub fn branch(sys: &HeldScrew, setup: &FrfSetup) -> Result<Frf> {
     let opts = options(sys);
@@ -153,7 +186,9 @@ pub fn branch(sys: &HeldScrew, setup: &FrfSetup) -> Result<Frf> {
     };
     // Restarts past non-smooth points from a converged time run, as the time-domain sweep.
     let restart = |y: &[f64], w: f64| time_run(sys, w / TAU, Some(y), &opts);
+    let t0 = std::time::Instant::now();
     let br = shooting::trace(sys, start, TAU * setup.f_hi, &opts, &set, &restart);
+    let t_trace = t0.elapsed();
     let point = |o: &Orbit| -> FrfPoint {
         orbit_point(sys, o, &opts).unwrap_or(FrfPoint {
             f: o.omega / TAU,
@@ -167,7 +202,8 @@ pub fn branch(sys: &HeldScrew, setup: &FrfSetup) -> Result<Frf> {
         })
     };
     // The orbits are independent: their outputs in parallel, in order.
-    let points: Vec<FrfPoint> = br.orbits.par_iter().map(point).collect();
+    let mut points: Vec<FrfPoint> = br.orbits.par_iter().map(point).collect();
+    confirm_instability(sys, &br.orbits, &mut points, &opts);
     let folds = br
         .folds
         .iter()
@@ -176,12 +212,13 @@ pub fn branch(sys: &HeldScrew, setup: &FrfSetup) -> Result<Frf> {
             k: points[i].k,
         })
         .collect();
-    let at = setup
+    let at_orbits: Vec<Orbit> = setup
         .at
         .iter()
         .flat_map(|&f| orbits_at(sys, &br.orbits, f, &opts))
-        .map(|o| point(&o))
         .collect();
+    let mut at: Vec<FrfPoint> = at_orbits.iter().map(point).collect();
+    confirm_instability(sys, &at_orbits, &mut at, &opts);
     // The discretisation check at the first and the last orbit.
     let changes: Vec<Option<f64>> = [0, br.orbits.len() - 1]
         .par_iter()
@@ -191,6 +228,17 @@ pub fn branch(sys: &HeldScrew, setup: &FrfSetup) -> Result<Frf> {
         .iter()
         .map(|c| c.unwrap_or(f64::INFINITY))
         .fold(0.0, f64::max);
+    if std::env::var_os("ROLLERSCREW_TIMINGS").is_some() {
+        eprintln!(
+            "frf across a clearance: {} orbits, {} restarts, trace {:.1?} ({} maps with copies, {} single periods), total {:.1?}",
+            br.orbits.len(),
+            br.restarts.len(),
+            t_trace,
+            br.work.0,
+            br.work.1,
+            t0.elapsed()
+        );
+    }
     let mut reason = br.reason;
     if !br.gaps.is_empty() {
         let gaps: Vec<String> = br
