@@ -43,6 +43,13 @@ fn main() {
         let fs: Vec<String> = r.points.iter().map(|p| format!("{:.1}", p.f)).collect();
         println!("  f: {}", fs.join(" "));
     }
+    let uns: Vec<String> = r
+        .points
+        .iter()
+        .filter(|p| !p.stable)
+        .map(|p| format!("{:.2} Hz ({:.3})", p.f, p.max_multiplier))
+        .collect();
+    println!("  unstable: {}", uns.join(", "));
     for p in &r.at {
         println!(
             "  at {} Hz: k {:.3} N/um phase {:.4} stable {} ({:.3})",

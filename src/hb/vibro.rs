@@ -11,8 +11,8 @@
 //! whether the orbit's k changes by less than [`super::prs::H_TOL`] when the integrator's
 //! tolerances are divided by 10 ([`DISCRETISATION_TOL_FACTOR`]).
 
-use super::prs::{orbit_point, Fold, Frf, FrfPoint, FrfSetup, HeldScrew, H_TOL};
 use super::floquet;
+use super::prs::{orbit_point, Fold, Frf, FrfPoint, FrfSetup, HeldScrew, H_TOL};
 use super::shooting::{self, Orbit, ShootSettings, TraceSettings};
 use crate::error::{Error, Result};
 use crate::experiments::{
@@ -65,12 +65,33 @@ fn time_run(
 /// The start orbit at `f_hz`: the converged `stiffness` time run's final state, corrected by
 /// Newton's method on the period map.
 fn start(sys: &HeldScrew, f_hz: f64, opts: &Options) -> std::result::Result<Orbit, String> {
-    let y = time_run(sys, f_hz, None, opts)?;
+    shoot_after_time_run(sys, f_hz, None, opts)
+}
+
+/// Periods a time run is continued when Newton from its end fails: its slow bristle modes
+/// (multipliers up to about 0.9) may not have settled where its first harmonic has.
+pub const SETTLE_PERIODS: usize = 40;
+
+/// Newton on the period map from the end of the `stiffness` time run at `f_hz` from `y0`, and,
+/// where it fails, once more after [`SETTLE_PERIODS`] further periods.
+fn shoot_after_time_run(
+    sys: &HeldScrew,
+    f_hz: f64,
+    y0: Option<&[f64]>,
+    opts: &Options,
+) -> std::result::Result<Orbit, String> {
+    let y = time_run(sys, f_hz, y0, opts)?;
     let set = ShootSettings {
         tol: SHOOT_TOL,
         ..ShootSettings::default()
     };
-    shooting::solve(sys, TAU * f_hz, &y, opts, &set)
+    let omega = TAU * f_hz;
+    shooting::solve(sys, omega, &y, opts, &set).or_else(|e| {
+        let y =
+            shooting::settle(sys, &y, omega, SETTLE_PERIODS, opts).map_err(|e| e.to_string())?;
+        shooting::solve(sys, omega, &y, opts, &set)
+            .map_err(|e2| format!("{e}; after {SETTLE_PERIODS} more periods: {e2}"))
+    })
 }
 
 /// Every orbit at `f_hz` on the branch `orbits`: Newton from the nearer end of each pair of
@@ -92,10 +113,8 @@ fn orbits_at(sys: &HeldScrew, orbits: &[Orbit], f_hz: f64, opts: &Options) -> Ve
         } else {
             &w[1]
         };
-        let o = shooting::solve(sys, omega, &near.y0, opts, &set).or_else(|_| {
-            time_run(sys, f_hz, Some(&near.y0), opts)
-                .and_then(|y| shooting::solve(sys, omega, &y, opts, &set))
-        });
+        let o = shooting::solve(sys, omega, &near.y0, opts, &set)
+            .or_else(|_| shoot_after_time_run(sys, f_hz, Some(&near.y0), opts));
         let Ok(o) = o else { continue };
         let Ok(p) = orbit_point(sys, &o, opts) else {
             continue;
@@ -107,9 +126,7 @@ fn orbits_at(sys: &HeldScrew, orbits: &[Orbit], f_hz: f64, opts: &Options) -> Ve
     if found.is_empty() {
         // Not on the branch (a gap, or beyond where it stopped): the start rule, a converged
         // time run from the static equilibrium, then Newton.
-        if let Ok(o) = time_run(sys, f_hz, None, opts)
-            .and_then(|y| shooting::solve(sys, omega, &y, opts, &set))
-        {
+        if let Ok(o) = shoot_after_time_run(sys, f_hz, None, opts) {
             return vec![o];
         }
     }
@@ -140,12 +157,7 @@ fn discretisation_change(sys: &HeldScrew, o: &Orbit, k: f64, opts: &Options) -> 
 /// that lands inside a ramp puts the ramp's slope c zdot / ramp into the differences (docs/hb.md;
 /// measured: the same orbit at 1000 Hz, 0.03 mm, 1.27 on one mesh and 0.62 on another, and a
 /// time run started on it stays on it). Stable marks are kept: that error only adds growth.
-fn confirm_instability(
-    sys: &HeldScrew,
-    orbits: &[Orbit],
-    points: &mut [FrfPoint],
-    opts: &Options,
-) {
+fn confirm_instability(sys: &HeldScrew, orbits: &[Orbit], points: &mut [FrfPoint], opts: &Options) {
     let redo: Vec<usize> = (0..points.len()).filter(|&i| !points[i].stable).collect();
     let fixed: Vec<Option<(bool, f64)>> = redo
         .par_iter()
@@ -164,6 +176,17 @@ fn confirm_instability(
             points[i].max_multiplier = max;
         }
     }
+}
+
+/// The orbit at `f_hz` (Hz) by the start rule (a converged `stiffness` time run from the static
+/// equilibrium, then Newton on the period map) and its point, with an unstable mark confirmed
+/// as on the branch: for checks against time runs.
+pub fn orbit_at(sys: &HeldScrew, f_hz: f64) -> Result<(Orbit, FrfPoint)> {
+    let opts = options(sys);
+    let o = start(sys, f_hz, &opts).map_err(|e| Error::bad("--at", e))?;
+    let mut p = [orbit_point(sys, &o, &opts)?];
+    confirm_instability(sys, std::slice::from_ref(&o), &mut p, &opts);
+    Ok((o, p[0]))
 }
 
 /// The `frf` branch of the held screw `sys` (whose load cycle crosses its play) for `setup`.

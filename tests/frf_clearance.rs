@@ -1,0 +1,197 @@
+//! `frf` across a clearance (16 kN zero mean, the nut crossing its play twice a cycle), where
+//! it traces periodic orbits by shooting (docs/hb.md), checked against independent time runs:
+//! the `stiffness` points from the static equilibrium, and adaptive runs started on an orbit.
+
+use num_complex::Complex64;
+use rollerscrew::experiments::{
+    default_options,
+    stiffness::{self, StiffnessSetup},
+};
+use rollerscrew::hb::prs::{branch, FrfSetup, HeldScrew};
+use rollerscrew::hb::{shooting, vibro, AtFrequency, Periodic};
+use rollerscrew::model::drive::Sources;
+use rollerscrew::model::Model;
+use rollerscrew::params::{Inputs, Params};
+use rollerscrew::solver::{dopri5, Control};
+use std::f64::consts::TAU;
+
+fn model(clearance: f64) -> Model {
+    let inp = Inputs {
+        clearance,
+        ..Inputs::default()
+    };
+    Model::new(&Params::resolve(inp).expect("valid"), 0)
+}
+
+/// The run from `y` at `f_hz` (16 kN zero mean) over `periods` + 1 periods: how far its
+/// deformation x(t) is from repeating (the largest |x(t + T) - x(t)| over 64 phases a period,
+/// as a share of x's half range: small for a settled periodic response), and the stiffness
+/// F0 / |X1| and phase arg(X1 / F1) of its last period, X1 and F1 the first Fourier
+/// coefficients of x and of the force on the 64 phases (the definitions of `stiffness`).
+fn settled_run(sys: &HeldScrew, y: &[f64], f_hz: f64, periods: usize) -> (f64, f64, f64) {
+    const SAMPLES: usize = 64;
+    let opts = default_options(sys.model);
+    let w = TAU * f_hz;
+    let period = 1.0 / f_hz;
+    let n = sys.dim();
+    let ode = AtFrequency { sys, omega: w };
+    let mut state = y.to_vec();
+    let total = SAMPLES * (periods + 1);
+    let mut x = vec![0.0; total];
+    let mut next = 0;
+    let mut buf = vec![0.0; n];
+    dopri5::integrate(
+        &ode,
+        0.0,
+        &mut state,
+        period * (periods + 1) as f64,
+        &opts,
+        |sv| {
+            while next < total {
+                let t = next as f64 * period / SAMPLES as f64;
+                if t > sv.t1 {
+                    break;
+                }
+                sv.interpolate_all(t, &mut buf);
+                let src = Sources {
+                    omega_in: 0.0,
+                    theta_in: 0.0,
+                    force: 16_000.0 * (w * t).sin(),
+                };
+                x[next] = sys.model.deformation(&buf, &src);
+                next += 1;
+            }
+            Control::Continue
+        },
+    )
+    .expect("run");
+    let lo = x.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = x.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let half = 0.5 * (hi - lo);
+    let aperiodic = (SAMPLES..next)
+        .map(|j| (x[j] - x[j - SAMPLES]).abs() / half)
+        .fold(0.0, f64::max);
+    let (mut x1, mut f1) = (Complex64::new(0.0, 0.0), Complex64::new(0.0, 0.0));
+    for j in 0..SAMPLES {
+        let tau = TAU * j as f64 / SAMPLES as f64;
+        let e = Complex64::from_polar(2.0 / SAMPLES as f64, -tau);
+        x1 += e * x[total - SAMPLES + j];
+        f1 += e * 16_000.0 * tau.sin();
+    }
+    (aperiodic, 16_000.0 / x1.norm(), (x1 / f1).arg())
+}
+
+/// Where the time-domain point converges, `frf` agrees within 1 % in k and 0.02 rad in phase
+/// (b = 0.01, 0.02, 0.03 mm, 10 Hz to 2 kHz) with the periodic response the time run settles
+/// to: the `stiffness` run continued 40 periods from its end, whose deformation must then repeat
+/// from one period to the next within 5e-3 of its half range, and its k and phase on its last
+/// period (measured here, by the definitions of `stiffness`). The `stiffness` point itself
+/// stops when its first harmonic changes by less than its tolerance from one cycle to the
+/// next, which near the resonances can be before its ringing has decayed; both are printed.
+/// Each `frf` runs from the frequency to 1 % above it with the frequency in `at`; of its
+/// solutions there the one nearest the time run in k is compared.
+#[test]
+fn clearance_frf_agrees_with_time_runs() {
+    let mut ok = true;
+    for b in [1e-5, 2e-5, 3e-5] {
+        let m = model(b);
+        let st = stiffness::with_physics_bounds(&m, &StiffnessSetup::default()).expect("bounds");
+        let opts = default_options(&m);
+        for f in [10.0, 100.0, 300.0, 1000.0, 2000.0] {
+            let mut o = opts.clone();
+            o.h_max = o.h_max.min(1.0 / f / 8.0);
+            let (t, y) = stiffness::point_from(&m, f, &st, &o, None).expect("time point");
+            assert!(
+                t.converged,
+                "b = {b:e}, f = {f}: the time run did not converge"
+            );
+            let setup = FrfSetup {
+                amplitude_n: 16_000.0,
+                mean_n: 0.0,
+                f_lo: f,
+                f_hi: f * 1.01,
+                at: vec![f],
+                max_dlog_f: 0.01,
+                ..FrfSetup::default()
+            };
+            let sys = HeldScrew::new(&m, &setup).expect("held");
+            assert!(sys.crosses_gap, "16 kN zero mean crosses the play");
+            let later = shooting::settle(&sys, &y, TAU * f, 40, &opts).expect("run on");
+            let (aperiodic, k, phase) = settled_run(&sys, &later, f, 2);
+            let at = branch(&m, &setup).map(|r| r.at).unwrap_or_default();
+            let best = at
+                .iter()
+                .min_by(|a, b| (a.k - k).abs().total_cmp(&(b.k - k).abs()));
+            let line = best.map_or("no frf orbit".to_string(), |p| {
+                format!(
+                    "k frf {:.3} N/um, phase frf {:.4}, stable {} ({:.3})",
+                    p.k * 1e-6,
+                    p.phase,
+                    p.stable,
+                    p.max_multiplier
+                )
+            });
+            eprintln!(
+                "b = {b:e}, f = {f}: time run k {:.3} N/um, phase {:.4} (stiffness point {:.3}, {:.4}; repeats to {aperiodic:.1e}); {line}",
+                k * 1e-6,
+                phase,
+                t.k * 1e-6,
+                t.phase
+            );
+            ok &= aperiodic <= 5e-3
+                && best.is_some_and(|p| {
+                    ((p.k - k) / k).abs() < 0.01 && (p.phase - phase).abs() < 0.02
+                });
+        }
+    }
+    assert!(ok, "see the lines above");
+}
+
+/// Stability against time runs (issue 13, item 3) on the PRS across the play (0.02 mm): the
+/// orbit at 560 Hz is marked unstable (multiplier above 1 after confirmation by the
+/// error-controlled variational equation), and an adaptive time run started on it leaves it:
+/// its distance from the orbit grows by more than 20 times from the 5th to the 30th period; the
+/// orbit at 500 Hz is marked stable and the run started on it stays within 3 times its 5-period
+/// distance (the fixed-mesh orbit and the adaptive run differ at the integrator's level).
+#[test]
+fn clearance_orbit_stability_matches_time_runs() {
+    let m = model(2e-5);
+    let setup = FrfSetup::default();
+    let sys = HeldScrew::new(&m, &setup).expect("held");
+    let opts = default_options(&m);
+    for (f, unstable) in [(559.66, true), (500.0, false)] {
+        let (orbit, p) = vibro::orbit_at(&sys, f).expect("orbit");
+        let w = TAU * f;
+        let rf = shooting::reference(&sys, &orbit.y0, w, &opts).expect("period");
+        let scale: Vec<f64> = (0..sys.dim())
+            .map(|i| rf.half_range[i].max(sys.scale(i)))
+            .collect();
+        let mut y = orbit.y0.clone();
+        let mut d = Vec::new();
+        for _ in 0..30 {
+            y = shooting::settle(&sys, &y, w, 1, &opts).expect("period");
+            d.push(
+                y.iter()
+                    .zip(&orbit.y0)
+                    .zip(&scale)
+                    .map(|((a, b), s)| ((a - b) / s).abs())
+                    .fold(0.0, f64::max),
+            );
+        }
+        let early = d[4];
+        let late = d[9..].iter().copied().fold(0.0, f64::max);
+        eprintln!(
+            "{f} Hz: stable {} (max multiplier {:.3}), distance after 5 periods {early:.2e}, largest from the 10th {late:.2e}",
+            p.stable, p.max_multiplier
+        );
+        assert_eq!(!p.stable, unstable, "{f} Hz stability mark");
+        if unstable {
+            assert!(late > 20.0 * early, "{f} Hz: the run stays on the orbit");
+        } else {
+            assert!(
+                late < 3.0 * early.max(1e-4),
+                "{f} Hz: the run leaves the orbit"
+            );
+        }
+    }
+}
