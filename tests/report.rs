@@ -114,6 +114,58 @@ fn default_report_has_every_key_figure_and_data_file() {
         let k500 = number(&v["k_500"], "k_500");
         assert!(k500 > 0.0 && max_k >= k500, "table2.{b}: {max_k} {k500}");
     }
+    // Issue 13: one harmonic-balance entry per clearance of the dynamic-stiffness study, each
+    // saying whether its branch reached the end and, when not, why.
+    let frf = s["frf"]["clearances"].as_array().expect("frf.clearances");
+    assert_eq!(frf.len(), t2.len(), "one frf entry per clearance");
+    let html_text = std::fs::read_to_string(out.join("index.html")).unwrap();
+    let branch_rows = std::fs::read_to_string(out.join("frf_branches.csv"))
+        .expect("frf_branches.csv")
+        .lines()
+        .count();
+    let mut points = 0;
+    for (c, (b, v)) in frf.iter().zip(t2) {
+        assert_eq!(
+            number(&c["clearance"], "frf.clearance"),
+            number(&v["clearance"], "table2.clearance"),
+            "frf entry {b} in table2's order"
+        );
+        let n = c["points"].as_u64().expect("frf.points");
+        assert!(n >= 1, "{b}: a branch: {c}");
+        points += n as usize;
+        let converged = c["converged"].as_bool().expect("frf.converged");
+        let last = number(&c["f_last"], "frf.f_last");
+        if converged {
+            assert!(c["reason"].is_null(), "{b}: {c}");
+            assert!((last - 5000.0).abs() < 1e-6, "{b}: reached the end: {c}");
+        } else {
+            let why = c["reason"].as_str().expect("a reason when stopped");
+            assert!(
+                !why.is_empty() && html_text.contains(why),
+                "{b}: reason on the page"
+            );
+            assert!(last < 5000.0, "{b}: {c}");
+        }
+        for f in c["folds"].as_array().expect("frf.folds") {
+            assert!(number(&f["f"], "fold.f") > 0.0 && number(&f["k"], "fold.k") > 0.0);
+        }
+        for r in c["coexisting"].as_array().expect("frf.coexisting") {
+            assert!(
+                number(&r["f_lo"], "f_lo") < number(&r["f_hi"], "f_hi"),
+                "{r}"
+            );
+            assert!(r["solutions"].as_u64().unwrap() >= 2, "{r}");
+        }
+        for dir in ["sweep_up", "sweep_down"] {
+            assert_eq!(c[dir]["points"].as_u64(), Some(31), "{b}.{dir}: {c}");
+        }
+    }
+    assert_eq!(
+        branch_rows,
+        1 + points,
+        "every branch point in frf_branches.csv"
+    );
+    assert!(html_text.contains("<table id=\"frf\""), "the frf table");
     let t3 = s["table3"].as_object().expect("table3 object");
     for grade in ["IT5", "IT6", "IT7"] {
         let g = t3[grade]

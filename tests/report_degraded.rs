@@ -17,6 +17,9 @@ fn missing_studies_leave_a_whole_report_with_warnings() {
         error_draws: 20,
         optimiser_verify: false,
         robust_draws: 0,
+        // Left out: the page and the figure then say the branches were not run.
+        frf_max_points: 0,
+        hysteresis_sweeps: false,
         ..Settings::for_params(&p)
     };
     let pb = indicatif::ProgressBar::hidden();

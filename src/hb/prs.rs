@@ -176,6 +176,10 @@ pub struct FrfSetup {
     /// 1 nm of penetration, far inside one sample interval, so the AFT residual carries a floor
     /// that a much tighter tolerance cannot pass (A36).
     pub tol: Option<f64>,
+    /// Points at most on the branch (continuation [`Settings::max_points`]); `None` for its
+    /// default. A branch that reaches it stops there, `converged: false` with the reason; the
+    /// report bounds its branches' cost with it.
+    pub max_points: Option<usize>,
 }
 
 impl FrfSetup {
@@ -229,6 +233,7 @@ impl Default for FrfSetup {
             max_dlog_f: 0.02,
             pin_play: true,
             tol: None,
+            max_points: None,
         }
     }
 }
@@ -547,6 +552,7 @@ pub fn branch(model: &Model, setup: &FrfSetup) -> Result<Frf> {
         target_iter: 8,
         max_iter: 20,
         chord: true,
+        max_points: setup.max_points.unwrap_or(Settings::default().max_points),
         ..Settings::default()
     };
     let mut h = setup.harmonics.unwrap_or(H_START);

@@ -546,5 +546,6 @@ pub fn all(study: &Study, params: &[ParamRow]) -> Vec<(String, String)> {
     }
     out.push(("comparison.csv".into(), t.text));
     out.extend(super::robust::csv(study));
+    out.extend(super::frf::csv(&study.frf));
     out
 }

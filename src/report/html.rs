@@ -513,11 +513,15 @@ pub fn index(s: &Study, params: &[ParamRow], runtime_s: f64) -> String {
             "Screw held, F_a = {} sin(2 pi f t) N (zero mean), S_d = {} µm, each frequency integrated from the static \
              equilibrium to a periodic steady state (first harmonic changing less than 0.1 % per cycle, within 14 ringing decays of \
              the held screw plus 12 cycles: at most {} cycles, at the top frequency). Upper panel: k from the total deformation x; lower: k_elastic, which leaves the gap traverse \
-             out. The dashed curves are the linearised model 1/|G(j 2 pi f)|: a linearisation needs contact, which a \
+             out. Filled circles: these runs from the equilibrium; triangles up and down: the hysteresis sweeps (each \
+             point from the previous one's final state); lines in the clearance's colour: the harmonic-balance branch \
+             (solid where stable, dashed where unstable; crosses: folds; a square: where the branch stopped short of \
+             the range, the reason in the table below). The dotted curves are the linearised model 1/|G(j 2 pi f)|: a linearisation needs contact, which a \
              zero mean through the clearance does not give, so it is taken about the equilibrium under a mean load \
              of {}. Under a mean load every thread is in contact and the gap drops out, so the linear curve is the \
-             same for every clearance. {} point(s) hit the cycle limit (red rings): their values are last-cycle \
-             values, reported not hidden.{}",
+             same for every clearance. {} point(s) of these runs hit the cycle limit (red rings, which mark the \
+             sweeps' cycle-limit points too): their values are last-cycle values, reported not hidden; the table below says which of them the \
+             branch covers.{}",
             sk.amplitude,
             short(sk.sd * 1e6, 3),
             sk.max_cycles,
@@ -525,8 +529,15 @@ pub fn index(s: &Study, params: &[ParamRow], runtime_s: f64) -> String {
             unconverged,
             failure_text
         ),
-        &["dynamic_stiffness.csv", "dynamic_stiffness_linear.csv", "table2.csv"],
+        &[
+            "dynamic_stiffness.csv",
+            "dynamic_stiffness_linear.csv",
+            "frf_branches.csv",
+            "hysteresis_sweeps.csv",
+            "table2.csv",
+        ],
     );
+    super::frf::section(&mut o, &s.frf);
     let b = &s.bode;
     figure(
         &mut o,

@@ -7,6 +7,7 @@
 
 pub mod csv;
 pub mod figures;
+pub mod frf;
 pub mod html;
 pub mod io;
 pub mod robust;
@@ -258,6 +259,7 @@ pub fn summary(s: &Study, figures: &[String], runtime_s: f64) -> Value {
         })
         .collect();
     m.insert("table2".into(), Value::Object(t2));
+    m.insert("frf".into(), frf::summary(&s.frf));
     let mut t3 = Map::new();
     for c in &s.errors {
         let g = t3.entry(c.grade.to_string()).or_insert_with(|| json!({}));

@@ -3,6 +3,7 @@
 //! comparison with the paper ([`paper`]). It runs the analyses of the library; nothing here draws,
 //! formats or writes files ([`crate::report`] renders a finished [`Study`]).
 
+pub mod frf;
 pub mod network;
 pub mod paper;
 pub mod results;
@@ -35,6 +36,8 @@ pub struct Study {
     pub friction: FrictionStudy,
     /// Experiment 4.
     pub stiffness: StiffnessStudy,
+    /// The harmonic-balance branches and the hysteresis sweeps of experiment 4's clearances.
+    pub frf: FrfStudy,
     /// Bode of x / F_a.
     pub bode: BodeStudy,
     /// Modes.
@@ -130,6 +133,8 @@ pub fn run(params: &Params, settings: &Settings, pb: &ProgressBar) -> Result<Stu
         StiffnessStudy::not_available(s, params, r)
     });
     lap("stiffness");
+    let frf = frf::study(params, s, &stiffness_frequencies(s), &stiffness, pb);
+    lap("harmonic balance and sweeps");
     let bode = bode_study(configured, s)?;
     tick(pb, "Bode");
     let modal = modal_study(configured, s.operating_load)?;
@@ -196,6 +201,7 @@ pub fn run(params: &Params, settings: &Settings, pb: &ProgressBar) -> Result<Stu
         step,
         friction,
         stiffness,
+        frf,
         bode,
         modal,
         errors,

@@ -279,3 +279,59 @@ pub struct Tornado {
     /// Why the study is missing, if it is.
     pub not_available: Option<String>,
 }
+
+/// A frequency range in which the harmonic-balance branch has coexisting solutions.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Coexisting {
+    /// Lower end (Hz).
+    pub f_lo: f64,
+    /// Upper end (Hz).
+    pub f_hi: f64,
+    /// Solutions the branch has inside the range (the most over it).
+    pub solutions: usize,
+}
+
+/// The harmonic-balance branch of one clearance and the time-domain sweeps beside it.
+#[derive(Debug, Clone)]
+pub struct FrfClearance {
+    /// Clearance b (m).
+    pub clearance: f64,
+    /// The branch (what was found, with `converged` and the reason when it stopped early), or
+    /// why there is none (no start at the lower end, or not run).
+    pub branch: std::result::Result<crate::hb::prs::Frf, String>,
+    /// Ranges of coexisting solutions of the branch, ascending (empty without a branch).
+    pub coexisting: Vec<Coexisting>,
+    /// Time-domain sweep up in frequency, each point from the previous one's final state, in
+    /// the order run; or why it stopped.
+    pub up: std::result::Result<Vec<StiffnessPoint>, String>,
+    /// The same sweep down in frequency.
+    pub down: std::result::Result<Vec<StiffnessPoint>, String>,
+    /// Frequencies (Hz) at which a time run of this clearance (independent points or either
+    /// sweep) reached the cycle limit, each with whether the branch spans that frequency.
+    pub cycle_limit: Vec<(f64, bool)>,
+}
+
+/// The harmonic-balance branches of the dynamic-stiffness study with the hysteresis sweeps.
+#[derive(Debug, Clone)]
+pub struct FrfStudy {
+    /// F0 (N).
+    pub amplitude: f64,
+    /// Mean load (N).
+    pub mean_load: f64,
+    /// Lower end of the branches (Hz).
+    pub f_lo: f64,
+    /// Upper end of the branches (Hz).
+    pub f_hi: f64,
+    /// Points at most per branch.
+    pub max_points: usize,
+    /// Largest step in ln f along a branch.
+    pub max_dlog_f: f64,
+    /// Fixed harmonic count, `None` when chosen by convergence.
+    pub harmonics: Option<usize>,
+    /// Whether the branches were run (`frf_max_points` > 0).
+    pub branches_run: bool,
+    /// Whether the sweeps were run.
+    pub sweeps_run: bool,
+    /// One entry per clearance of the dynamic-stiffness study, in its order.
+    pub clearances: Vec<FrfClearance>,
+}

@@ -62,6 +62,20 @@ pub struct Settings {
     /// and a draw costs in proportion to its points, so the report's robust section takes about
     /// 2/5 of the time of `optimise --robust` on the 5-point default band (docs/robust.md).
     pub robust_band_points: u32,
+    /// Harmonic-balance branches of the dynamic-stiffness study (docs/hb.md): points at most
+    /// per clearance ([`crate::hb::prs::FrfSetup::max_points`]); 0 leaves the branches out.
+    /// Across a clearance each point's stability is an integrated monodromy (0.3 to 2 s of
+    /// CPU), so this bounds the report's cost; a branch that reaches it stops there and says
+    /// so (docs/performance.md).
+    pub frf_max_points: usize,
+    /// Largest step in ln f along those branches ([`crate::hb::prs::FrfSetup::max_dlog_f`]).
+    pub frf_max_dlog_f: f64,
+    /// Harmonic count of those branches; `None` chooses it by convergence, which on a short
+    /// stretch of a clearance branch doubled H to 16 and 32 and cost minutes (docs/hb.md).
+    pub frf_harmonics: Option<usize>,
+    /// Whether the time-domain up and down sweeps (each point from the previous one's final
+    /// state) run over the dynamic-stiffness frequencies beside the branches.
+    pub hysteresis_sweeps: bool,
 }
 
 impl Default for Settings {
@@ -91,9 +105,20 @@ impl Default for Settings {
             optimiser_verify: true,
             robust_draws: 100,
             robust_band_points: 2,
+            frf_max_points: FRF_MAX_POINTS,
+            frf_max_dlog_f: FRF_MAX_DLOG_F,
+            frf_harmonics: Some(4),
+            hysteresis_sweeps: true,
         }
     }
 }
+
+/// Default of [`Settings::frf_max_points`].
+pub const FRF_MAX_POINTS: usize = 60;
+
+/// Default of [`Settings::frf_max_dlog_f`]: about the spacing of the dynamic-stiffness
+/// study's 30 log-spaced frequencies (0.21 over 10 Hz - 5 kHz).
+pub const FRF_MAX_DLOG_F: f64 = 0.2;
 
 /// Factor from the paper's loads to loads of the same severity on the screw of `p`
 /// ([`crate::params::contact_capacity_scale`], A19).
@@ -151,8 +176,11 @@ impl Settings {
         let friction = 2 * (self.friction_speeds.len() + self.slide_rolls.len());
         let tornado = 1 + 2 * TORNADO_PARAMETERS.len() + 1;
         let _ = params;
+        let frf = usize::from(self.frf_max_points > 0)
+            + if self.hysteresis_sweeps { 2 * sweep } else { 0 };
         (3 + friction
             + self.clearances.len() * sweep
+            + self.clearances.len() * frf
             + self.clearances.len() * self.linear_means.len()
             + 2
             + GRADES.len() * self.error_loads.len()

@@ -179,17 +179,25 @@ pub(super) fn friction_study(p: &Params, s: &Settings, pb: &ProgressBar) -> Resu
     })
 }
 
-pub(super) fn stiffness_study(
-    p: &Params,
-    s: &Settings,
-    pb: &ProgressBar,
-) -> Result<StiffnessStudy> {
+/// The frequencies (Hz) of the dynamic-stiffness study: the log-spaced range with the paper's
+/// third column added, ascending.
+pub(super) fn stiffness_frequencies(s: &Settings) -> Vec<f64> {
     let (lo, hi, n) = s.stiffness_freqs;
     let mut freqs = st::log_range(lo, hi, n);
     if !freqs.iter().any(|f| (f - s.k_at_hz).abs() < 1e-9) {
         freqs.push(s.k_at_hz);
         freqs.sort_by(f64::total_cmp);
     }
+    freqs
+}
+
+pub(super) fn stiffness_study(
+    p: &Params,
+    s: &Settings,
+    pb: &ProgressBar,
+) -> Result<StiffnessStudy> {
+    let (lo, hi, _) = s.stiffness_freqs;
+    let freqs = stiffness_frequencies(s);
     let base = StiffnessSetup {
         amplitude_n: s.amplitude,
         mean_n: 0.0,

@@ -23,6 +23,10 @@ pub fn reduced(p: &Params) -> Settings {
         optimiser_verify: false,
         // The tolerance-robust grade table is tested in tests/robust.rs.
         robust_draws: 0,
+        // The harmonic-balance branches and the hysteresis sweeps are tested in
+        // tests/report_frf.rs and through the default report (tests/report.rs).
+        frf_max_points: 0,
+        hysteresis_sweeps: false,
         ..Settings::for_params(p)
     }
 }

@@ -58,6 +58,14 @@ pub enum Style {
     Rings,
     /// Filled triangles (reference data such as the paper's).
     Triangles,
+    /// Hollow triangles pointing down.
+    DownTriangles,
+    /// Crosses (x), for example folds.
+    Crosses,
+    /// Hollow squares, for example where a branch stopped.
+    Squares,
+    /// Dotted line.
+    Dotted,
     /// A filled band: the points go along the lower edge, `upper` along the upper edge.
     Band(Vec<(f64, f64)>),
 }
@@ -407,6 +415,53 @@ where
             if !label.is_empty() {
                 a.label(label)
                     .legend(move |(x, y)| TriangleMarker::new((x + 11, y), 7, c.filled()));
+            }
+        }
+        Style::DownTriangles => {
+            let shape = move |p: (f64, f64)| {
+                EmptyElement::at(p)
+                    + PathElement::new(vec![(-6, -4), (6, -4), (0, 6), (-6, -4)], c.stroke_width(2))
+            };
+            let a = chart.draw_series(pts.iter().map(|&p| shape(p)))?;
+            if !label.is_empty() {
+                a.label(label).legend(move |(x, y)| {
+                    EmptyElement::at((x + 11, y))
+                        + PathElement::new(
+                            vec![(-6, -4), (6, -4), (0, 6), (-6, -4)],
+                            c.stroke_width(2),
+                        )
+                });
+            }
+        }
+        Style::Crosses => {
+            let a = chart.draw_series(pts.iter().map(|&p| Cross::new(p, 6, c.stroke_width(3))))?;
+            if !label.is_empty() {
+                a.label(label)
+                    .legend(move |(x, y)| Cross::new((x + 11, y), 6, c.stroke_width(3)));
+            }
+        }
+        Style::Squares => {
+            let sq = move |p: (f64, f64)| {
+                EmptyElement::at(p) + Rectangle::new([(-6, -6), (6, 6)], c.stroke_width(2))
+            };
+            let a = chart.draw_series(pts.iter().map(|&p| sq(p)))?;
+            if !label.is_empty() {
+                a.label(label).legend(move |(x, y)| {
+                    EmptyElement::at((x + 11, y))
+                        + Rectangle::new([(-6, -6), (6, 6)], c.stroke_width(2))
+                });
+            }
+        }
+        Style::Dotted => {
+            let a = chart.draw_series(DashedLineSeries::new(pts, 2, 4, c.stroke_width(2)))?;
+            if !label.is_empty() {
+                a.label(label).legend(move |(x, y)| {
+                    EmptyElement::at((x, y))
+                        + PathElement::new(vec![(0, 0), (2, 0)], c.stroke_width(2))
+                        + PathElement::new(vec![(6, 0), (8, 0)], c.stroke_width(2))
+                        + PathElement::new(vec![(12, 0), (14, 0)], c.stroke_width(2))
+                        + PathElement::new(vec![(18, 0), (20, 0)], c.stroke_width(2))
+                });
             }
         }
         Style::Band(upper) => {

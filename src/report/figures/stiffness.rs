@@ -1,18 +1,44 @@
-//! Experiment 4: nonlinear dynamic stiffness against frequency with the linearised overlay.
+//! Experiment 4: nonlinear dynamic stiffness against frequency with the harmonic-balance
+//! branches, the hysteresis sweeps and the linearised overlay.
 
 use super::*;
+use crate::experiments::stiffness::StiffnessPoint;
+use crate::hb::prs::FrfPoint;
 
-/// Dynamic stiffness against frequency, both definitions, with the linearised curves.
+/// Dark grey of the legend entries that explain a marker rather than a clearance.
+const KEY: RGBColor = RGBColor(60, 60, 60);
+
+/// The runs of consecutive branch points with the same stability, each with the first point of
+/// the next run so that the drawn pieces join.
+fn stability_runs(points: &[FrfPoint]) -> Vec<(bool, &[FrfPoint])> {
+    let mut out = Vec::new();
+    let mut start = 0;
+    for i in 1..=points.len() {
+        if i == points.len() || points[i].stable != points[start].stable {
+            let end = (i + 1).min(points.len());
+            out.push((points[start].stable, &points[start..end]));
+            start = i;
+        }
+    }
+    out
+}
+
+/// Dynamic stiffness against frequency, both definitions, with the branches, the sweeps and
+/// the linearised curves.
 pub fn stiffness(study: &Study) -> Result<Figure> {
     if let Some(why) = &study.stiffness.not_available {
         return unavailable("dynamic_stiffness.svg", "Dynamic stiffness", why);
     }
     let s = &study.stiffness;
+    let frf = &study.frf;
     let mut panels = Vec::new();
     for (elastic, title) in [
         (false, "k = F0 / |X1| from the total deformation x"),
         (true, "k_elastic = F0 / |X1,el| (gap traverse left out)"),
     ] {
+        let kv = |k: f64, ke: f64| 1e-6 * if elastic { ke } else { k };
+        let tp = |q: &StiffnessPoint| (q.f, kv(q.k, q.k_elastic));
+        let hp = |q: &FrfPoint| (q.f, kv(q.k, q.k_elastic));
         let mut p = Panel::new(
             format!(
                 "Dynamic stiffness, F0 = {} kN, zero mean: {title}",
@@ -22,18 +48,51 @@ pub fn stiffness(study: &Study) -> Result<Figure> {
             "dynamic stiffness (N/µm)",
         )
         .with(Axis::LOG, Axis::LOG, Legend::LowerLeft);
+        let mut flagged: Vec<(f64, f64)> = Vec::new();
+        let mut stops: Vec<(f64, f64)> = Vec::new();
+        let mut folds: Vec<(f64, f64)> = Vec::new();
         for (i, c) in s.curves.iter().enumerate() {
-            let pts: Vec<(f64, f64)> = c
-                .points
-                .iter()
-                .map(|q| (q.f, 1e-6 * if elastic { q.k_elastic } else { q.k }))
-                .collect();
+            let color = PALETTE[i];
             p.series.push(Series::new(
-                format!("nonlinear, b = {} mm", tick(c.clearance * 1e3)),
-                pts,
-                PALETTE[i],
-                Style::LinePoints,
+                format!("b = {} mm", tick(c.clearance * 1e3)),
+                c.points.iter().map(tp).collect(),
+                color,
+                Style::Points,
             ));
+            flagged.extend(c.points.iter().filter(|q| !q.converged).map(tp));
+            let Some(fc) = frf.clearances.iter().find(|x| x.clearance == c.clearance) else {
+                continue;
+            };
+            for (pts, style) in [(&fc.up, Style::Triangles), (&fc.down, Style::DownTriangles)] {
+                if let Ok(pts) = pts {
+                    p.series
+                        .push(Series::new("", pts.iter().map(tp).collect(), color, style));
+                    flagged.extend(pts.iter().filter(|q| !q.converged).map(tp));
+                }
+            }
+            if let Ok(b) = &fc.branch {
+                for (stable, run) in stability_runs(&b.points) {
+                    let style = if stable { Style::Line } else { Style::Dashed };
+                    p.series
+                        .push(Series::new("", run.iter().map(hp).collect(), color, style));
+                }
+                folds.extend(b.folds.iter().map(|f| {
+                    // The fold's k_elastic is not carried: the nearest branch point's stands in
+                    // for the marker's height in the lower panel.
+                    let near = b
+                        .points
+                        .iter()
+                        .min_by(|x, y| (x.f - f.f).abs().total_cmp(&(y.f - f.f).abs()));
+                    let y = match (elastic, near) {
+                        (true, Some(q)) => kv(q.k, q.k_elastic),
+                        _ => 1e-6 * f.k,
+                    };
+                    (f.f, y)
+                }));
+                if !b.converged {
+                    stops.extend(b.points.last().map(hp));
+                }
+            }
         }
         for (j, l) in s.linear.iter().enumerate() {
             let pts: Vec<(f64, f64)> = l.f.iter().zip(&l.k).map(|(&f, &k)| (f, 1e-6 * k)).collect();
@@ -44,15 +103,36 @@ pub fn stiffness(study: &Study) -> Result<Figure> {
                 ),
                 pts,
                 [GREY, PALETTE[6]][j % 2],
-                Style::Dashed,
+                Style::Dotted,
             ));
         }
-        let flagged: Vec<(f64, f64)> = s
-            .curves
-            .iter()
-            .flat_map(|c| c.points.iter().filter(|q| !q.converged))
-            .map(|q| (q.f, 1e-6 * if elastic { q.k_elastic } else { q.k }))
-            .collect();
+        // Marker keys (no points of their own), then the marks.
+        for (label, style) in [
+            ("time runs from the equilibrium", Style::Points),
+            ("sweep up (from the previous point)", Style::Triangles),
+            ("sweep down", Style::DownTriangles),
+            ("harmonic balance, stable", Style::Line),
+            ("harmonic balance, unstable", Style::Dashed),
+        ] {
+            if (style == Style::Triangles || style == Style::DownTriangles) && !frf.sweeps_run
+                || (style == Style::Line || style == Style::Dashed) && !frf.branches_run
+            {
+                continue;
+            }
+            p.series.push(Series::new(label, Vec::new(), KEY, style));
+        }
+        if !folds.is_empty() {
+            p.series
+                .push(Series::new("fold", folds, PALETTE[6], Style::Crosses));
+        }
+        if !stops.is_empty() {
+            p.series.push(Series::new(
+                "branch stopped (reason on the page)",
+                stops,
+                PALETTE[6],
+                Style::Squares,
+            ));
+        }
         if !flagged.is_empty() {
             p.series.push(Series::new(
                 format!(
@@ -70,7 +150,7 @@ pub fn stiffness(study: &Study) -> Result<Figure> {
             .curves
             .iter()
             .flat_map(|c| c.points.iter())
-            .map(|q| 1e-6 * if elastic { q.k_elastic } else { q.k })
+            .map(|q| kv(q.k, q.k_elastic))
             .filter(|v| v.is_finite() && *v > 0.0)
             .fold(f64::INFINITY, f64::min);
         let failed: Vec<(f64, f64)> = s
@@ -89,8 +169,94 @@ pub fn stiffness(study: &Study) -> Result<Figure> {
         }
         panels.push(p);
     }
+    // A zoom of the upper panel around the branches' folds (around where they stopped when
+    // none has a fold), where the coexisting solutions and the unstable pieces are too small to
+    // see at full scale; the linearised curves are left out of it.
+    let branches: Vec<_> = frf
+        .clearances
+        .iter()
+        .filter_map(|c| c.branch.as_ref().ok())
+        .collect();
+    let mut marks: Vec<f64> = branches
+        .iter()
+        .flat_map(|b| b.folds.iter().map(|f| f.f))
+        .collect();
+    if marks.is_empty() {
+        marks = branches
+            .iter()
+            .filter(|b| !b.converged)
+            .filter_map(|b| b.points.last().map(|q| q.f))
+            .collect();
+    }
+    marks.retain(|f| f.is_finite() && *f > 0.0);
+    if !marks.is_empty() {
+        let lo = marks.iter().copied().fold(f64::INFINITY, f64::min) / 1.08;
+        let hi = marks.iter().copied().fold(0.0, f64::max) * 1.08;
+        let mut z = Panel::new(
+            format!(
+                "Zoom of the upper panel, {} - {} Hz: folds, unstable (dashed) pieces and branch ends",
+                tick(lo.round()),
+                tick(hi.round())
+            ),
+            "frequency f (Hz)",
+            "dynamic stiffness k (N/µm)",
+        )
+        .with(Axis::lin(lo, hi), Axis::LIN, Legend::LowerLeft);
+        z.series = panels[0]
+            .series
+            .iter()
+            .filter(|x| x.style != Style::Dotted)
+            .map(|x| Series::new("", window(&x.pts, lo, hi), x.color, x.style.clone()))
+            .filter(|x| !x.pts.is_empty())
+            .collect();
+        panels.push(z);
+    }
+    let rows = panels.len();
     Ok(Figure {
         file: "dynamic_stiffness.svg".into(),
-        svg: grid("dynamic_stiffness.svg", (1000, 1100), 2, 1, &panels)?,
+        svg: grid(
+            "dynamic_stiffness.svg",
+            (1000, 650 * rows as u32),
+            rows,
+            1,
+            &panels,
+        )?,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn pt(f: f64, stable: bool) -> FrfPoint {
+        FrfPoint {
+            f,
+            k: 1.0,
+            k_elastic: 1.0,
+            k_pp: 1.0,
+            phase: 0.0,
+            stable,
+            max_multiplier: 0.5,
+            harmonics: 4,
+        }
+    }
+
+    #[test]
+    fn stability_runs_join_and_cover_every_point() {
+        let pts = [pt(1.0, true), pt(2.0, true), pt(3.0, false), pt(4.0, true)];
+        let runs = stability_runs(&pts);
+        let fs: Vec<(bool, Vec<f64>)> = runs
+            .iter()
+            .map(|(s, r)| (*s, r.iter().map(|q| q.f).collect()))
+            .collect();
+        assert_eq!(
+            fs,
+            vec![
+                (true, vec![1.0, 2.0, 3.0]),
+                (false, vec![3.0, 4.0]),
+                (true, vec![4.0])
+            ]
+        );
+        assert!(stability_runs(&[]).is_empty());
+    }
 }

@@ -1,0 +1,318 @@
+//! The report's harmonic-balance part (docs/hb.md, issue 13): the `frf` key of summary.json, the
+//! CSV of the branches and of the hysteresis sweeps, and the page section that says what each
+//! branch shows, where it stopped and why. It only reads the finished [`FrfStudy`] of the review.
+
+use super::html::{esc, num, table};
+use crate::review::{FrfClearance, FrfStudy};
+use serde_json::{json, Value};
+use std::fmt::Write as _;
+
+fn finite(v: f64) -> Value {
+    if v.is_finite() {
+        json!(v)
+    } else {
+        Value::Null
+    }
+}
+
+/// One clearance's entry of summary.json `frf`.
+fn entry(c: &FrfClearance) -> Value {
+    let sweep = |r: &Result<Vec<crate::experiments::stiffness::StiffnessPoint>, String>| match r {
+        Ok(p) => json!({
+            "points": p.len(),
+            "cycle_limit_points": p.iter().filter(|q| !q.converged).count(),
+            "error": Value::Null,
+        }),
+        Err(e) => json!({"points": 0, "cycle_limit_points": 0, "error": e}),
+    };
+    let cycle_limit: Vec<Value> = c
+        .cycle_limit
+        .iter()
+        .map(|&(f, covered)| json!({"f": f, "covered_by_branch": covered}))
+        .collect();
+    let mut e = match &c.branch {
+        Ok(b) => json!({
+            "clearance": c.clearance,
+            "converged": b.converged,
+            "reason": b.reason,
+            "harmonics": b.harmonics,
+            "h_converged": b.h_converged,
+            "h_change": finite(b.h_change),
+            "points": b.points.len(),
+            "f_first": b.points.first().map(|p| p.f),
+            "f_last": b.points.last().map(|p| p.f),
+            "unstable_points": b.points.iter().filter(|p| !p.stable).count(),
+            "folds": b.folds.iter().map(|f| json!({"f": f.f, "k": f.k})).collect::<Vec<_>>(),
+            "coexisting": c.coexisting,
+        }),
+        Err(why) => json!({
+            "clearance": c.clearance,
+            "converged": false,
+            "reason": why,
+            "harmonics": Value::Null,
+            "h_converged": false,
+            "h_change": Value::Null,
+            "points": 0,
+            "f_first": Value::Null,
+            "f_last": Value::Null,
+            "unstable_points": 0,
+            "folds": [],
+            "coexisting": [],
+        }),
+    };
+    e["sweep_up"] = sweep(&c.up);
+    e["sweep_down"] = sweep(&c.down);
+    e["cycle_limit"] = Value::Array(cycle_limit);
+    e
+}
+
+/// summary.json `frf`: the branches' settings and one entry per clearance of the dynamic
+/// stiffness study, in its order.
+pub fn summary(f: &FrfStudy) -> Value {
+    json!({
+        "amplitude": f.amplitude,
+        "mean_load": f.mean_load,
+        "f_lo": finite(f.f_lo),
+        "f_hi": finite(f.f_hi),
+        "max_points": f.max_points,
+        "max_dlog_f": f.max_dlog_f,
+        "harmonics": f.harmonics,
+        "clearances": f.clearances.iter().map(entry).collect::<Vec<_>>(),
+    })
+}
+
+fn n(v: f64) -> String {
+    if v.is_finite() {
+        format!("{v}")
+    } else {
+        String::new()
+    }
+}
+
+/// The CSV files: every branch point in arclength order (`frf_branches.csv`), the folds and
+/// coexisting ranges (`frf_folds.csv`), and the sweeps' points in the order run
+/// (`hysteresis_sweeps.csv`).
+pub fn csv(f: &FrfStudy) -> Vec<(String, String)> {
+    let mut b = String::from(
+        "clearance_m,index,f_hz,k_n_per_m,k_elastic_n_per_m,k_pp_n_per_m,phase_rad,stable,max_multiplier,harmonics\n",
+    );
+    let mut folds = String::from("clearance_m,kind,f_hz,f_hi_hz,k_n_per_m,solutions\n");
+    let mut sw = String::from(
+        "clearance_m,direction,order,f_hz,k_n_per_m,k_elastic_n_per_m,k_pp_n_per_m,phase_rad,converged,cycles\n",
+    );
+    for c in &f.clearances {
+        if let Ok(r) = &c.branch {
+            for (i, p) in r.points.iter().enumerate() {
+                let _ = writeln!(
+                    b,
+                    "{},{i},{},{},{},{},{},{},{},{}",
+                    n(c.clearance),
+                    n(p.f),
+                    n(p.k),
+                    n(p.k_elastic),
+                    n(p.k_pp),
+                    n(p.phase),
+                    p.stable,
+                    n(p.max_multiplier),
+                    p.harmonics
+                );
+            }
+            for fo in &r.folds {
+                let _ = writeln!(folds, "{},fold,{},,{},", n(c.clearance), n(fo.f), n(fo.k));
+            }
+        }
+        for r in &c.coexisting {
+            let _ = writeln!(
+                folds,
+                "{},coexisting,{},{},,{}",
+                n(c.clearance),
+                n(r.f_lo),
+                n(r.f_hi),
+                r.solutions
+            );
+        }
+        for (dir, pts) in [("up", &c.up), ("down", &c.down)] {
+            for (i, q) in pts.iter().flatten().enumerate() {
+                let _ = writeln!(
+                    sw,
+                    "{},{dir},{i},{},{},{},{},{},{},{}",
+                    n(c.clearance),
+                    n(q.f),
+                    n(q.k),
+                    n(q.k_elastic),
+                    n(q.k_pp),
+                    n(q.phase),
+                    q.converged,
+                    q.cycles
+                );
+            }
+        }
+    }
+    vec![
+        ("frf_branches.csv".into(), b),
+        ("frf_folds.csv".into(), folds),
+        ("hysteresis_sweeps.csv".into(), sw),
+    ]
+}
+
+/// The range text of `r` (Hz).
+fn range(lo: f64, hi: f64) -> String {
+    format!("{} – {}", num(lo, 4), num(hi, 4))
+}
+
+/// The page section below the dynamic-stiffness figure: what the branches are, then a table of
+/// each clearance's branch (where it ended and why, folds, coexisting ranges, stability) and
+/// sweeps.
+pub fn section(o: &mut String, f: &FrfStudy) {
+    o.push_str("<h3 id=\"frf\">Harmonic-balance branches and hysteresis sweeps</h3>\n");
+    let h = f.harmonics.map_or("chosen by convergence".into(), |h| {
+        format!("H = {h} (fixed)")
+    });
+    let _ = writeln!(
+        o,
+        "<p>For each clearance of the dynamic-stiffness study the periodic response is traced by harmonic \
+         balance (<code>frf</code>, docs/hb.md) from {} Hz towards {} Hz under the same F<sub>0</sub> = {} kN and \
+         zero mean: pseudo-arclength continuation, {h}, at most {} points and {} in ln f per step, Floquet \
+         stability of every point (integrated monodromy across the clearance). A branch that stops before the end \
+         of the range (its corrector failed at the smallest step, or the point bound was reached) is drawn up to \
+         where it stopped (a square marks the end) and is reported with the reason below; it is never extended or \
+         joined to anything. Coexisting ranges are the frequencies the branch passes more than once (between \
+         folds). Beside it: time-domain sweeps over the study's frequencies up and down, each point started from \
+         the previous point's final state, so that they stay on a solution while it exists and jump where it ends.</p>",
+        num(f.f_lo, 4),
+        num(f.f_hi, 4),
+        num(f.amplitude * 1e-3, 4),
+        f.max_points,
+        num(f.max_dlog_f, 3),
+    );
+    if !f.branches_run && !f.sweeps_run {
+        o.push_str(
+            "<p>Not run in these settings (frf_max_points = 0, hysteresis_sweeps = false).</p>\n",
+        );
+        return;
+    }
+    let rows: Vec<Vec<String>> = f
+        .clearances
+        .iter()
+        .map(|c| {
+            let (reach, status, h, folds, unstable) = match &c.branch {
+                Ok(b) => {
+                    let first = b.points.first().map_or(f64::NAN, |p| p.f);
+                    let last = b.points.last().map_or(f64::NAN, |p| p.f);
+                    let status = if b.converged {
+                        "reached the end of the range".to_string()
+                    } else {
+                        format!(
+                            "<b>stopped</b> at {} Hz: {}",
+                            num(last, 4),
+                            esc(b.reason.as_deref().unwrap_or("no reason given"))
+                        )
+                    };
+                    let folds: Vec<String> = b
+                        .folds
+                        .iter()
+                        .map(|x| format!("{} Hz ({} N/µm)", num(x.f, 4), num(x.k * 1e-6, 4)))
+                        .collect();
+                    (
+                        format!("{} points, {} Hz", b.points.len(), range(first, last)),
+                        status,
+                        format!(
+                            "{}{}",
+                            b.harmonics,
+                            if b.h_converged {
+                                format!(" (converged: k changes {} with 2H)", num(b.h_change, 2))
+                            } else {
+                                format!(
+                                    " (<b>not converged</b>: k changes {} with 2H)",
+                                    num(b.h_change, 2)
+                                )
+                            }
+                        ),
+                        if folds.is_empty() {
+                            "none".into()
+                        } else {
+                            folds.join("; ")
+                        },
+                        b.points.iter().filter(|p| !p.stable).count().to_string(),
+                    )
+                }
+                Err(why) => (
+                    "no branch".into(),
+                    esc(why),
+                    "–".into(),
+                    "–".into(),
+                    "–".into(),
+                ),
+            };
+            let coexist = if c.coexisting.is_empty() {
+                "none".into()
+            } else {
+                c.coexisting
+                    .iter()
+                    .map(|r| format!("{} Hz ({} solutions)", range(r.f_lo, r.f_hi), r.solutions))
+                    .collect::<Vec<_>>()
+                    .join("; ")
+            };
+            let sweep =
+                |r: &Result<Vec<crate::experiments::stiffness::StiffnessPoint>, String>| match r {
+                    Ok(p) => format!(
+                        "{} points, {} at the cycle limit",
+                        p.len(),
+                        p.iter().filter(|q| !q.converged).count()
+                    ),
+                    Err(e) => esc(e),
+                };
+            let covered = c.cycle_limit.iter().filter(|x| x.1).count();
+            let limit = if c.cycle_limit.is_empty() {
+                "none".into()
+            } else {
+                format!(
+                    "{} of {} covered by the branch ({} Hz)",
+                    covered,
+                    c.cycle_limit.len(),
+                    c.cycle_limit
+                        .iter()
+                        .map(|x| format!("{}{}", num(x.0, 3), if x.1 { "" } else { " not" }))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                )
+            };
+            vec![
+                num(c.clearance * 1e3, 3),
+                reach,
+                status,
+                h,
+                unstable,
+                folds,
+                coexist,
+                sweep(&c.up),
+                sweep(&c.down),
+                limit,
+            ]
+        })
+        .collect();
+    table(
+        o,
+        "frf",
+        &[
+            "b (mm)",
+            "branch",
+            "end",
+            "harmonics H",
+            "unstable points",
+            "folds",
+            "coexisting solutions",
+            "sweep up",
+            "sweep down",
+            "cycle-limit frequencies of the time runs",
+        ],
+        &rows,
+    );
+    o.push_str(
+        "<p class=\"small\">Data: <a href=\"frf_branches.csv\">frf_branches.csv</a>, \
+         <a href=\"frf_folds.csv\">frf_folds.csv</a>, <a href=\"hysteresis_sweeps.csv\">hysteresis_sweeps.csv</a>. \
+         Across a clearance the balance with a few harmonics misses the impacts' ringing (docs/hb.md, open \
+         problems): its k is within about 1 % of the time runs and its phase lag too small, so the branch shows \
+         where periodic solutions exist and coexist rather than the last per cent of k.</p>\n",
+    );
+}

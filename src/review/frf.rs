@@ -1,0 +1,240 @@
+//! The harmonic-balance branches of the dynamic-stiffness study (docs/hb.md, issue 13): for each
+//! clearance of that study the `frf` branch ([`crate::hb::prs::study`]) over its frequency range
+//! with its amplitude and zero mean, the time-domain up and down sweeps
+//! ([`crate::experiments::stiffness::sweep_ordered`]) over its frequencies, and what the report
+//! derives from them: the frequency ranges where the branch has coexisting solutions
+//! ([`coexisting`]) and which cycle-limit points of the time runs the branch covers.
+
+use super::results::{Coexisting, FrfClearance, FrfStudy, StiffnessStudy};
+use super::settings::Settings;
+use super::studies::with_clearance;
+use crate::experiments::default_options;
+use crate::experiments::stiffness::{self as st, StiffnessPoint, StiffnessSetup, SweepDirection};
+use crate::hb::prs::FrfSetup;
+use crate::model::Model;
+use crate::params::Params;
+use indicatif::ProgressBar;
+use rayon::prelude::*;
+
+/// The frequency ranges in which the branch through the frequencies `f` (Hz, in arclength
+/// order) passes more than once: the ranges between folds where solutions coexist, each with the
+/// number of solutions the branch has inside it (the most over the range). The branch is taken
+/// as the polyline through its points: a frequency strictly between two breakpoints is covered
+/// by every segment that spans it, so a branch that only rises covers each frequency once and
+/// gives no range; one fold pair (an S) gives the range between the two folds with three.
+pub fn coexisting(f: &[f64]) -> Vec<Coexisting> {
+    let segments: Vec<(f64, f64)> = f
+        .windows(2)
+        .filter(|w| w[0].is_finite() && w[1].is_finite() && w[0] != w[1])
+        .map(|w| (w[0].min(w[1]), w[0].max(w[1])))
+        .collect();
+    let mut cuts: Vec<f64> = segments.iter().flat_map(|&(a, b)| [a, b]).collect();
+    cuts.sort_by(f64::total_cmp);
+    cuts.dedup();
+    let mut out: Vec<Coexisting> = Vec::new();
+    for w in cuts.windows(2) {
+        let mid = 0.5 * (w[0] + w[1]);
+        let count = segments
+            .iter()
+            .filter(|&&(a, b)| a < mid && mid < b)
+            .count();
+        if count < 2 {
+            continue;
+        }
+        match out.last_mut() {
+            Some(r) if r.f_hi == w[0] => {
+                r.f_hi = w[1];
+                r.solutions = r.solutions.max(count);
+            }
+            _ => out.push(Coexisting {
+                f_lo: w[0],
+                f_hi: w[1],
+                solutions: count,
+            }),
+        }
+    }
+    out
+}
+
+/// The entry of a part that these settings leave out.
+fn not_run<T>(what: &str) -> std::result::Result<T, String> {
+    Err(format!("not run in these settings ({what})"))
+}
+
+/// One sweep of `model` in direction `dir`, or why it stopped (the sweep is sequential: a
+/// failed point ends it).
+fn sweep(
+    model: &Model,
+    freqs: &[f64],
+    setup: &StiffnessSetup,
+    dir: SweepDirection,
+    pb: &ProgressBar,
+) -> std::result::Result<Vec<StiffnessPoint>, String> {
+    st::sweep_ordered(model, freqs, setup, &default_options(model), dir, Some(pb))
+        .map_err(|e| e.to_string().replace('\n', " "))
+}
+
+/// The frequencies (Hz) at which the time runs of one clearance (the independent points and
+/// both sweeps) reached the cycle limit, ascending, without repeats, each with whether the
+/// branch's points span it.
+fn cycle_limit_covered(time_points: &[&[StiffnessPoint]], branch_f: &[f64]) -> Vec<(f64, bool)> {
+    let mut fs: Vec<f64> = time_points
+        .iter()
+        .flat_map(|pts| pts.iter().filter(|q| !q.converged).map(|q| q.f))
+        .collect();
+    fs.sort_by(f64::total_cmp);
+    fs.dedup();
+    let lo = branch_f.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = branch_f.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    fs.into_iter()
+        .map(|f| (f, lo <= f * (1.0 + 1e-12) && f <= hi * (1.0 + 1e-12)))
+        .collect()
+}
+
+/// The branches and sweeps of every clearance of the dynamic-stiffness study `stiffness`, at
+/// its frequencies `freqs` (Hz): the clearances run side by side, each clearance's branch and
+/// its two sweeps too.
+pub fn study(
+    p: &Params,
+    s: &Settings,
+    freqs: &[f64],
+    stiffness: &StiffnessStudy,
+    pb: &ProgressBar,
+) -> FrfStudy {
+    let f_lo = freqs.iter().copied().fold(f64::INFINITY, f64::min);
+    let f_hi = freqs.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let setup = FrfSetup {
+        amplitude_n: s.amplitude,
+        mean_n: 0.0,
+        f_lo,
+        f_hi,
+        harmonics: s.frf_harmonics,
+        stability: true,
+        max_dlog_f: s.frf_max_dlog_f,
+        max_points: Some(s.frf_max_points),
+        ..FrfSetup::default()
+    };
+    let mut study = FrfStudy {
+        amplitude: s.amplitude,
+        mean_load: 0.0,
+        f_lo,
+        f_hi,
+        max_points: s.frf_max_points,
+        max_dlog_f: s.frf_max_dlog_f,
+        harmonics: s.frf_harmonics,
+        clearances: Vec::new(),
+        branches_run: s.frf_max_points > 0,
+        sweeps_run: s.hysteresis_sweeps,
+    };
+    if freqs.len() < 2 || f_lo.is_nan() || f_hi.is_nan() || f_lo >= f_hi {
+        return study;
+    }
+    pb.set_message("harmonic balance and sweeps");
+    study.clearances = s
+        .clearances
+        .par_iter()
+        .map(|&b| {
+            let q = match with_clearance(p, b) {
+                Ok(q) => q,
+                Err(e) => {
+                    let why = e.to_string();
+                    return FrfClearance {
+                        clearance: b,
+                        branch: Err(why.clone()),
+                        coexisting: Vec::new(),
+                        up: Err(why.clone()),
+                        down: Err(why),
+                        cycle_limit: Vec::new(),
+                    };
+                }
+            };
+            let model = Model::new(&q, 0);
+            let base = StiffnessSetup {
+                amplitude_n: s.amplitude,
+                mean_n: 0.0,
+                ..Default::default()
+            };
+            let sweeps = || {
+                if !s.hysteresis_sweeps {
+                    return (
+                        not_run("hysteresis_sweeps = false"),
+                        not_run("hysteresis_sweeps = false"),
+                    );
+                }
+                match st::with_physics_bounds(&model, &base) {
+                    Ok(su) => rayon::join(
+                        || sweep(&model, freqs, &su, SweepDirection::Up, pb),
+                        || sweep(&model, freqs, &su, SweepDirection::Down, pb),
+                    ),
+                    Err(e) => (Err(e.to_string()), Err(e.to_string())),
+                }
+            };
+            let branch = || {
+                if s.frf_max_points == 0 {
+                    return not_run("frf_max_points = 0");
+                }
+                let r = crate::hb::prs::study(&q, &setup).map_err(|e| e.to_string());
+                super::studies::tick(pb, "harmonic balance");
+                r
+            };
+            let (branch, (up, down)) = rayon::join(branch, sweeps);
+            let branch_f: Vec<f64> = branch
+                .as_ref()
+                .map(|r| r.points.iter().map(|q| q.f).collect())
+                .unwrap_or_default();
+            let independent: &[StiffnessPoint] = stiffness
+                .curves
+                .iter()
+                .find(|c| c.clearance == b)
+                .map_or(&[], |c| &c.points);
+            let empty: &[StiffnessPoint] = &[];
+            let cycle_limit = cycle_limit_covered(
+                &[
+                    independent,
+                    up.as_deref().unwrap_or(empty),
+                    down.as_deref().unwrap_or(empty),
+                ],
+                &branch_f,
+            );
+            FrfClearance {
+                clearance: b,
+                coexisting: coexisting(&branch_f),
+                branch,
+                up,
+                down,
+                cycle_limit,
+            }
+        })
+        .collect();
+    study
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn point(f: f64, converged: bool) -> StiffnessPoint {
+        StiffnessPoint {
+            f,
+            k: 1.0,
+            k_elastic: 1.0,
+            k_pp: 1.0,
+            phase: 0.0,
+            converged,
+            cycles: 1,
+            steps: 1,
+        }
+    }
+
+    #[test]
+    fn cycle_limit_points_are_covered_inside_the_branch_only() {
+        let a = [point(10.0, true), point(100.0, false), point(1000.0, false)];
+        let b = [point(100.0, false), point(20.0, false)];
+        let c = cycle_limit_covered(&[&a, &b], &[10.0, 50.0, 30.0, 150.0]);
+        assert_eq!(c, vec![(20.0, true), (100.0, true), (1000.0, false)]);
+        assert_eq!(
+            cycle_limit_covered(&[&a], &[]),
+            vec![(100.0, false), (1000.0, false)]
+        );
+    }
+}
