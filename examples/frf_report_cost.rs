@@ -5,7 +5,8 @@
 //!
 //! `cargo run --release --example frf_report_cost -- [MAX_POINTS] [stability 0|1]`
 //! (MAX_POINTS 0 for the continuation's default); `CLEARANCES=1e-5,2e-5` chooses clearances,
-//! `H=4` fixes the harmonic count, `DLOGF=0.1` sets the largest step in ln f.
+//! `H=4` fixes the harmonic count, `DLOGF=0.1` sets the largest step in ln f, `FLO=50` the
+//! lower end (Hz).
 use rollerscrew::hb::prs::{study, FrfSetup};
 use rollerscrew::params::{Inputs, LoadSharing, Params};
 use std::time::Instant;
@@ -30,6 +31,10 @@ fn main() {
             stability,
             max_points: (cap > 0).then_some(cap),
             harmonics: std::env::var("H").ok().and_then(|s| s.parse().ok()),
+            f_lo: std::env::var("FLO")
+                .ok()
+                .and_then(|s| s.parse().ok())
+                .unwrap_or(FrfSetup::default().f_lo),
             max_dlog_f: std::env::var("DLOGF")
                 .ok()
                 .and_then(|s| s.parse().ok())

@@ -14,7 +14,13 @@ fn scratch(tag: &str) -> PathBuf {
     d
 }
 
+/// One report at a time: each takes both cores (the harmonic-balance branches' stability is
+/// about 85 CPU-s of it, docs/performance.md), and the runtime bound below is for one report,
+/// not for two sharing the machine.
+static ONE_REPORT: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
 fn report(out: &Path, config: Option<&Path>) -> std::process::Output {
+    let _one = ONE_REPORT.lock().unwrap_or_else(|e| e.into_inner());
     let mut cmd = Command::new(env!("CARGO_BIN_EXE_rollerscrew"));
     if let Some(c) = config {
         cmd.arg("--config").arg(c);

@@ -155,9 +155,19 @@ pub fn csv(f: &FrfStudy) -> Vec<(String, String)> {
     ]
 }
 
+/// A number with at most `sig` significant digits, trailing zeros dropped.
+fn short(v: f64, sig: usize) -> String {
+    let s = num(v, sig);
+    if s.contains('.') && !s.contains('e') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        s
+    }
+}
+
 /// The range text of `r` (Hz).
 fn range(lo: f64, hi: f64) -> String {
-    format!("{} – {}", num(lo, 4), num(hi, 4))
+    format!("{} – {}", short(lo, 4), short(hi, 4))
 }
 
 /// The page section below the dynamic-stiffness figure: what the branches are, then a table of
@@ -179,11 +189,11 @@ pub fn section(o: &mut String, f: &FrfStudy) {
          joined to anything. Coexisting ranges are the frequencies the branch passes more than once (between \
          folds). Beside it: time-domain sweeps over the study's frequencies up and down, each point started from \
          the previous point's final state, so that they stay on a solution while it exists and jump where it ends.</p>",
-        num(f.f_lo, 4),
-        num(f.f_hi, 4),
-        num(f.amplitude * 1e-3, 4),
+        short(f.f_lo, 4),
+        short(f.f_hi, 4),
+        short(f.amplitude * 1e-3, 4),
         f.max_points,
-        num(f.max_dlog_f, 3),
+        short(f.max_dlog_f, 3),
     );
     if !f.branches_run && !f.sweeps_run {
         o.push_str(
@@ -204,14 +214,14 @@ pub fn section(o: &mut String, f: &FrfStudy) {
                     } else {
                         format!(
                             "<b>stopped</b> at {} Hz: {}",
-                            num(last, 4),
+                            short(last, 4),
                             esc(b.reason.as_deref().unwrap_or("no reason given"))
                         )
                     };
                     let folds: Vec<String> = b
                         .folds
                         .iter()
-                        .map(|x| format!("{} Hz ({} N/µm)", num(x.f, 4), num(x.k * 1e-6, 4)))
+                        .map(|x| format!("{} Hz ({} N/µm)", short(x.f, 4), short(x.k * 1e-6, 4)))
                         .collect();
                     (
                         format!("{} points, {} Hz", b.points.len(), range(first, last)),
@@ -262,23 +272,29 @@ pub fn section(o: &mut String, f: &FrfStudy) {
                     ),
                     Err(e) => esc(e),
                 };
+            let list = |covered: bool| {
+                c.cycle_limit
+                    .iter()
+                    .filter(|x| x.1 == covered)
+                    .map(|x| short(x.0, 4))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            };
             let covered = c.cycle_limit.iter().filter(|x| x.1).count();
             let limit = if c.cycle_limit.is_empty() {
                 "none".into()
             } else {
-                format!(
-                    "{} of {} covered by the branch ({} Hz)",
-                    covered,
-                    c.cycle_limit.len(),
-                    c.cycle_limit
-                        .iter()
-                        .map(|x| format!("{}{}", num(x.0, 3), if x.1 { "" } else { " not" }))
-                        .collect::<Vec<_>>()
-                        .join(", ")
-                )
+                let mut t = format!("{covered} of {} covered by the branch", c.cycle_limit.len());
+                if covered > 0 {
+                    let _ = write!(t, "; covered: {} Hz", list(true));
+                }
+                if covered < c.cycle_limit.len() {
+                    let _ = write!(t, "; not covered: {} Hz", list(false));
+                }
+                t
             };
             vec![
-                num(c.clearance * 1e3, 3),
+                short(c.clearance * 1e3, 3),
                 reach,
                 status,
                 h,
@@ -312,7 +328,7 @@ pub fn section(o: &mut String, f: &FrfStudy) {
         "<p class=\"small\">Data: <a href=\"frf_branches.csv\">frf_branches.csv</a>, \
          <a href=\"frf_folds.csv\">frf_folds.csv</a>, <a href=\"hysteresis_sweeps.csv\">hysteresis_sweeps.csv</a>. \
          Across a clearance the balance with a few harmonics misses the impacts' ringing (docs/hb.md, open \
-         problems): its k is within about 1 % of the time runs and its phase lag too small, so the branch shows \
-         where periodic solutions exist and coexist rather than the last per cent of k.</p>\n",
+         problems: k 0.4 to 1.4 % from the time runs below 300 Hz, the phase lag far too small), so the branch \
+         shows where periodic solutions exist and coexist rather than the time runs' k to the per cent.</p>\n",
     );
 }
