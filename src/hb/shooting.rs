@@ -318,6 +318,10 @@ pub fn solve<S: Periodic + ?Sized>(
     })
 }
 
+/// A restart rule of [`trace`]: the state at tau = 0 from which a restart at w (rad/s) shoots,
+/// from the state reached so far.
+pub type Restart<'a> = dyn Fn(&[f64], f64) -> Result<Vec<f64>, String> + 'a;
+
 /// Settings of a shooting branch.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TraceSettings {
@@ -550,7 +554,7 @@ pub fn trace<S: Periodic + ?Sized>(
     omega_hi: f64,
     opts: &Options,
     set: &TraceSettings,
-    restart: &dyn Fn(&[f64], f64) -> Result<Vec<f64>, String>,
+    restart: &Restart,
 ) -> ShootBranch {
     let n = sys.dim();
     let mut work = (0, 0);

@@ -204,7 +204,7 @@ pub fn branch(sys: &HeldScrew, setup: &FrfSetup) -> Result<Frf> {
     let set = TraceSettings {
         tol: SHOOT_TOL,
         max_dlog_f: setup.max_dlog_f,
-        max_points: MAX_POINTS,
+        max_points: setup.max_points.unwrap_or(MAX_POINTS).min(MAX_POINTS),
         ..TraceSettings::default()
     };
     // Restarts past non-smooth points from a converged time run, as the time-domain sweep.
@@ -235,10 +235,14 @@ pub fn branch(sys: &HeldScrew, setup: &FrfSetup) -> Result<Frf> {
             k: points[i].k,
         })
         .collect();
+    // Each listed frequency on its own, in parallel, in order.
     let at_orbits: Vec<Orbit> = setup
         .at
-        .iter()
-        .flat_map(|&f| orbits_at(sys, &br.orbits, f, &opts))
+        .par_iter()
+        .map(|&f| orbits_at(sys, &br.orbits, f, &opts))
+        .collect::<Vec<_>>()
+        .into_iter()
+        .flatten()
         .collect();
     let mut at: Vec<FrfPoint> = at_orbits.iter().map(point).collect();
     confirm_instability(sys, &at_orbits, &mut at, &opts);

@@ -174,24 +174,29 @@ fn range(lo: f64, hi: f64) -> String {
 /// each clearance's branch (where it ended and why, folds, coexisting ranges, stability) and
 /// sweeps.
 pub fn section(o: &mut String, f: &FrfStudy) {
-    o.push_str("<h3 id=\"frf\">Harmonic-balance branches and hysteresis sweeps</h3>\n");
+    o.push_str("<h3 id=\"frf\">Periodic solutions and hysteresis sweeps</h3>\n");
     let h = f.harmonics.map_or("chosen by convergence".into(), |h| {
         format!("H = {h} (fixed)")
     });
     let _ = writeln!(
         o,
-        "<p>For each clearance of the dynamic-stiffness study the periodic response is traced by harmonic \
-         balance (<code>frf</code>, docs/hb.md) from {} Hz towards {} Hz under the same F<sub>0</sub> = {} kN and \
-         zero mean: pseudo-arclength continuation, {h}, at most {} points and {} in ln f per step, Floquet \
-         stability of every point (integrated monodromy across the clearance). A branch that stops before the end \
-         of the range (its corrector failed at the smallest step, or the point bound was reached) is drawn up to \
-         where it stopped (a square marks the end) and is reported with the reason below; it is never extended or \
-         joined to anything. Coexisting ranges are the frequencies the branch passes more than once (between \
-         folds). Beside it: time-domain sweeps over the study's frequencies up and down, each point started from \
-         the previous point's final state, so that they stay on a solution while it exists and jump where it ends.</p>",
+        "<p>For each clearance of the dynamic-stiffness study the periodic response under the same F<sub>0</sub> = \
+         {} kN and zero mean is found in the frequency domain (<code>frf</code>, docs/hb.md) from {} Hz to {} Hz. \
+         Where the load cycle stays in contact it is a harmonic-balance branch (pseudo-arclength continuation, {h}, \
+         at most {} points and {} in ln f per step). Across a clearance, as in this study, the nut strikes the \
+         flanks twice a cycle and the impacts ring far beyond any practical harmonic count, so the periodic orbits \
+         are found by shooting on the time-domain model (Newton on the one-period map, each orbit started from a \
+         converged time run), here at the study's own frequencies: a continuation through the many grazing and \
+         stick-slip points of these branches costs minutes per clearance and is left to <code>rollerscrew frf</code>. \
+         Every solution carries its Floquet stability. Where no orbit of one period exists (the irregular responses \
+         above the nut resonance, where the time runs reach their cycle limit), none is drawn and the frequencies are \
+         listed below; nothing is extended or joined beyond what was found. Coexisting ranges are the frequencies a \
+         branch passes more than once (between folds). Beside them: time-domain sweeps over the study's frequencies \
+         up and down, each point started from the previous point's final state, so that they stay on a solution \
+         while it exists and jump where it ends.</p>",
+        short(f.amplitude * 1e-3, 4),
         short(f.f_lo, 4),
         short(f.f_hi, 4),
-        short(f.amplitude * 1e-3, 4),
         f.max_points,
         short(f.max_dlog_f, 3),
     );

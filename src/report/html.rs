@@ -514,9 +514,11 @@ pub fn index(s: &Study, params: &[ParamRow], runtime_s: f64) -> String {
              equilibrium to a periodic steady state (first harmonic changing less than 0.1 % per cycle, within 14 ringing decays of \
              the held screw plus 12 cycles: at most {} cycles, at the top frequency). Upper panel: k from the total deformation x; lower: k_elastic, which leaves the gap traverse \
              out. Filled circles: these runs from the equilibrium; triangles up and down: the hysteresis sweeps (each \
-             point from the previous one's final state); lines in the clearance's colour: the harmonic-balance branch \
-             (solid where stable, dashed where unstable; crosses: folds; a square: where the branch stopped short of \
-             the range, the reason in the table below). The dotted curves are the linearised model 1/|G(j 2 pi f)|: a linearisation needs contact, which a \
+             point from the previous one's final state); lines in the clearance's colour: the periodic solutions of `frf` \
+             (harmonic balance where the screw stays in contact; across a clearance the orbits found by shooting at these \
+             frequencies, each from a converged time run, docs/hb.md), solid where stable and dashed where unstable by their \
+             Floquet multipliers; crosses: folds; a square: where the solutions stop short of the range, the reason in the \
+             table below). The dotted curves are the linearised model 1/|G(j 2 pi f)|: a linearisation needs contact, which a \
              zero mean through the clearance does not give, so it is taken about the equilibrium under a mean load \
              of {}. Under a mean load every thread is in contact and the gap drops out, so the linear curve is the \
              same for every clearance. {} point(s) of these runs hit the cycle limit (red rings, which mark the \

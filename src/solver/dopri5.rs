@@ -170,8 +170,8 @@ pub fn integrate_resumable<S: OdeSystem + ?Sized>(
         let t_new = t + h;
         w.step(sys, t, h, y);
         stats.rhs_evals += 6;
-        for i in 0..n {
-            err[i] = h
+        for (i, e) in err.iter_mut().enumerate() {
+            *e = h
                 * (E1 * w.k1[i]
                     + E3 * w.k3[i]
                     + E4 * w.k4[i]
@@ -284,6 +284,62 @@ mod tests {
         integrate(&Osc, 0.0, &mut y, t_end, &opts, |_| Control::Continue).unwrap();
         assert!((y[0] - t_end.cos()).abs() < 1e-8);
         assert!((y[1] + t_end.sin()).abs() < 1e-8);
+    }
+
+    /// On a uniform mesh the end error against the exact solution falls as h^5 (fitted slope
+    /// within 0.3 of 5, h = 1/8 .. 1/64), on every smooth test problem.
+    #[test]
+    fn mesh_integration_is_fifth_order() {
+        for (name, sys, exact, t_end) in smooth_problems() {
+            let mut pts = Vec::new();
+            for h in [1.0 / 8.0, 1.0 / 16.0, 1.0 / 32.0, 1.0 / 64.0] {
+                let n = (t_end / h).round() as usize;
+                let mesh: Vec<f64> = (0..=n).map(|k| k as f64 * t_end / n as f64).collect();
+                let mut y = exact(0.0);
+                integrate_mesh(&*sys, &mut y, &mesh).unwrap();
+                let e = y
+                    .iter()
+                    .zip(exact(t_end))
+                    .map(|(a, b)| (a - b).abs())
+                    .fold(0.0, f64::max);
+                pts.push((h.ln(), e.ln()));
+            }
+            let m = pts.len() as f64;
+            let (mx, my) = pts
+                .iter()
+                .fold((0.0, 0.0), |a, p| (a.0 + p.0 / m, a.1 + p.1 / m));
+            let num: f64 = pts.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
+            let den: f64 = pts.iter().map(|p| (p.0 - mx).powi(2)).sum();
+            let slope = num / den;
+            assert!((slope - 5.0).abs() < 0.3, "{name}: order {slope}");
+        }
+    }
+
+    /// On the mesh of an adaptive run's accepted steps the mesh integration repeats that run:
+    /// the same stages, so the same end state to rounding.
+    #[test]
+    fn mesh_integration_repeats_the_adaptive_run() {
+        let opts = Options {
+            rtol: 1e-8,
+            atol: vec![1e-10; 2],
+            h_init: None,
+            h_min: 1e-14,
+            h_max: 1.0,
+            max_steps: 100_000,
+        };
+        let mut y = [1.0, 0.0];
+        let mut mesh = vec![0.0];
+        integrate(&Osc, 0.0, &mut y, 7.0, &opts, |sv| {
+            mesh.push(sv.t1);
+            Control::Continue
+        })
+        .unwrap();
+        let mut z = [1.0, 0.0];
+        integrate_mesh(&Osc, &mut z, &mesh).unwrap();
+        assert!(mesh.len() > 20);
+        for (a, b) in y.iter().zip(&z) {
+            assert!((a - b).abs() <= 1e-14, "{a} against {b}");
+        }
     }
 
     /// Fixed steps h (every step accepted: huge rtol, h_init = h_max = h): the largest error

@@ -111,8 +111,8 @@ pub fn stiffness(study: &Study) -> Result<Figure> {
             ("time runs from the equilibrium", Style::Points),
             ("sweep up (from the previous point)", Style::Triangles),
             ("sweep down", Style::DownTriangles),
-            ("harmonic balance, stable", Style::Line),
-            ("harmonic balance, unstable", Style::Dashed),
+            ("periodic solution (frf), stable", Style::Line),
+            ("periodic solution (frf), unstable", Style::Dashed),
         ] {
             if (style == Style::Triangles || style == Style::DownTriangles) && !frf.sweeps_run
                 || (style == Style::Line || style == Style::Dashed) && !frf.branches_run
