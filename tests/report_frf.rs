@@ -189,8 +189,13 @@ fn summary_csv_and_page_report_each_branch_as_it_came_back() {
     assert!(page.contains("(injected)"));
 }
 
+/// Across the default clearance the review solves the periodic orbits at the study's
+/// frequencies by shooting (docs/hb.md): on 10 and 11 Hz both are found and the solutions are
+/// complete; with 5000 Hz, where the response above the nut resonance has no orbit of one
+/// period (the time runs reach their cycle limit there), the solutions stop short and the
+/// reason names the frequency.
 #[test]
-fn the_review_study_reports_a_reached_and_a_bounded_branch() {
+fn the_review_study_reports_found_and_missing_orbits() {
     let p = Params::resolve(Inputs::default()).expect("default");
     let base = Settings {
         clearances: vec![2e-5],
@@ -198,15 +203,19 @@ fn the_review_study_reports_a_reached_and_a_bounded_branch() {
     };
     let pb = indicatif::ProgressBar::hidden();
     let none = StiffnessStudy::not_available(&base, &p, "not run by this test".into());
-    // A short range: the branch reaches its end.
     let short = review::frf::study(&p, &base, &[10.0, 11.0], &none, &pb);
     assert_eq!(short.clearances.len(), 1);
     let c = &short.clearances[0];
-    let b = c.branch.as_ref().expect("a branch");
-    assert!(b.converged, "10 - 11 Hz reached: {:?}", b.reason);
-    assert!(b.reason.is_none());
-    let last = b.points.last().expect("points").f;
-    assert!((last - 11.0).abs() < 1e-6, "ends at 11 Hz: {last}");
+    let b = c.branch.as_ref().expect("solutions");
+    assert!(b.converged, "10 and 11 Hz found: {:?}", b.reason);
+    assert!(b.reason.as_deref().is_some_and(|r| r.contains("shooting")));
+    let f: Vec<f64> = b.points.iter().map(|q| q.f).collect();
+    assert_eq!(f.len(), 2);
+    assert!(
+        (f[0] - 10.0).abs() < 1e-9 && (f[1] - 11.0).abs() < 1e-9,
+        "{f:?}"
+    );
+    assert!(b.points.iter().all(|q| q.k > 0.0 && q.stable));
     let up: Vec<f64> =
         c.up.as_ref()
             .expect("up sweep")
@@ -222,22 +231,21 @@ fn the_review_study_reports_a_reached_and_a_bounded_branch() {
         .collect();
     assert_eq!(up, [10.0, 11.0]);
     assert_eq!(down, [11.0, 10.0]);
-    // The full range with three points at most: stopped there, with the reason.
-    let bounded = Settings {
-        frf_max_points: 3,
+    let no_sweeps = Settings {
         hysteresis_sweeps: false,
         ..base.clone()
     };
-    let long = review::frf::study(&p, &bounded, &[10.0, 5000.0], &none, &pb);
-    let b = long.clearances[0].branch.as_ref().expect("a branch");
+    let long = review::frf::study(&p, &no_sweeps, &[10.0, 5000.0], &none, &pb);
+    let b = long.clearances[0].branch.as_ref().expect("solutions");
     assert!(!b.converged);
-    assert_eq!(b.points.len(), 3);
+    assert_eq!(b.points.len(), 1);
     assert!(
-        b.reason.as_deref().is_some_and(|r| r.contains("3 points")),
+        b.reason
+            .as_deref()
+            .is_some_and(|r| r.contains("at 5000 Hz")),
         "{:?}",
         b.reason
     );
-    assert!(b.points.last().unwrap().f < 5000.0);
     assert!(long.clearances[0].up.is_err() && !long.sweeps_run);
     let v = rollerscrew::report::frf::summary(&long);
     assert_eq!(v["clearances"][0]["converged"].as_bool(), Some(false));
