@@ -29,6 +29,10 @@ use crate::solver::{dopri5, Control, OdeSystem, Options, SolverError};
 use nalgebra::{DMatrix, DVector};
 use std::f64::consts::TAU;
 
+/// Below this frequency component of the unit tangent the branch counts as near a fold, and
+/// the step floor (`TraceSettings::min_dlog_f`) stops growing.
+pub const FOLD_TANGENT: f64 = 0.1;
+
 /// Singular values of the scaled I - M below this share of the largest count as zero in the
 /// fixed-frequency Newton step (a zero mode leaves its state where the start put it).
 pub const NEUTRAL_CUTOFF: f64 = 1e-9;
@@ -261,7 +265,7 @@ fn newton_on_mesh<S: Periodic + ?Sized>(
     set: &ShootSettings,
 ) -> Result<Orbit, String> {
     let n = sys.dim();
-    let mut best = f64::INFINITY;
+    let mut best: Option<(f64, Vec<f64>, PeriodMap)> = None;
     for it in 0..=set.max_iterations {
         let map = period_map(sys, &y, omega, &mesh).map_err(|e| e.to_string())?;
         let r: Vec<f64> = map.end.iter().zip(&y).map(|(e, s)| e - s).collect();
@@ -276,12 +280,29 @@ fn newton_on_mesh<S: Periodic + ?Sized>(
                 residual: res,
             });
         }
+        if best.as_ref().is_none_or(|b| res < b.0) {
+            best = Some((res, y.clone(), map.clone()));
+        }
         if it == set.max_iterations || !res.is_finite() {
+            // Where the map is not smooth at the orbit (a contact grazing there) Newton
+            // converges slowly: an iterate within STALL_FACTOR tolerances is accepted, as the
+            // harmonic balance's stalled Newton (A36).
+            let (b, yb, mb) = best.expect("one iterate");
+            if b <= super::continuation::STALL_FACTOR * set.tol {
+                return Ok(Orbit {
+                    y0: yb,
+                    omega,
+                    map: mb,
+                    mesh,
+                    iterations: it,
+                    residual: b,
+                });
+            }
             return Err(format!(
-                "no periodic orbit after {it} Newton iterations (cycle residual {res:.3e} of the scales, best {best:.3e})"
+                "no periodic orbit after {it} Newton iterations (cycle residual {res:.3e} of the scales, best {b:.3e}, worst state {})",
+                crate::model::state::name(worst_state(&r, scale))
             ));
         }
-        best = best.min(res);
         // (I - M) d = Phi(y) - y.
         let a: Vec<f64> = (0..n * n)
             .map(|rc| f64::from(u8::from(rc / n == rc % n)) - map.monodromy[rc])
@@ -341,6 +362,8 @@ pub struct TraceSettings {
     pub max_newton: usize,
     /// Halvings of the step before the branch restarts.
     pub max_halvings: usize,
+    /// The step after a converged orbit is at least the arclength of this step in ln w.
+    pub min_dlog_f: f64,
     /// Step in ln w of a restart past a point where the corrector fails at the smallest step.
     pub restart_dlog_f: f64,
     /// Periods settled from the last orbit before a restart shoots.
@@ -363,6 +386,7 @@ impl Default for TraceSettings {
             max_chord: 16,
             max_newton: 4,
             max_halvings: 3,
+            min_dlog_f: 0.002,
             restart_dlog_f: 0.01,
             restart_periods: 4,
             max_gap_dlog_f: 0.4,
@@ -500,7 +524,7 @@ fn correct<S: Periodic + ?Sized>(
             if fresh || refreshes >= set.max_newton {
                 return Err(format!(
                     "corrector not converged (cycle residual {res:.3e} of the scales, worst state {})",
-                    worst_state(&r, scale)
+                    crate::model::state::name(worst_state(&r, scale))
                 ));
             }
             work.0 += 1;
@@ -723,6 +747,13 @@ pub fn trace<S: Periodic + ?Sized>(
             1 => h_used,
             _ => h_used * 0.6,
         };
+        // The branch across a play is piecewise smooth with many small pieces (each contact
+        // that starts or stops grazing adds a kink): the step does not shrink below the
+        // arclength of `min_dlog_f` in ln w (away from a fold, where the tangent turns into
+        // the states), so that the branch steps over them, restarting where the corrector
+        // cannot, instead of resolving every kink.
+        let floor = set.min_dlog_f / t[n].abs().max(FOLD_TANGENT);
+        step = step.max(floor.min(set.max_step));
         orbits.push(orbit);
     }
     let reason = format!(
