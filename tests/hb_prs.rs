@@ -314,7 +314,7 @@ fn preloaded_branch_is_stable_without_isolated_marks() {
     assert_eq!(r.at.len(), 1);
     let (sys, grid, y) = prs::solve_point(&m, &setup, f_res, 4).expect("solution");
     let w = std::f64::consts::TAU * f_res;
-    let product = prs::stability_of(&sys, &grid, &y, w).expect("product");
+    let product = prs::stability_of(&sys, &grid, &y, w);
     let y0 = grid.synthesise(&y, sys.dim())[..sys.dim()].to_vec();
     let mut opts = rollerscrew::experiments::default_options(&m);
     opts.h_max = opts.h_max.min(1.0 / f_res / 8.0);

@@ -48,16 +48,9 @@ pub const RESIDUAL_SAMPLES: usize = 1024;
 /// Jacobian sets Newton's rate and the product, not the solution.
 pub const JACOBIAN_SAMPLES_MIN: usize = 64;
 
-/// Samples per period of the residual by default across a clearance (floating nut and
-/// rollers, A35, A36): not measured below this, where the branch stalls (docs/hb.md).
-pub const RESIDUAL_SAMPLES_FLOATING: usize = 4096;
-
 /// Newton tolerance on the scaled unknowns by default where the nut and the rollers are held
 /// (A36; measured with [`RESIDUAL_SAMPLES`], see there).
 pub const TOL: f64 = 1e-6;
-
-/// Newton tolerance by default across a clearance (A36).
-pub const TOL_FLOATING: f64 = 1e-7;
 
 /// Samples per period of the output quantities (k_elastic, k_pp).
 pub const OUTPUT_SAMPLES: usize = 512;
@@ -74,12 +67,9 @@ pub struct HeldScrew<'a> {
     /// Static equilibrium under F_m (the pinned means, A35).
     pub equilibrium: Vec<f64>,
     /// Whether the load cycle crosses a clearance, so that the nut and the rollers float in
-    /// their play ([`crate::experiments::stiffness::crosses_gap`]): it chooses the sample
-    /// counts, the tolerance and the stability method measured for that case.
+    /// their play ([`crate::experiments::stiffness::crosses_gap`]): then `frf` finds the
+    /// periodic orbits by shooting ([`super::vibro`], A38), not by harmonic balance.
     pub crosses_gap: bool,
-    /// Whether the nut's and the rollers' mean places in their play are pinned (A35): across a
-    /// clearance with `FrfSetup::pin_play`.
-    pub floating: bool,
 }
 
 impl HeldScrew<'_> {
@@ -131,15 +121,9 @@ impl Periodic for HeldScrew<'_> {
             state: st,
             value: eq[st],
         };
-        let mut pins: Vec<Pin> = (0..self.model.rollers)
+        (0..self.model.rollers)
             .map(|k| pin(state::beta(k), state::beta(k)))
-            .collect();
-        if self.floating {
-            // Across a gap: the nut's and each roller's mean place in its play (A35).
-            pins.push(pin(state::P_N, state::U_N));
-            pins.extend((0..self.model.rollers).map(|k| pin(state::p_r(k), state::u_r(k))));
-        }
-        pins
+            .collect()
     }
 }
 
@@ -161,18 +145,15 @@ pub struct FrfSetup {
     /// Whether the Floquet multipliers of every point are computed.
     pub stability: bool,
     /// Samples per period N of the Jacobian; `None` for the default
-    /// ([`JACOBIAN_SAMPLES_MIN`], or [`aft::default_samples`] across a clearance).
+    /// ([`JACOBIAN_SAMPLES_MIN`]).
     pub samples: Option<usize>,
-    /// Samples per period of the residual (at least N, A36); `None` for [`RESIDUAL_SAMPLES`],
-    /// or [`RESIDUAL_SAMPLES_FLOATING`] across a clearance.
+    /// Samples per period of the residual (at least N, A36); `None` for [`RESIDUAL_SAMPLES`].
     pub residual_samples: Option<usize>,
-    /// Whether, across a gap, the nut's and the rollers' mean places are pinned (A35).
-    pub pin_play: bool,
     /// Largest step in ln f along the branch ([`Settings::max_dlog_f`]): 0.02 resolves a
     /// resonance of 3.5 % damping (half-power band 7 %) with about four points.
     pub max_dlog_f: f64,
     /// Newton tolerance on the scaled unknowns (continuation [`Settings::tol`]); `None` for
-    /// [`TOL`], or [`TOL_FLOATING`] across a clearance. The contact damping switches on within
+    /// [`TOL`]. The contact damping switches on within
     /// 1 nm of penetration, far inside one sample interval, so the AFT residual carries a floor
     /// that a much tighter tolerance cannot pass (A36).
     pub tol: Option<f64>,
@@ -183,38 +164,26 @@ pub struct FrfSetup {
 }
 
 impl FrfSetup {
-    /// The Jacobian's samples N for the system `sys` with `harmonics` H: the given ones, else
-    /// where the nut and the rollers are held the power of two at least 4 (2H + 1) and at least
-    /// [`JACOBIAN_SAMPLES_MIN`], across a clearance [`aft::default_samples`]; above 4H always.
-    fn jacobian_samples_for(&self, sys: &HeldScrew, harmonics: usize) -> usize {
+    /// The Jacobian's samples N with `harmonics` H: the given ones, else the power of two at
+    /// least 4 (2H + 1) and at least [`JACOBIAN_SAMPLES_MIN`]; above 4H always.
+    fn jacobian_samples_for(&self, harmonics: usize) -> usize {
         self.samples
             .unwrap_or_else(|| {
-                if sys.crosses_gap {
-                    aft::default_samples(harmonics)
-                } else {
-                    (4 * (2 * harmonics + 1))
-                        .max(JACOBIAN_SAMPLES_MIN)
-                        .next_power_of_two()
-                }
+                (4 * (2 * harmonics + 1))
+                    .max(JACOBIAN_SAMPLES_MIN)
+                    .next_power_of_two()
             })
             .max(4 * harmonics + 1)
     }
 
-    /// The residual's samples for the system `sys` (at least `ns`).
-    fn residual_samples_for(&self, sys: &HeldScrew, ns: usize) -> usize {
-        self.residual_samples
-            .unwrap_or(if sys.crosses_gap {
-                RESIDUAL_SAMPLES_FLOATING
-            } else {
-                RESIDUAL_SAMPLES
-            })
-            .max(ns)
+    /// The residual's samples (at least `ns`).
+    fn residual_samples_for(&self, ns: usize) -> usize {
+        self.residual_samples.unwrap_or(RESIDUAL_SAMPLES).max(ns)
     }
 
-    /// The Newton tolerance for the system `sys`.
-    fn tol_for(&self, sys: &HeldScrew) -> f64 {
-        self.tol
-            .unwrap_or(if sys.crosses_gap { TOL_FLOATING } else { TOL })
+    /// The Newton tolerance.
+    fn tol_for(&self) -> f64 {
+        self.tol.unwrap_or(TOL)
     }
 }
 
@@ -231,7 +200,6 @@ impl Default for FrfSetup {
             samples: None,
             residual_samples: None,
             max_dlog_f: 0.02,
-            pin_play: true,
             tol: None,
             max_points: None,
         }
@@ -339,16 +307,9 @@ fn point(
     let mut p = outputs(sys, y, grid.harmonics, out);
     p.f = omega / TAU;
     if stability {
-        match stability_of(sys, grid, y, omega) {
-            Ok(s) => {
-                p.stable = s.stable;
-                p.max_multiplier = s.max_multiplier;
-            }
-            Err(_) => {
-                p.stable = false;
-                p.max_multiplier = f64::NAN;
-            }
-        }
+        let s = stability_of(sys, grid, y, omega);
+        p.stable = s.stable;
+        p.max_multiplier = s.max_multiplier;
     }
     p
 }
@@ -357,33 +318,21 @@ fn point(
 /// sample Jacobians.
 pub const PRODUCT_INTERVALS: usize = 32;
 
-/// The Floquet stability of the solution `y` at `omega` (rad/s), A37: where the nut and the
-/// rollers are held by contact (the load cycle crosses no clearance), the exponential-midpoint product over 32
-/// intervals, each with the mean of its N / 32 sample Jacobians of the solution
-/// ([`floquet::product_averaged`], [`PRODUCT_INTERVALS`]), which agrees with the integrated
-/// variational equation within 0.016 in the largest multiplier along the preloaded branch of
-/// `benches/hb.rs` at a small fraction of its cost (docs/hb.md); across a clearance, where the
-/// product misses the impacts' damping switch, the integrated variational equation
-/// ([`floquet::integrated`]).
-pub fn stability_of(
-    sys: &HeldScrew,
-    grid: &Grid,
-    y: &[f64],
-    omega: f64,
-) -> std::result::Result<floquet::Stability, crate::solver::SolverError> {
-    if !sys.crosses_gap {
-        let samples = grid.sample_jacobians(sys, y);
-        let group = if grid.samples.is_multiple_of(PRODUCT_INTERVALS) {
-            grid.samples / PRODUCT_INTERVALS
-        } else {
-            1
-        };
-        return Ok(floquet::product_averaged(sys, &samples, omega, group));
-    }
-    let y0 = &grid.synthesise(y, sys.dim())[..sys.dim()];
-    let mut opts = crate::experiments::default_options(sys.model);
-    opts.h_max = opts.h_max.min(TAU / omega / 8.0);
-    floquet::integrated(sys, y0, omega, &opts)
+/// The Floquet stability of the harmonic-balance solution `y` at `omega` (rad/s), A37: the
+/// exponential-midpoint product over 32 intervals, each with the mean of its N / 32 sample
+/// Jacobians of the solution ([`floquet::product_averaged`], [`PRODUCT_INTERVALS`]), which
+/// agrees with the integrated variational equation within 0.016 in the largest multiplier
+/// along the preloaded branch of `benches/hb.rs` at a small fraction of its cost (docs/hb.md).
+/// Harmonic balance runs only where the nut and the rollers are held by contact; across a
+/// clearance, where the product misses the impacts' damping switch, `frf` shoots (A38).
+pub fn stability_of(sys: &HeldScrew, grid: &Grid, y: &[f64], omega: f64) -> floquet::Stability {
+    let samples = grid.sample_jacobians(sys, y);
+    let group = if grid.samples.is_multiple_of(PRODUCT_INTERVALS) {
+        grid.samples / PRODUCT_INTERVALS
+    } else {
+        1
+    };
+    floquet::product_averaged(sys, &samples, omega, group)
 }
 
 /// The start coefficients at `f_hz`: the linear periodic response where it holds, else the
@@ -524,8 +473,7 @@ fn check(setup: &FrfSetup) -> Result<()> {
 
 impl<'a> HeldScrew<'a> {
     /// The held screw of `model` under the forcing of `setup`, about its static equilibrium at
-    /// the mean load; the nut's and rollers' places in their play float (are pinned in the mean)
-    /// when `setup.pin_play` and the load cycle crosses a clearance.
+    /// the mean load.
     pub fn new(model: &'a Model, setup: &FrfSetup) -> Result<HeldScrew<'a>> {
         let eq = statics::solve(model, setup.mean_n, 0.0)?;
         let st = StiffnessSetup {
@@ -533,14 +481,12 @@ impl<'a> HeldScrew<'a> {
             mean_n: setup.mean_n,
             ..StiffnessSetup::default()
         };
-        let crosses = crosses_gap(model, &st);
         Ok(HeldScrew {
             model,
             mean_n: setup.mean_n,
             amplitude_n: setup.amplitude_n,
             equilibrium: eq.y,
-            crosses_gap: crosses,
-            floating: setup.pin_play && crosses,
+            crosses_gap: crosses_gap(model, &st),
         })
     }
 }
@@ -554,7 +500,7 @@ pub fn branch(model: &Model, setup: &FrfSetup) -> Result<Frf> {
         return super::vibro::branch(&sys, setup);
     }
     let set = Settings {
-        tol: setup.tol_for(&sys),
+        tol: setup.tol_for(),
         max_dlog_f: setup.max_dlog_f,
         // Newton converges linearly here (the Jacobian's 128 samples against the residual's
         // 1024 or 4096, A36), and the corrector keeps its Jacobian while it contracts (chord
@@ -568,8 +514,8 @@ pub fn branch(model: &Model, setup: &FrfSetup) -> Result<Frf> {
     let mut h = setup.harmonics.unwrap_or(H_START);
     let (w_lo, w_hi) = (TAU * setup.f_lo, TAU * setup.f_hi);
     loop {
-        let ns = setup.jacobian_samples_for(&sys, h);
-        let grid = Grid::oversampled(h, ns, setup.residual_samples_for(&sys, ns));
+        let ns = setup.jacobian_samples_for(h);
+        let grid = Grid::oversampled(h, ns, setup.residual_samples_for(ns));
         let out = Grid::new(h, OUTPUT_SAMPLES.max(4 * h + 1));
         let guess = start_guess(&sys, &grid, setup.f_lo).map_err(|e| {
             Error::bad(
@@ -627,8 +573,10 @@ pub fn branch(model: &Model, setup: &FrfSetup) -> Result<Frf> {
     }
 }
 
-/// One periodic solution at `f_hz` (Hz) with `harmonics` H, by Newton from the start rule of
-/// the branch (for checks against time runs): the system, its grid and the coefficients.
+/// One harmonic-balance solution at `f_hz` (Hz) with `harmonics` H, by Newton from the start
+/// rule of the branch (for checks against time runs): the system, its grid and the
+/// coefficients. Across a clearance there is none to give (`frf` shoots there, A38:
+/// [`super::vibro::orbit_at`]), which is bad input.
 pub fn solve_point<'a>(
     model: &'a Model,
     setup: &FrfSetup,
@@ -636,10 +584,16 @@ pub fn solve_point<'a>(
     harmonics: usize,
 ) -> Result<(HeldScrew<'a>, Grid, Vec<f64>)> {
     let sys = HeldScrew::new(model, setup)?;
-    let ns = setup.jacobian_samples_for(&sys, harmonics);
-    let grid = Grid::oversampled(harmonics, ns, setup.residual_samples_for(&sys, ns));
+    if sys.crosses_gap {
+        return Err(Error::bad(
+            "--freqs",
+            "the load cycle crosses a clearance: no harmonic balance there (shooting, docs/hb.md)",
+        ));
+    }
+    let ns = setup.jacobian_samples_for(harmonics);
+    let grid = Grid::oversampled(harmonics, ns, setup.residual_samples_for(ns));
     let set = Settings {
-        tol: setup.tol_for(&sys),
+        tol: setup.tol_for(),
         ..Settings::default()
     };
     let guess = start_guess(&sys, &grid, f_hz)?;
@@ -702,11 +656,11 @@ mod tests {
     use super::*;
     use crate::params::Inputs;
 
-    /// Across a clearance the sample counts, the tolerance and the stability method measured
-    /// for that case apply whether or not the play's means are pinned (`pin_play`): pinning is a
-    /// choice of unknowns, the numerics follow the physics of the load cycle.
+    /// The load cycle decides the method: 16 kN zero mean across 0.02 mm crosses the play, and
+    /// harmonic balance refuses it (`frf` shoots there, A38); a 2 kN preload under 8 +- 1 kN
+    /// stays in contact and gets a harmonic-balance solution.
     #[test]
-    fn clearance_numerics_do_not_depend_on_pinning() {
+    fn harmonic_balance_only_where_the_screw_stays_in_contact() {
         let model = |clearance: f64, preload: f64| {
             let inp = Inputs {
                 clearance,
@@ -715,33 +669,20 @@ mod tests {
             };
             Model::new(&Params::resolve(inp).unwrap(), 0)
         };
-        let numerics = |sys: &HeldScrew, setup: &FrfSetup| {
-            (
-                setup.residual_samples_for(sys, 0),
-                setup.tol_for(sys),
-                setup.jacobian_samples_for(sys, 4),
-            )
-        };
-        let pinned = FrfSetup::default();
-        let unpinned = FrfSetup {
-            pin_play: false,
-            ..FrfSetup::default()
-        };
         let clear = model(2e-5, 0.0);
-        let a = HeldScrew::new(&clear, &pinned).unwrap();
-        let b = HeldScrew::new(&clear, &unpinned).unwrap();
-        assert!(a.crosses_gap && b.crosses_gap);
-        assert!(a.floating && !b.floating);
-        assert_eq!(numerics(&a, &pinned), numerics(&b, &unpinned));
-        // ... and they are the clearance's, not the held screw's.
+        let across = FrfSetup::default();
+        assert!(HeldScrew::new(&clear, &across).unwrap().crosses_gap);
+        match solve_point(&clear, &across, 100.0, 4) {
+            Err(Error::BadInput { field, .. }) => assert_eq!(field, "--freqs"),
+            other => panic!("expected bad input, got {:?}", other.map(|_| ())),
+        }
         let held_model = model(0.0, 2000.0);
         let held = FrfSetup {
             amplitude_n: 1000.0,
             mean_n: 8000.0,
             ..FrfSetup::default()
         };
-        let h = HeldScrew::new(&held_model, &held).unwrap();
-        assert!(!h.crosses_gap);
-        assert_ne!(numerics(&a, &pinned), numerics(&h, &held));
+        assert!(!HeldScrew::new(&held_model, &held).unwrap().crosses_gap);
+        assert!(solve_point(&held_model, &held, 100.0, 4).is_ok());
     }
 }

@@ -198,26 +198,22 @@ fn scales_of<S: Periodic + ?Sized>(sys: &S, r: &Reference) -> Vec<f64> {
         .collect()
 }
 
-/// Least-squares solution x of the scaled system: rows and columns of `a` (m x k, row-major)
-/// scaled by `row_scale` and `col_scale`, singular values below [`NEUTRAL_CUTOFF`] of the
-/// largest dropped.
-fn least_squares(
-    a: &[f64],
-    m: usize,
-    k: usize,
-    b: &[f64],
-    col_scale: &[f64],
-    row_scale: &[f64],
-) -> Option<Vec<f64>> {
-    let am = DMatrix::from_fn(m, k, |r, c| a[r * k + c] * col_scale[c] / row_scale[r]);
-    let bv = DVector::from_iterator(m, b.iter().zip(row_scale).map(|(x, s)| x / s));
-    let svd = am.svd(true, true);
+/// The Newton step d of (I - M) d = r, M the monodromy (row-major n x n), solved in the
+/// scaled states (rows and columns by `scale`) by a singular value decomposition whose
+/// singular values below [`NEUTRAL_CUTOFF`] of the largest count as zero.
+fn newton_step(monodromy: &[f64], r: &[f64], scale: &[f64]) -> Option<Vec<f64>> {
+    let n = scale.len();
+    let a = DMatrix::from_fn(n, n, |i, j| {
+        (f64::from(u8::from(i == j)) - monodromy[i * n + j]) * scale[j] / scale[i]
+    });
+    let b = DVector::from_iterator(n, r.iter().zip(scale).map(|(x, s)| x / s));
+    let svd = a.svd(true, true);
     let smax = svd.singular_values.iter().copied().fold(0.0, f64::max);
     if !(smax > 0.0 && smax.is_finite()) {
         return None;
     }
-    let x = svd.solve(&bv, NEUTRAL_CUTOFF * smax).ok()?;
-    Some((0..k).map(|c| x[c] * col_scale[c]).collect())
+    let x = svd.solve(&b, NEUTRAL_CUTOFF * smax).ok()?;
+    Some((0..n).map(|j| x[j] * scale[j]).collect())
 }
 
 /// A periodic orbit found by shooting.
@@ -229,8 +225,6 @@ pub struct Orbit {
     pub omega: f64,
     /// The map at `y0` on `mesh` (its monodromy gives the Floquet multipliers).
     pub map: PeriodMap,
-    /// The phase mesh the orbit was corrected on.
-    pub mesh: Vec<f64>,
     /// Iterations of the corrector (Newton or chord).
     pub iterations: usize,
     /// Cycle residual |Phi(y0) - y0| relative to the scales at the returned `y0`.
@@ -260,14 +254,13 @@ fn newton_on_mesh<S: Periodic + ?Sized>(
     sys: &S,
     omega: f64,
     mut y: Vec<f64>,
-    mesh: Vec<f64>,
+    mesh: &[f64],
     scale: &[f64],
     set: &ShootSettings,
 ) -> Result<Orbit, String> {
-    let n = sys.dim();
     let mut best: Option<(f64, Vec<f64>, PeriodMap)> = None;
     for it in 0..=set.max_iterations {
-        let map = period_map(sys, &y, omega, &mesh).map_err(|e| e.to_string())?;
+        let map = period_map(sys, &y, omega, mesh).map_err(|e| e.to_string())?;
         let r: Vec<f64> = map.end.iter().zip(&y).map(|(e, s)| e - s).collect();
         let res = residual_norm(&r, scale);
         if res <= set.tol {
@@ -275,7 +268,6 @@ fn newton_on_mesh<S: Periodic + ?Sized>(
                 y0: y,
                 omega,
                 map,
-                mesh,
                 iterations: it,
                 residual: res,
             });
@@ -293,7 +285,6 @@ fn newton_on_mesh<S: Periodic + ?Sized>(
                     y0: yb,
                     omega,
                     map: mb,
-                    mesh,
                     iterations: it,
                     residual: b,
                 });
@@ -304,10 +295,7 @@ fn newton_on_mesh<S: Periodic + ?Sized>(
             ));
         }
         // (I - M) d = Phi(y) - y.
-        let a: Vec<f64> = (0..n * n)
-            .map(|rc| f64::from(u8::from(rc / n == rc % n)) - map.monodromy[rc])
-            .collect();
-        let d = least_squares(&a, n, n, &r, scale, scale).ok_or("the monodromy is not finite")?;
+        let d = newton_step(&map.monodromy, &r, scale).ok_or("the monodromy is not finite")?;
         y.iter_mut().zip(&d).for_each(|(yi, di)| *yi += di);
     }
     unreachable!("the loop returns")
@@ -326,13 +314,13 @@ pub fn solve<S: Periodic + ?Sized>(
 ) -> Result<Orbit, String> {
     let rf = reference(sys, start, omega, opts).map_err(|e| e.to_string())?;
     let scale = scales_of(sys, &rf);
-    let o = newton_on_mesh(sys, omega, start.to_vec(), rf.mesh, &scale, set)?;
+    let o = newton_on_mesh(sys, omega, start.to_vec(), &rf.mesh, &scale, set)?;
     if o.iterations <= 1 {
         return Ok(o);
     }
     let rf = reference(sys, &o.y0, omega, opts).map_err(|e| e.to_string())?;
     let scale = scales_of(sys, &rf);
-    let again = newton_on_mesh(sys, omega, o.y0, rf.mesh, &scale, set)?;
+    let again = newton_on_mesh(sys, omega, o.y0, &rf.mesh, &scale, set)?;
     Ok(Orbit {
         iterations: o.iterations + again.iterations,
         ..again
@@ -515,7 +503,6 @@ fn correct<S: Periodic + ?Sized>(
                 y0: y,
                 omega: w,
                 map,
-                mesh: mesh.to_vec(),
                 iterations: refreshes,
                 residual: res,
             });

@@ -189,6 +189,91 @@ pub fn orbit_at(sys: &HeldScrew, f_hz: f64) -> Result<(Orbit, FrfPoint)> {
     Ok((o, p[0]))
 }
 
+/// The outputs of the orbits (in parallel, in order), their unstable marks confirmed; an orbit
+/// whose extra period fails to integrate gives NaN outputs and counts as unstable.
+fn points_of(sys: &HeldScrew, orbits: &[Orbit], opts: &Options) -> Vec<FrfPoint> {
+    let mut points: Vec<FrfPoint> = orbits
+        .par_iter()
+        .map(|o| {
+            orbit_point(sys, o, opts).unwrap_or(FrfPoint {
+                f: o.omega / TAU,
+                k: f64::NAN,
+                k_elastic: f64::NAN,
+                k_pp: f64::NAN,
+                phase: f64::NAN,
+                stable: false,
+                max_multiplier: f64::NAN,
+                harmonics: 0,
+            })
+        })
+        .collect();
+    confirm_instability(sys, orbits, &mut points, opts);
+    points
+}
+
+/// The largest [`discretisation_change`] at the first and the last of `orbits` (`points` their
+/// outputs); infinite where it could not be measured, 0 without orbits.
+fn discretisation_check(
+    sys: &HeldScrew,
+    orbits: &[Orbit],
+    points: &[FrfPoint],
+    opts: &Options,
+) -> f64 {
+    let Some(last) = orbits.len().checked_sub(1) else {
+        return 0.0;
+    };
+    [0, last]
+        .par_iter()
+        .map(|&i| {
+            discretisation_change(sys, &orbits[i], points[i].k, opts).unwrap_or(f64::INFINITY)
+        })
+        .collect::<Vec<_>>()
+        .into_iter()
+        .fold(0.0, f64::max)
+}
+
+/// The orbits at the frequencies `freqs` (Hz) alone, each by the start rule (a converged time
+/// run from the static equilibrium, then Newton), in parallel, with their confirmed stability:
+/// no continuation, so no folds. Across a clearance a branch costs minutes (docs/hb.md), so the
+/// report's frequency-domain study takes these. `points` in frequency order; `converged` when
+/// every frequency has an orbit, else `reason` names those without one (no orbit of one period,
+/// as above the nut resonance where the time runs reach their cycle limit).
+pub fn at_frequencies(sys: &HeldScrew, freqs: &[f64]) -> Frf {
+    let opts = options(sys);
+    let found: Vec<Option<Orbit>> = freqs
+        .par_iter()
+        .map(|&f| shoot_after_time_run(sys, f, None, &opts).ok())
+        .collect();
+    let missing: Vec<String> = freqs
+        .iter()
+        .zip(&found)
+        .filter(|(_, o)| o.is_none())
+        .map(|(f, _)| format!("{f:.0}"))
+        .collect();
+    let mut orbits: Vec<Orbit> = found.into_iter().flatten().collect();
+    orbits.sort_by(|a, b| a.omega.total_cmp(&b.omega));
+    let points = points_of(sys, &orbits, &opts);
+    let h_change = discretisation_check(sys, &orbits, &points, &opts);
+    let note = "periodic orbits by shooting at the given frequencies (no continuation: `rollerscrew frf` traces the branch)";
+    Frf {
+        points,
+        at: Vec::new(),
+        folds: Vec::new(),
+        h_converged: h_change <= H_TOL,
+        h_change,
+        harmonics: 0,
+        converged: missing.is_empty(),
+        reason: Some(if missing.is_empty() {
+            note.to_string()
+        } else {
+            format!(
+                "{note}; no orbit of one period at {} Hz",
+                missing.join(", ")
+            )
+        }),
+    }
+}
+
 /// The `frf` branch of the held screw `sys` (whose load cycle crosses its play) for `setup`.
 pub fn branch(sys: &HeldScrew, setup: &FrfSetup) -> Result<Frf> {
     let opts = options(sys);
@@ -212,21 +297,7 @@ pub fn branch(sys: &HeldScrew, setup: &FrfSetup) -> Result<Frf> {
     let t0 = std::time::Instant::now();
     let br = shooting::trace(sys, start, TAU * setup.f_hi, &opts, &set, &restart);
     let t_trace = t0.elapsed();
-    let point = |o: &Orbit| -> FrfPoint {
-        orbit_point(sys, o, &opts).unwrap_or(FrfPoint {
-            f: o.omega / TAU,
-            k: f64::NAN,
-            k_elastic: f64::NAN,
-            k_pp: f64::NAN,
-            phase: f64::NAN,
-            stable: false,
-            max_multiplier: f64::NAN,
-            harmonics: 0,
-        })
-    };
-    // The orbits are independent: their outputs in parallel, in order.
-    let mut points: Vec<FrfPoint> = br.orbits.par_iter().map(point).collect();
-    confirm_instability(sys, &br.orbits, &mut points, &opts);
+    let points = points_of(sys, &br.orbits, &opts);
     let folds = br
         .folds
         .iter()
@@ -244,17 +315,8 @@ pub fn branch(sys: &HeldScrew, setup: &FrfSetup) -> Result<Frf> {
         .into_iter()
         .flatten()
         .collect();
-    let mut at: Vec<FrfPoint> = at_orbits.iter().map(point).collect();
-    confirm_instability(sys, &at_orbits, &mut at, &opts);
-    // The discretisation check at the first and the last orbit.
-    let changes: Vec<Option<f64>> = [0, br.orbits.len() - 1]
-        .par_iter()
-        .map(|&i| discretisation_change(sys, &br.orbits[i], points[i].k, &opts))
-        .collect();
-    let h_change = changes
-        .iter()
-        .map(|c| c.unwrap_or(f64::INFINITY))
-        .fold(0.0, f64::max);
+    let at = points_of(sys, &at_orbits, &opts);
+    let h_change = discretisation_check(sys, &br.orbits, &points, &opts);
     if std::env::var_os("ROLLERSCREW_TIMINGS").is_some() {
         eprintln!(
             "frf across a clearance: {} orbits, {} restarts, trace {:.1?} ({} maps with copies, {} single periods), total {:.1?}",

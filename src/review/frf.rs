@@ -173,14 +173,15 @@ pub fn study(
                 if s.frf_max_points == 0 {
                     return not_run("frf_max_points = 0");
                 }
-                let crosses = crate::hb::prs::HeldScrew::new(&model, &setup)
-                    .map(|h| h.crosses_gap)
-                    .unwrap_or(false);
-                let r = if crosses {
-                    orbits_at_study_frequencies(&q, &setup, freqs)
-                } else {
-                    crate::hb::prs::study(&q, &setup)
-                };
+                // Across a clearance a branch costs minutes (shooting, docs/hb.md): the orbits
+                // at the study's own frequencies instead.
+                let r = crate::hb::prs::HeldScrew::new(&model, &setup).and_then(|h| {
+                    if h.crosses_gap {
+                        Ok(crate::hb::vibro::at_frequencies(&h, freqs))
+                    } else {
+                        crate::hb::prs::study(&q, &setup)
+                    }
+                });
                 super::studies::tick(pb, "harmonic balance");
                 r.map_err(|e| e.to_string())
             };
@@ -214,42 +215,6 @@ pub fn study(
         })
         .collect();
     study
-}
-
-/// Across a clearance `frf` traces its branch by shooting, which costs minutes per clearance
-/// over the study's range (docs/hb.md); the report solves the periodic orbits at the study's
-/// own frequencies instead (`at`, each from a converged time run, with its Floquet stability)
-/// and lists them in frequency order as the branch it draws: no continuation, so no folds.
-fn orbits_at_study_frequencies(
-    q: &Params,
-    setup: &FrfSetup,
-    freqs: &[f64],
-) -> crate::error::Result<crate::hb::prs::Frf> {
-    let at_setup = FrfSetup {
-        at: freqs.to_vec(),
-        max_points: Some(1),
-        ..setup.clone()
-    };
-    let mut r = crate::hb::prs::study(q, &at_setup)?;
-    let mut points = std::mem::take(&mut r.at);
-    points.sort_by(|a, b| a.f.total_cmp(&b.f));
-    let missing: Vec<String> = freqs
-        .iter()
-        .filter(|&&f| !points.iter().any(|p| (p.f - f).abs() <= 1e-9 * f))
-        .map(|f| format!("{f:.0}"))
-        .collect();
-    r.converged = missing.is_empty();
-    r.reason = Some(if missing.is_empty() {
-        "periodic orbits by shooting at the study's frequencies (no continuation in the report: `rollerscrew frf` traces the branch)".to_string()
-    } else {
-        format!(
-            "periodic orbits by shooting at the study's frequencies; no orbit of one period at {} Hz (no continuation in the report: `rollerscrew frf` traces the branch)",
-            missing.join(", ")
-        )
-    });
-    r.folds.clear();
-    r.points = points;
-    Ok(r)
 }
 
 #[cfg(test)]
