@@ -1,7 +1,11 @@
 //! Diagnostic of a shooting orbit across the default clearance (16 kN zero mean): at F Hz
-//! (env `F`, default 260) the orbit from a converged time run, its largest multipliers, and the
-//! scaled distance from the orbit of a time run started on it after each of 60 periods
-//! (an unstable orbit's distance grows, a stable one's stays at the integrator's level).
+//! (env `F`, default 260; clearance `B`, default 2e-5) the orbit from a time run settled
+//! `SETTLE` periods (default 40) from the equilibrium, Newton to `TOL` (default 1e-6), its
+//! largest multipliers, and the scaled distance from the orbit of a time run started on it after
+//! each of 60 periods (an unstable orbit's distance grows, a stable one's stays at the
+//! integrator's level). Where Newton fails: the run's change over one and two periods, and per
+//! state its scale and its change over the last period. `UNIFORM=1` uses uniform load sharing
+//! (the report's paper experiments).
 use rollerscrew::experiments::default_options;
 use rollerscrew::hb::{
     prs::{orbit_point, FrfSetup, HeldScrew},
@@ -16,6 +20,11 @@ fn main() {
     let b: f64 = std::env::var("B").map_or(2e-5, |v| v.parse().expect("B"));
     let p = Params::resolve(Inputs {
         clearance: b,
+        load_sharing: if std::env::var("UNIFORM").is_ok() {
+            rollerscrew::params::LoadSharing::Uniform
+        } else {
+            Inputs::default().load_sharing
+        },
         ..Inputs::default()
     })
     .expect("params");
@@ -23,8 +32,19 @@ fn main() {
     let sys = HeldScrew::new(&m, &FrfSetup::default()).expect("held");
     let o = default_options(&m);
     let w = TAU * f;
-    let y = shooting::settle(&sys, &sys.equilibrium, w, 40, &o).expect("settle");
-    let orbit = match shooting::solve(&sys, w, &y, &o, &shooting::ShootSettings::default()) {
+    let np: usize = std::env::var("SETTLE").map_or(40, |v| v.parse().expect("SETTLE"));
+    let y = shooting::settle(&sys, &sys.equilibrium, w, np, &o).expect("settle");
+    let tol: f64 = std::env::var("TOL").map_or(1e-6, |v| v.parse().expect("TOL"));
+    let orbit = match shooting::solve(
+        &sys,
+        w,
+        &y,
+        &o,
+        &shooting::ShootSettings {
+            tol,
+            ..Default::default()
+        },
+    ) {
         Ok(o) => o,
         Err(e) => {
             println!("{f} Hz: {e}");
@@ -54,6 +74,19 @@ fn main() {
                 );
             }
             println!("change over one / two periods:{line}");
+            let n = sys.dim();
+            let last = &hist[60];
+            let prev = &hist[59];
+            for i in 0..n {
+                println!(
+                    "{:40} scale {:.3e} half {:.3e} typ {:.3e} change {:.2e}",
+                    rollerscrew::model::state::name(i),
+                    scale[i],
+                    rf.half_range[i],
+                    sys.scale(i),
+                    ((last[i] - prev[i]) / scale[i]).abs()
+                );
+            }
             return;
         }
     };

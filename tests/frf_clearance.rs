@@ -81,30 +81,44 @@ fn settled_run(sys: &HeldScrew, y: &[f64], f_hz: f64, periods: usize) -> (f64, f
     (aperiodic, 16_000.0 / x1.norm(), (x1 / f1).arg())
 }
 
-/// Where the time-domain point converges, `frf` agrees within 1 % in k and 0.02 rad in phase
-/// (b = 0.01, 0.02, 0.03 mm, 10 Hz to 2 kHz) with the periodic response the time run settles
-/// to: the `stiffness` run continued 40 periods from its end, whose deformation must then repeat
-/// from one period to the next within 5e-3 of its half range, and its k and phase on its last
-/// period (measured here, by the definitions of `stiffness`). The `stiffness` point itself
-/// stops when its first harmonic changes by less than its tolerance from one cycle to the
-/// next, which near the resonances can be before its ringing has decayed; both are printed.
-/// Each `frf` runs from the frequency to 1 % above it with the frequency in `at`; of its
-/// solutions there the one nearest the time run in k is compared.
+/// Where the time-domain `stiffness` point converges, `frf` agrees with it within 1 % in k and
+/// 0.02 rad in phase (issue 13's acceptance), for b = 0.01, 0.02, 0.03 mm from 10 Hz to 5 kHz
+/// (the report's upper frequencies included). Up to 2 kHz every point must converge. As a
+/// second, independent reference the `stiffness` run is continued 40 periods from its end; where
+/// its deformation then repeats from one period to the next within 5e-3 of its half range, its
+/// last period's k and phase (measured here, by the definitions of `stiffness`) must agree with
+/// `frf` too. Where the `stiffness` point reaches its cycle limit (a response that wanders above
+/// the first axial mode, A39) there is nothing to agree with, and the line says so. Each `frf`
+/// runs from the frequency to 1 % above it with the frequency in `at`; of its solutions there
+/// the one nearest the time point in k is compared.
 #[test]
 fn clearance_frf_agrees_with_time_runs() {
     let mut ok = true;
+    let mut compared = 0;
     for b in [1e-5, 2e-5, 3e-5] {
         let m = model(b);
         let st = stiffness::with_physics_bounds(&m, &StiffnessSetup::default()).expect("bounds");
         let opts = default_options(&m);
-        for f in [10.0, 100.0, 300.0, 1000.0, 2000.0] {
+        for f in [
+            10.0, 100.0, 300.0, 1000.0, 1519.911, 2000.0, 2628.852, 3257.123, 4036.2, 5000.0,
+        ] {
             let mut o = opts.clone();
             o.h_max = o.h_max.min(1.0 / f / 8.0);
             let (t, y) = stiffness::point_from(&m, f, &st, &o, None).expect("time point");
-            assert!(
-                t.converged,
-                "b = {b:e}, f = {f}: the time run did not converge"
-            );
+            if f <= 2000.0 {
+                assert!(
+                    t.converged,
+                    "b = {b:e}, f = {f}: the time run did not converge"
+                );
+            }
+            if !t.converged {
+                eprintln!(
+                    "b = {b:e}, f = {f}: the stiffness point reached its cycle limit ({} cycles, k {:.3} N/um): nothing to compare",
+                    t.cycles,
+                    t.k * 1e-6
+                );
+                continue;
+            }
             let setup = FrfSetup {
                 amplitude_n: 16_000.0,
                 mean_n: 0.0,
@@ -121,7 +135,7 @@ fn clearance_frf_agrees_with_time_runs() {
             let at = branch(&m, &setup).map(|r| r.at).unwrap_or_default();
             let best = at
                 .iter()
-                .min_by(|a, b| (a.k - k).abs().total_cmp(&(b.k - k).abs()));
+                .min_by(|a, b| (a.k - t.k).abs().total_cmp(&(b.k - t.k).abs()));
             let line = best.map_or("no frf orbit".to_string(), |p| {
                 format!(
                     "k frf {:.3} N/um, phase frf {:.4}, stable {} ({:.3})",
@@ -132,19 +146,22 @@ fn clearance_frf_agrees_with_time_runs() {
                 )
             });
             eprintln!(
-                "b = {b:e}, f = {f}: time run k {:.3} N/um, phase {:.4} (stiffness point {:.3}, {:.4}; repeats to {aperiodic:.1e}); {line}",
+                "b = {b:e}, f = {f}: stiffness point k {:.3} N/um, phase {:.4} ({} cycles); continued run {:.3}, {:.4} (repeats to {aperiodic:.1e}); {line}",
+                t.k * 1e-6,
+                t.phase,
+                t.cycles,
                 k * 1e-6,
                 phase,
-                t.k * 1e-6,
-                t.phase
             );
-            ok &= aperiodic <= 5e-3
-                && best.is_some_and(|p| {
-                    ((p.k - k) / k).abs() < 0.01 && (p.phase - phase).abs() < 0.02
-                });
+            let agrees = |kr: f64, pr: f64| {
+                best.is_some_and(|p| ((p.k - kr) / kr).abs() < 0.01 && (p.phase - pr).abs() < 0.02)
+            };
+            ok &= agrees(t.k, t.phase) && (aperiodic > 5e-3 || agrees(k, phase));
+            compared += 1;
         }
     }
     assert!(ok, "see the lines above");
+    assert!(compared >= 18, "only {compared} points converged");
 }
 
 /// Stability against time runs (issue 13, item 3) on the PRS across the play (0.02 mm): the

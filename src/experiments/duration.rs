@@ -30,6 +30,23 @@ pub const STIFFNESS_DECAYS: f64 = 14.0;
 /// whole cycles).
 pub const STIFFNESS_SPARE_CYCLES: usize = 10;
 
+/// Cycles over which the first harmonic of a stiffness point whose load cycle crosses a gap
+/// must stay within its tolerance before the point counts as steady: one ringing decay time
+/// `ringing_s` (s) at `f_hz` (Hz), at least one cycle-to-cycle change. Two consecutive cycles
+/// alone pass at the turning points of a beating transient (the ringing of the nut mode
+/// against the forcing near resonance) and where the response wanders without settling (the
+/// vibro-impact response above the first axial mode): measured at 3257 Hz across the
+/// default 0.02 mm play, two cycles agreeing to 1e-3 stopped at k = 72.3 N/um while the run
+/// went on between 71.8 and 75.7 N/um for 4000 cycles (docs/model.md A39).
+pub fn settle_window(f_hz: f64, ringing_s: f64) -> usize {
+    let w = (f_hz * ringing_s).ceil();
+    if w.is_finite() && w >= 1.0 {
+        w as usize
+    } else {
+        1
+    }
+}
+
 /// Simulated time of a step run (s): twice `ramp_s` (so the ramp ends in the first half) plus
 /// [`STEP_DECAYS`] ringing decay times.
 pub fn step_t_end(ts: &Timescales, ramp_s: f64) -> f64 {

@@ -237,7 +237,18 @@ pub fn point_from(
     let mut x_el = vec![0.0; m];
     let mut scratch = vec![0.0; model.dim()];
     let mut stats = Stats::default();
-    let mut prev_amp = f64::NAN;
+    // First-harmonic amplitudes of the time run's own cycles since its state last jumped
+    // (a chord step, or a fallback from one): the convergence test looks at the latest
+    // `window` changes among them.
+    let mut amps: Vec<f64> = Vec::new();
+    // Without chord steps (a load cycle across a gap) the transient decays at its own rate
+    // and may beat or wander: the first harmonic must hold over one ringing decay time
+    // (`duration::settle_window`). With them, the chord step removes the linear transient
+    // and the verification below guards the rest, so two cycles suffice.
+    let window = match (setup.ringing_s, chord_allowed) {
+        (Some(t), false) => super::duration::settle_window(f_hz, t),
+        _ => 1,
+    };
     let mut last = None;
     let mut converged = false;
     let mut cycles = 0;
@@ -278,7 +289,8 @@ pub fn point_from(
                 // resume the time run from its own state.
                 y.copy_from_slice(&t.fallback);
                 y_start.copy_from_slice(&y);
-                prev_amp = t.amp;
+                amps.clear();
+                amps.push(t.amp);
                 chord = None;
                 jumped = false;
                 h_next = None;
@@ -297,10 +309,21 @@ pub fn point_from(
         last = Some((x1, first_harmonic(&x_el)));
         // Two consecutive cycles of the time run itself (no chord step between them) must
         // agree: a chord step only ever changes where the next pair starts.
-        let change = (amp - prev_amp).abs();
-        prev_amp = amp;
+        amps.push(amp);
+        // The spread of the latest `window` + 1 amplitudes (NaN until there are that many).
+        let change = if amps.len() > window {
+            let recent = &amps[amps.len() - window - 1..];
+            let (lo, hi) = recent
+                .iter()
+                .fold((f64::MAX, f64::MIN), |(lo, hi), &a| (lo.min(a), hi.max(a)));
+            hi - lo
+        } else {
+            f64::NAN
+        };
         if jumped {
             jumped = false;
+            amps.clear();
+            amps.push(amp);
             y_start.copy_from_slice(&y);
             continue;
         }
@@ -311,7 +334,8 @@ pub fn point_from(
                 // longer describes what is left, or it left the basin of the run's own state):
                 // resume from where the time run itself had got to, without chord steps.
                 y.copy_from_slice(&trial.fallback);
-                prev_amp = trial.amp;
+                amps.clear();
+                amps.push(trial.amp);
                 chord = None;
                 y_start.copy_from_slice(&y);
                 continue;

@@ -69,29 +69,62 @@ fn start(sys: &HeldScrew, f_hz: f64, opts: &Options) -> std::result::Result<Orbi
 }
 
 /// Periods a time run is continued when Newton from its end fails: its slow bristle modes
-/// (multipliers up to about 0.9) may not have settled where its first harmonic has.
+/// (multipliers up to about 0.9) may not have settled where its first harmonic has. Each
+/// further attempt continues twice as long as the one before ([`SETTLE_ATTEMPTS`]).
 pub const SETTLE_PERIODS: usize = 40;
 
+/// Attempts after the first, each after continuing the run (40, 80, 160 and 320 periods:
+/// 600 in all), where a period is shorter than the held screw's ringing decay time (above
+/// about 640 Hz on the default): there the response across the play wanders near its orbits
+/// (the bristle states by about 1 % of their range a period while the deformation repeats to
+/// 1e-5), and Newton converges from some of its states and not from others. Measured at 4036
+/// Hz across 0.02 mm from the equilibrium: Newton failed after 40, 80 and 640 periods and
+/// converged after 160 and 320, each time to k = 200.26 N/um (A38). Below, one attempt after
+/// 40 periods, as the periods there are long and the runs settle.
+pub const SETTLE_ATTEMPTS: usize = 4;
+
 /// Newton on the period map from the end of the `stiffness` time run at `f_hz` from `y0`, and,
-/// where it fails, once more after [`SETTLE_PERIODS`] further periods.
+/// where it fails, again after the run is continued by [`SETTLE_PERIODS`] periods, then twice
+/// as many, up to [`SETTLE_ATTEMPTS`] times above the ringing frequency (once below).
 fn shoot_after_time_run(
     sys: &HeldScrew,
     f_hz: f64,
     y0: Option<&[f64]>,
     opts: &Options,
 ) -> std::result::Result<Orbit, String> {
-    let y = time_run(sys, f_hz, y0, opts)?;
+    let mut y = time_run(sys, f_hz, y0, opts)?;
     let set = ShootSettings {
         tol: SHOOT_TOL,
         ..ShootSettings::default()
     };
     let omega = TAU * f_hz;
-    shooting::solve(sys, omega, &y, opts, &set).or_else(|e| {
-        let y =
-            shooting::settle(sys, &y, omega, SETTLE_PERIODS, opts).map_err(|e| e.to_string())?;
-        shooting::solve(sys, omega, &y, opts, &set)
-            .map_err(|e2| format!("{e}; after {SETTLE_PERIODS} more periods: {e2}"))
-    })
+    let setup = StiffnessSetup {
+        amplitude_n: sys.amplitude_n,
+        mean_n: sys.mean_n,
+        ..StiffnessSetup::default()
+    };
+    let ringing_s = stiffness::held_ringing(sys.model, &setup).map_err(|e| e.to_string())?;
+    let attempts = if f_hz * ringing_s >= 1.0 {
+        SETTLE_ATTEMPTS
+    } else {
+        1
+    };
+    let mut errors = Vec::new();
+    let (mut periods, mut continued) = (SETTLE_PERIODS, 0);
+    for attempt in 0..=attempts {
+        match shooting::solve(sys, omega, &y, opts, &set) {
+            Ok(o) => return Ok(o),
+            Err(e) if attempt == 0 => errors.push(e),
+            Err(e) => errors.push(format!("after {continued} more periods: {e}")),
+        }
+        if attempt == attempts {
+            break;
+        }
+        y = shooting::settle(sys, &y, omega, periods, opts).map_err(|e| e.to_string())?;
+        continued += periods;
+        periods *= 2;
+    }
+    Err(errors.join("; "))
 }
 
 /// Every orbit at `f_hz` on the branch `orbits`: Newton from the nearer end of each pair of

@@ -190,8 +190,14 @@ pub fn stiffness(study: &Study) -> Result<Figure> {
     }
     marks.retain(|f| f.is_finite() && *f > 0.0);
     if !marks.is_empty() {
-        let lo = marks.iter().copied().fold(f64::INFINITY, f64::min) / 1.08;
-        let hi = marks.iter().copied().fold(0.0, f64::max) * 1.08;
+        // From the study frequency below the lowest mark to the one above the highest, so that
+        // the zoom shows where the branches come from and what the time runs do beyond them.
+        let study_f: Vec<f64> = s
+            .curves
+            .iter()
+            .flat_map(|c| c.points.iter().map(|q| q.f))
+            .collect();
+        let (lo, hi) = zoom_range(&marks, &study_f);
         let mut z = Panel::new(
             format!(
                 "Zoom of the upper panel, {} - {} Hz: folds, unstable (dashed) pieces and branch ends",
@@ -224,9 +230,39 @@ pub fn stiffness(study: &Study) -> Result<Figure> {
     })
 }
 
+/// The zoom's frequency range (Hz) around `marks`: from the largest of `study_f` below the
+/// lowest mark to the smallest above the highest (8 % beyond a mark where there is none), with
+/// 2 % to spare on each side.
+fn zoom_range(marks: &[f64], study_f: &[f64]) -> (f64, f64) {
+    let m_lo = marks.iter().copied().fold(f64::INFINITY, f64::min);
+    let m_hi = marks.iter().copied().fold(0.0, f64::max);
+    let below = study_f
+        .iter()
+        .copied()
+        .filter(|&f| f < m_lo * (1.0 - 1e-9))
+        .fold(f64::NAN, f64::max);
+    let above = study_f
+        .iter()
+        .copied()
+        .filter(|&f| f > m_hi * (1.0 + 1e-9))
+        .fold(f64::NAN, f64::min);
+    let lo = if below.is_nan() { m_lo / 1.08 } else { below };
+    let hi = if above.is_nan() { m_hi * 1.08 } else { above };
+    (lo / 1.02, hi * 1.02)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_zoom_spans_the_neighbouring_study_frequencies() {
+        let study = [1000.0, 2000.0, 3000.0, 4000.0];
+        let (lo, hi) = zoom_range(&[3000.0], &study);
+        assert!((lo - 2000.0 / 1.02).abs() < 1e-9 && (hi - 4000.0 * 1.02).abs() < 1e-9);
+        let (lo, hi) = zoom_range(&[2500.0, 4000.0], &study);
+        assert!((lo - 2000.0 / 1.02).abs() < 1e-9 && (hi - 4000.0 * 1.08 * 1.02).abs() < 1e-6);
+    }
 
     fn pt(f: f64, stable: bool) -> FrfPoint {
         FrfPoint {
