@@ -184,12 +184,24 @@ fn discretisation_change(sys: &HeldScrew, o: &Orbit, k: f64, opts: &Options) -> 
     Some(((p.k - k) / k).abs())
 }
 
-/// Where the monodromy on the frozen mesh marks a point unstable, its multipliers again from
-/// the variational equation integrated under error control ([`floquet::integrated_monodromy`],
-/// A37), which resolves the contacts' 1 nm damping ramps by its steps: on a fixed mesh a stage
-/// that lands inside a ramp puts the ramp's slope c zdot / ramp into the differences (docs/hb.md;
-/// measured: the same orbit at 1000 Hz, 0.03 mm, 1.27 on one mesh and 0.62 on another, and a
-/// time run started on it stays on it). Stable marks are kept: that error only adds growth.
+/// Perturbation of the time run that checks an unstable mark: this share of every state's
+/// scale (its half range over the period, at least its typical size) along the dominant
+/// direction of the monodromy. Far above the level at which an adaptive run from a frozen-mesh
+/// orbit repeats it (1e-4 to 3e-4 of the scales, docs/hb.md), small against the orbit.
+pub const CHECK_PERTURBATION: f64 = 1e-3;
+
+/// Periods of the checking run at least and at most; within these it runs until the linearised
+/// growth mu^P would reach 100.
+pub const CHECK_PERIODS: (usize, usize) = (20, 200);
+
+/// Unstable marks of `points` (on `orbits`) checked twice: the multipliers are recomputed
+/// from the error-controlled variational equation (A37), and where that still gives one above
+/// 1 a time run from the orbit perturbed along the monodromy's dominant direction must leave it
+/// ([`run_leaves`]). Across the play the variational equation through a contact's damping
+/// switch is not the derivative of the map for a finite disturbance (a contact grazing at the
+/// orbit), and the issue's own test of an unstable mark is that a time run started on it
+/// diverges: where the run stays, the point is stable and its `max_multiplier` is the run's
+/// growth factor per period (A38).
 fn confirm_instability(sys: &HeldScrew, orbits: &[Orbit], points: &mut [FrfPoint], opts: &Options) {
     let redo: Vec<usize> = (0..points.len()).filter(|&i| !points[i].stable).collect();
     let fixed: Vec<Option<(bool, f64)>> = redo
@@ -200,7 +212,13 @@ fn confirm_instability(sys: &HeldScrew, orbits: &[Orbit], points: &mut [FrfPoint
             op.h_max = op.h_max.min(TAU / o.omega / 8.0);
             let m = floquet::integrated_monodromy(sys, &o.y0, o.omega, &op).ok()?;
             let s = floquet::classify(m.eigenvalues().ok()?, 0);
-            Some((s.stable, s.max_multiplier))
+            if s.stable {
+                return Some((true, s.max_multiplier));
+            }
+            match run_leaves(sys, o, &m, s.max_multiplier, &op) {
+                Some(RunCheck::Leaves) | None => Some((false, s.max_multiplier)),
+                Some(RunCheck::Stays { growth }) => Some((true, growth)),
+            }
         })
         .collect();
     for (&i, f) in redo.iter().zip(fixed) {
@@ -209,6 +227,78 @@ fn confirm_instability(sys: &HeldScrew, orbits: &[Orbit], points: &mut [FrfPoint
             points[i].max_multiplier = max;
         }
     }
+}
+
+/// What the checking run of an unstable mark did.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum RunCheck {
+    /// Its distance from the orbit grew to the threshold (or the integrator could not follow it).
+    Leaves,
+    /// It stayed: `growth` is (d_P / d_0)^(1/P), its distance's factor per period.
+    Stays { growth: f64 },
+}
+
+/// The run from `orbit` perturbed by [`CHECK_PERTURBATION`] along the dominant direction of
+/// `monodromy` (power iteration on the scaled matrix; for a complex pair a vector of its plane),
+/// over P periods, P the periods in which the linearised growth `max_multiplier`^P reaches 100
+/// (within [`CHECK_PERIODS`]); it leaves when its largest scaled distance from the orbit at
+/// phase 0 reaches min(10, max_multiplier^(P/2)) times the perturbation. `None` where the
+/// orbit's period cannot be integrated or the direction is not finite.
+fn run_leaves(
+    sys: &HeldScrew,
+    orbit: &Orbit,
+    monodromy: &faer::Mat<f64>,
+    max_multiplier: f64,
+    opts: &Options,
+) -> Option<RunCheck> {
+    let n = sys.model.dim();
+    let rf = shooting::reference(sys, &orbit.y0, orbit.omega, opts).ok()?;
+    let scale: Vec<f64> = (0..n)
+        .map(|i| rf.half_range[i].max(super::Periodic::scale(sys, i)))
+        .collect();
+    let mut v = vec![1.0; n];
+    for _ in 0..60 {
+        let w: Vec<f64> = (0..n)
+            .map(|i| {
+                (0..n)
+                    .map(|j| monodromy[(i, j)] * scale[j] / scale[i] * v[j])
+                    .sum::<f64>()
+            })
+            .collect();
+        let norm = w.iter().fold(0.0, |a: f64, x| a.max(x.abs()));
+        if !(norm > 0.0 && norm.is_finite()) {
+            return None;
+        }
+        v = w.iter().map(|x| x / norm).collect();
+    }
+    let (p_min, p_max) = CHECK_PERIODS;
+    let periods = if max_multiplier > 1.0 {
+        ((100f64).ln() / max_multiplier.ln())
+            .ceil()
+            .clamp(p_min as f64, p_max as f64) as usize
+    } else {
+        p_max
+    };
+    let threshold = CHECK_PERTURBATION * max_multiplier.powf(0.5 * periods as f64).min(10.0);
+    let mut y: Vec<f64> = (0..n)
+        .map(|i| orbit.y0[i] + CHECK_PERTURBATION * scale[i] * v[i])
+        .collect();
+    let mut d = CHECK_PERTURBATION;
+    for _ in 0..periods {
+        let Ok(next) = shooting::settle(sys, &y, orbit.omega, 1, opts) else {
+            return Some(RunCheck::Leaves);
+        };
+        y = next;
+        d = (0..n)
+            .map(|i| ((y[i] - orbit.y0[i]) / scale[i]).abs())
+            .fold(0.0, f64::max);
+        if !(d < threshold) {
+            return Some(RunCheck::Leaves);
+        }
+    }
+    Some(RunCheck::Stays {
+        growth: (d / CHECK_PERTURBATION).powf(1.0 / periods as f64),
+    })
 }
 
 /// The orbit at `f_hz` (Hz) by the start rule (a converged `stiffness` time run from the static
@@ -384,4 +474,42 @@ pub fn branch(sys: &HeldScrew, setup: &FrfSetup) -> Result<Frf> {
         converged: br.converged,
         reason,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::Model;
+    use crate::params::{Inputs, Params};
+
+    /// The run check of an unstable mark on the PRS across 0.02 mm: at 559.66 Hz (an orbit the
+    /// variational equation marks unstable, 1.86) the perturbed run leaves; at 500 Hz (stable,
+    /// about 0.6) the same check, told the orbit were unstable with 1.5, finds that the run
+    /// stays and that its distance shrinks per period: a false mark would be caught.
+    #[test]
+    fn the_run_check_tells_a_leaving_orbit_from_a_staying_one() {
+        let p = Params::resolve(Inputs {
+            clearance: 2e-5,
+            ..Inputs::default()
+        })
+        .expect("valid");
+        let m = Model::new(&p, 0);
+        let sys = HeldScrew::new(&m, &FrfSetup::default()).expect("held");
+        let opts = options(&sys);
+        for (f, unstable) in [(559.66, true), (500.0, false)] {
+            let o = start(&sys, f, &opts).expect("orbit");
+            let mut op = opts.clone();
+            op.h_max = op.h_max.min(1.0 / f / 8.0);
+            let mono = floquet::integrated_monodromy(&sys, &o.y0, o.omega, &op).expect("monodromy");
+            let s = floquet::classify(mono.eigenvalues().expect("eig"), 0);
+            assert_eq!(!s.stable, unstable, "{f} Hz: {}", s.max_multiplier);
+            let told = if unstable { s.max_multiplier } else { 1.5 };
+            let check = run_leaves(&sys, &o, &mono, told, &op).expect("check");
+            match (unstable, check) {
+                (true, RunCheck::Leaves) => {}
+                (false, RunCheck::Stays { growth }) => assert!(growth < 1.0, "{growth}"),
+                other => panic!("{f} Hz: {other:?}"),
+            }
+        }
+    }
 }
