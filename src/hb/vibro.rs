@@ -242,7 +242,8 @@ enum RunCheck {
 /// `monodromy` (power iteration on the scaled matrix; for a complex pair a vector of its plane),
 /// over P periods, P the periods in which the linearised growth `max_multiplier`^P reaches 100
 /// (within [`CHECK_PERIODS`]); it leaves when its largest scaled distance from the orbit at
-/// phase 0 reaches min(10, max_multiplier^(P/2)) times the perturbation. `None` where the
+/// phase 0 reaches min(10, max_multiplier^(P/2)) times the perturbation, or when its distance
+/// after the P periods is not below the perturbation (so a staying run's growth is below 1). `None` where the
 /// orbit's period cannot be integrated or the direction is not finite.
 fn run_leaves(
     sys: &HeldScrew,
@@ -295,6 +296,10 @@ fn run_leaves(
         if !(d < threshold) {
             return Some(RunCheck::Leaves);
         }
+    }
+    // It stays where its distance ends below the perturbation it started from.
+    if d >= CHECK_PERTURBATION {
+        return Some(RunCheck::Leaves);
     }
     Some(RunCheck::Stays {
         growth: (d / CHECK_PERTURBATION).powf(1.0 / periods as f64),
