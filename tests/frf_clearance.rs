@@ -212,3 +212,31 @@ fn clearance_orbit_stability_matches_time_runs() {
         }
     }
 }
+
+/// Without stability (`FrfSetup::stability = false`, the bench's first run) a branch across the
+/// play gives the same orbits and outputs, and its points carry no multipliers: stable, NaN.
+#[test]
+fn a_branch_without_stability_has_the_same_orbits_and_no_multipliers() {
+    let m = model(2e-5);
+    let setup = FrfSetup {
+        f_lo: 2000.0,
+        f_hi: 2040.0,
+        max_dlog_f: 0.01,
+        ..FrfSetup::default()
+    };
+    let with = branch(&m, &setup).expect("branch");
+    let without = branch(
+        &m,
+        &FrfSetup {
+            stability: false,
+            ..setup.clone()
+        },
+    )
+    .expect("branch");
+    assert_eq!(with.points.len(), without.points.len());
+    assert!(with.points.iter().all(|p| p.max_multiplier.is_finite()));
+    for (a, b) in with.points.iter().zip(&without.points) {
+        assert_eq!((a.f, a.k, a.phase), (b.f, b.k, b.phase));
+        assert!(b.stable && b.max_multiplier.is_nan(), "{b:?}");
+    }
+}

@@ -318,8 +318,10 @@ pub fn orbit_at(sys: &HeldScrew, f_hz: f64) -> Result<(Orbit, FrfPoint)> {
 }
 
 /// The outputs of the orbits (in parallel, in order), their unstable marks confirmed; an orbit
-/// whose extra period fails to integrate gives NaN outputs and counts as unstable.
-fn points_of(sys: &HeldScrew, orbits: &[Orbit], opts: &Options) -> Vec<FrfPoint> {
+/// whose extra period fails to integrate gives NaN outputs and counts as unstable. Without
+/// `stability` the points say nothing about it, as the harmonic-balance ones (stable, NaN
+/// multiplier), and no mark is confirmed.
+fn points_of(sys: &HeldScrew, orbits: &[Orbit], opts: &Options, stability: bool) -> Vec<FrfPoint> {
     let mut points: Vec<FrfPoint> = orbits
         .par_iter()
         .map(|o| {
@@ -335,7 +337,14 @@ fn points_of(sys: &HeldScrew, orbits: &[Orbit], opts: &Options) -> Vec<FrfPoint>
             })
         })
         .collect();
-    confirm_instability(sys, orbits, &mut points, opts);
+    if stability {
+        confirm_instability(sys, orbits, &mut points, opts);
+    } else {
+        for p in points.iter_mut().filter(|p| p.k.is_finite()) {
+            p.stable = true;
+            p.max_multiplier = f64::NAN;
+        }
+    }
     points
 }
 
@@ -380,7 +389,7 @@ pub fn at_frequencies(sys: &HeldScrew, freqs: &[f64]) -> Frf {
         .collect();
     let mut orbits: Vec<Orbit> = found.into_iter().flatten().collect();
     orbits.sort_by(|a, b| a.omega.total_cmp(&b.omega));
-    let points = points_of(sys, &orbits, &opts);
+    let points = points_of(sys, &orbits, &opts, true);
     let h_change = discretisation_check(sys, &orbits, &points, &opts);
     let note = "periodic orbits by shooting at the given frequencies (no continuation: `rollerscrew frf` traces the branch)";
     Frf {
@@ -425,7 +434,7 @@ pub fn branch(sys: &HeldScrew, setup: &FrfSetup) -> Result<Frf> {
     let t0 = std::time::Instant::now();
     let br = shooting::trace(sys, start, TAU * setup.f_hi, &opts, &set, &restart);
     let t_trace = t0.elapsed();
-    let points = points_of(sys, &br.orbits, &opts);
+    let points = points_of(sys, &br.orbits, &opts, setup.stability);
     let folds = br
         .folds
         .iter()
@@ -443,7 +452,7 @@ pub fn branch(sys: &HeldScrew, setup: &FrfSetup) -> Result<Frf> {
         .into_iter()
         .flatten()
         .collect();
-    let at = points_of(sys, &at_orbits, &opts);
+    let at = points_of(sys, &at_orbits, &opts, setup.stability);
     let h_change = discretisation_check(sys, &br.orbits, &points, &opts);
     if std::env::var_os("ROLLERSCREW_TIMINGS").is_some() {
         eprintln!(
