@@ -293,7 +293,7 @@ fn run_leaves(
         d = (0..n)
             .map(|i| ((y[i] - orbit.y0[i]) / scale[i]).abs())
             .fold(0.0, f64::max);
-        if !(d < threshold) {
+        if d.is_nan() || d >= threshold {
             return Some(RunCheck::Leaves);
         }
     }
