@@ -190,19 +190,39 @@ fn summary_csv_and_page_report_each_branch_as_it_came_back() {
 }
 
 /// Across the default clearance the review solves the periodic orbits at the study's
-/// frequencies by shooting (docs/hb.md): on 10 and 11 Hz both are found and the solutions are
+/// frequencies by shooting (docs/hb.md), by default only from a tenth of the lowest ringing mode
+/// on; with that share 0, on 10 and 11 Hz both are found and the solutions are
 /// complete; with 5000 Hz, where the response above the nut resonance has no orbit of one
 /// period (the time runs reach their cycle limit there), the solutions stop short and the
 /// reason names the frequency.
 #[test]
 fn the_review_study_reports_found_and_missing_orbits() {
     let p = Params::resolve(Inputs::default()).expect("default");
-    let base = Settings {
+    let pb = indicatif::ProgressBar::hidden();
+    // By default the quasi-static frequencies (below a tenth of the lowest ringing mode, the
+    // 1628 Hz screw torsion mode at 16 kN: 163 Hz) are left to the time-domain points, and the
+    // reason says so.
+    let defaults = Settings {
         clearances: vec![2e-5],
+        hysteresis_sweeps: false,
         ..Settings::for_params(&p)
     };
-    let pb = indicatif::ProgressBar::hidden();
-    let none = StiffnessStudy::not_available(&base, &p, "not run by this test".into());
+    let none = StiffnessStudy::not_available(&defaults, &p, "not run by this test".into());
+    let quasi = review::frf::study(&p, &defaults, &[10.0, 11.0], &none, &pb);
+    let qb = quasi.clearances[0].branch.as_ref().expect("solutions");
+    assert!(qb.points.is_empty(), "{:?}", qb.points);
+    assert!(
+        qb.reason
+            .as_deref()
+            .is_some_and(|r| r.contains("below 163 Hz") && r.contains("quasi-static")),
+        "{:?}",
+        qb.reason
+    );
+    let base = Settings {
+        clearances: vec![2e-5],
+        frf_quasi_static_share: 0.0,
+        ..Settings::for_params(&p)
+    };
     let short = review::frf::study(&p, &base, &[10.0, 11.0], &none, &pb);
     assert_eq!(short.clearances.len(), 1);
     let c = &short.clearances[0];

@@ -186,8 +186,10 @@ pub fn section(o: &mut String, f: &FrfStudy) {
          at most {} points and {} in ln f per step). Across a clearance, as in this study, the nut strikes the \
          flanks twice a cycle and the impacts ring far beyond any practical harmonic count, so the periodic orbits \
          are found by shooting on the time-domain model (Newton on the one-period map, each orbit started from a \
-         converged time run), here at the study's own frequencies: a continuation through the many grazing and \
-         stick-slip points of these branches costs minutes per clearance and is left to <code>rollerscrew frf</code>. \
+         converged time run), here at the study's own frequencies from a tenth of the lowest ringing mode up \
+         (below, the response is quasi-static and the time-domain points are the periodic response): a \
+         continuation through the many grazing and stick-slip points of these branches costs minutes per \
+         clearance and is left to <code>rollerscrew frf</code>. \
          Every solution carries its Floquet stability. Where no orbit of one period exists (the irregular responses \
          above the nut resonance, where the time runs reach their cycle limit), none is drawn and the frequencies are \
          listed below; nothing is extended or joined beyond what was found. Coexisting ranges are the frequencies a \

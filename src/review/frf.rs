@@ -16,6 +16,20 @@ use crate::params::Params;
 use indicatif::ProgressBar;
 use rayon::prelude::*;
 
+/// The study frequencies at which the periodic orbits across a clearance are shot: those at or
+/// above [`Settings::frf_quasi_static_share`] of the held screw's lowest ringing mode under the
+/// peak force (the study's amplitude, zero mean), with that frequency (Hz).
+fn shot_frequencies(
+    model: &Model,
+    s: &Settings,
+    freqs: &[f64],
+) -> crate::error::Result<(Vec<f64>, f64)> {
+    let ts = crate::linear::timescales::held(model, s.amplitude)?;
+    let f_qs = s.frf_quasi_static_share / ts.lowest_period_s;
+    let f_qs = if f_qs.is_finite() { f_qs } else { 0.0 };
+    Ok((freqs.iter().copied().filter(|&f| f >= f_qs).collect(), f_qs))
+}
+
 /// The frequency ranges in which the branch through the frequencies `f` (Hz, in arclength
 /// order) passes more than once: the ranges between folds where solutions coexist, each with the
 /// number of solutions the branch has inside it (the most over the range). The branch is taken
@@ -177,7 +191,17 @@ pub fn study(
                 // at the study's own frequencies instead.
                 let r = crate::hb::prs::HeldScrew::new(&model, &setup).and_then(|h| {
                     if h.crosses_gap {
-                        Ok(crate::hb::vibro::at_frequencies(&h, freqs))
+                        shot_frequencies(&model, s, freqs).map(|(shot, f_qs)| {
+                            let mut r = crate::hb::vibro::at_frequencies(&h, &shot);
+                            if shot.len() < freqs.len() {
+                                r.reason = Some(format!(
+                                    "{}; below {f_qs:.0} Hz ({} of the lowest ringing mode, quasi-static) the time-domain points only",
+                                    r.reason.unwrap_or_default(),
+                                    s.frf_quasi_static_share
+                                ));
+                            }
+                            r
+                        })
                     } else {
                         crate::hb::prs::study(&q, &setup)
                     }

@@ -76,6 +76,12 @@ pub struct Settings {
     /// Whether the time-domain up and down sweeps (each point from the previous one's final
     /// state) run over the dynamic-stiffness frequencies beside the branches.
     pub hysteresis_sweeps: bool,
+    /// Across a clearance the periodic orbits are shot only at the study frequencies at or
+    /// above this share of the held screw's lowest ringing mode at the peak force
+    /// ([`crate::linear::timescales::Timescales::lowest_period_s`]); below, the response is
+    /// quasi-static and the time-domain points are the periodic response (A38). 0 shoots at
+    /// every frequency.
+    pub frf_quasi_static_share: f64,
 }
 
 impl Default for Settings {
@@ -109,9 +115,19 @@ impl Default for Settings {
             frf_max_dlog_f: FRF_MAX_DLOG_F,
             frf_harmonics: Some(4),
             hysteresis_sweeps: true,
+            frf_quasi_static_share: FRF_QUASI_STATIC_SHARE,
         }
     }
 }
+
+/// Default of [`Settings::frf_quasi_static_share`]: a tenth of the lowest ringing mode, so that
+/// the superharmonic resonances up to the tenth order stay in the shot frequencies (the one
+/// found on the default's branch at 0.02 mm, near 925 Hz, is of the third order of the 2.85 kHz
+/// nut mode). Below it the orbit and the time run agree to 1.8e-4 in k (10 Hz, docs/hb.md),
+/// while an orbit costs about 30 times a time-domain point there: the report's orbits at 10 to
+/// 130 Hz were about half of its frequency-domain study on the default, and on the robot screw,
+/// whose roller modes hold the explicit step at about 7 us, most of a 268 s study.
+pub const FRF_QUASI_STATIC_SHARE: f64 = 0.1;
 
 /// Default of [`Settings::frf_max_points`].
 pub const FRF_MAX_POINTS: usize = 60;
