@@ -50,9 +50,7 @@ fn main() {
             println!("{f} Hz: {e}");
             // How periodic the time response is: the scaled change over one and two periods.
             let rf = shooting::reference(&sys, &y, w, &o).expect("ref");
-            let scale: Vec<f64> = (0..sys.dim())
-                .map(|i| rf.half_range[i].max(sys.scale(i)))
-                .collect();
+            let scale = shooting::scales_of(&sys, &rf);
             let dist = |a: &[f64], b: &[f64]| {
                 a.iter()
                     .zip(b)
@@ -100,9 +98,7 @@ fn main() {
         orbit.iterations
     );
     let rf = shooting::reference(&sys, &orbit.y0, w, &o).expect("ref");
-    let scale: Vec<f64> = (0..sys.dim())
-        .map(|i| rf.half_range[i].max(sys.scale(i)))
-        .collect();
+    let scale = shooting::scales_of(&sys, &rf);
     let mut y = orbit.y0.clone();
     let mut line = String::new();
     for k in 1..=60 {

@@ -199,9 +199,23 @@ fn summary_csv_and_page_report_each_branch_as_it_came_back() {
 fn the_review_study_reports_found_and_missing_orbits() {
     let p = Params::resolve(Inputs::default()).expect("default");
     let pb = indicatif::ProgressBar::hidden();
-    // By default the quasi-static frequencies (below a tenth of the lowest ringing mode, the
-    // 1628 Hz screw torsion mode at 16 kN: 163 Hz) are left to the time-domain points, and the
-    // reason says so.
+    // By default the quasi-static frequencies (below a tenth of the lowest ringing mode of the
+    // held screw at the 16 kN peak, the screw torsion mode near 1.6 kHz) are left to the
+    // time-domain points, and the reason names that frequency.
+    let held = rollerscrew::model::Model::new(
+        &Params::resolve(Inputs {
+            clearance: 2e-5,
+            ..Inputs::default()
+        })
+        .expect("valid"),
+        0,
+    );
+    let lowest_hz = 1.0
+        / rollerscrew::linear::timescales::held(&held, 16_000.0)
+            .expect("modes")
+            .lowest_period_s;
+    let f_qs = 0.1 * lowest_hz;
+    assert!(f_qs > 11.0, "{f_qs}");
     let defaults = Settings {
         clearances: vec![2e-5],
         hysteresis_sweeps: false,
@@ -212,9 +226,9 @@ fn the_review_study_reports_found_and_missing_orbits() {
     let qb = quasi.clearances[0].branch.as_ref().expect("solutions");
     assert!(qb.points.is_empty(), "{:?}", qb.points);
     assert!(
-        qb.reason
-            .as_deref()
-            .is_some_and(|r| r.contains("below 163 Hz") && r.contains("quasi-static")),
+        qb.reason.as_deref().is_some_and(
+            |r| r.contains(&format!("below {f_qs:.0} Hz")) && r.contains("quasi-static")
+        ),
         "{:?}",
         qb.reason
     );

@@ -307,8 +307,8 @@ pub fn point_from(
         let x1 = first_harmonic(&x);
         let amp = x1.norm();
         last = Some((x1, first_harmonic(&x_el)));
-        // Two consecutive cycles of the time run itself (no chord step between them) must
-        // agree: a chord step only ever changes where the next pair starts.
+        // The latest `window` + 1 cycles of the time run itself (no chord step between them)
+        // must agree: a chord step only ever changes where the next run of cycles starts.
         amps.push(amp);
         // The spread of the latest `window` + 1 amplitudes (NaN until there are that many).
         let change = if amps.len() > window {

@@ -179,7 +179,7 @@ pub fn period_map<S: Periodic + ?Sized>(
     })
 }
 
-/// Size of a cycle residual `r`: the largest |r_i| / scale_i.
+/// Size of a cycle residual `r` (or of any state difference): the largest |r_i| / scale_i.
 pub fn residual_norm(r: &[f64], scale: &[f64]) -> f64 {
     r.iter()
         .zip(scale)
@@ -190,7 +190,7 @@ pub fn residual_norm(r: &[f64], scale: &[f64]) -> f64 {
 /// Scale of every state from a reference period: its half range, at least its typical
 /// magnitude ([`Periodic::scale`]), so that residuals and arclength weigh the states by how
 /// much they move.
-fn scales_of<S: Periodic + ?Sized>(sys: &S, r: &Reference) -> Vec<f64> {
+pub fn scales_of<S: Periodic + ?Sized>(sys: &S, r: &Reference) -> Vec<f64> {
     r.half_range
         .iter()
         .enumerate()

@@ -40,32 +40,44 @@ fn options(sys: &HeldScrew) -> Options {
     default_options(sys.model)
 }
 
-/// The final state (at tau = 0) of the `stiffness` time run at `f_hz` from `y0` (from the
-/// static equilibrium when `None`): the run length, cycle limit and convergence rule of the
-/// time-domain points.
-fn time_run(
-    sys: &HeldScrew,
-    f_hz: f64,
-    y0: Option<&[f64]>,
-    opts: &Options,
-) -> std::result::Result<Vec<f64>, String> {
+/// The `stiffness` setup of the time runs from which orbits are shot: the forcing of `sys`
+/// with the time-domain points' physics bounds (its `ringing_s` is set), computed once per
+/// analysis.
+fn time_setup(sys: &HeldScrew) -> std::result::Result<StiffnessSetup, String> {
     let setup = StiffnessSetup {
         amplitude_n: sys.amplitude_n,
         mean_n: sys.mean_n,
         ..StiffnessSetup::default()
     };
-    let setup = stiffness::with_physics_bounds(sys.model, &setup).map_err(|e| e.to_string())?;
+    stiffness::with_physics_bounds(sys.model, &setup).map_err(|e| e.to_string())
+}
+
+/// The final state (at tau = 0) of the `stiffness` time run at `f_hz` from `y0` (from the
+/// static equilibrium when `None`) with `setup` ([`time_setup`]): the run length, cycle limit
+/// and convergence rule of the time-domain points.
+fn time_run(
+    sys: &HeldScrew,
+    f_hz: f64,
+    y0: Option<&[f64]>,
+    opts: &Options,
+    setup: &StiffnessSetup,
+) -> std::result::Result<Vec<f64>, String> {
     let mut o = opts.clone();
     o.h_max = o.h_max.min(1.0 / f_hz / 8.0);
-    stiffness::point_from(sys.model, f_hz, &setup, &o, y0)
+    stiffness::point_from(sys.model, f_hz, setup, &o, y0)
         .map(|(_, y)| y)
         .map_err(|e| e.to_string())
 }
 
 /// The start orbit at `f_hz`: the converged `stiffness` time run's final state, corrected by
 /// Newton's method on the period map.
-fn start(sys: &HeldScrew, f_hz: f64, opts: &Options) -> std::result::Result<Orbit, String> {
-    shoot_after_time_run(sys, f_hz, None, opts)
+fn start(
+    sys: &HeldScrew,
+    f_hz: f64,
+    opts: &Options,
+    setup: &StiffnessSetup,
+) -> std::result::Result<Orbit, String> {
+    shoot_after_time_run(sys, f_hz, None, opts, setup)
 }
 
 /// Periods a time run is continued when Newton from its end fails: its slow bristle modes
@@ -91,20 +103,15 @@ fn shoot_after_time_run(
     f_hz: f64,
     y0: Option<&[f64]>,
     opts: &Options,
+    setup: &StiffnessSetup,
 ) -> std::result::Result<Orbit, String> {
-    let mut y = time_run(sys, f_hz, y0, opts)?;
+    let mut y = time_run(sys, f_hz, y0, opts, setup)?;
     let set = ShootSettings {
         tol: SHOOT_TOL,
         ..ShootSettings::default()
     };
     let omega = TAU * f_hz;
-    let setup = StiffnessSetup {
-        amplitude_n: sys.amplitude_n,
-        mean_n: sys.mean_n,
-        ..StiffnessSetup::default()
-    };
-    let ringing_s = stiffness::held_ringing(sys.model, &setup).map_err(|e| e.to_string())?;
-    let attempts = if f_hz * ringing_s >= 1.0 {
+    let attempts = if setup.ringing_s.is_some_and(|t| f_hz * t >= 1.0) {
         SETTLE_ATTEMPTS
     } else {
         1
@@ -130,7 +137,13 @@ fn shoot_after_time_run(
 /// Every orbit at `f_hz` on the branch `orbits`: Newton from the nearer end of each pair of
 /// consecutive orbits that brackets it (after a few settled periods where Newton from the
 /// orbit itself fails); solutions closer than 1e-6 in k to one found already are the same.
-fn orbits_at(sys: &HeldScrew, orbits: &[Orbit], f_hz: f64, opts: &Options) -> Vec<Orbit> {
+fn orbits_at(
+    sys: &HeldScrew,
+    orbits: &[Orbit],
+    f_hz: f64,
+    opts: &Options,
+    setup: &StiffnessSetup,
+) -> Vec<Orbit> {
     let omega = TAU * f_hz;
     let set = ShootSettings {
         tol: SHOOT_TOL,
@@ -147,7 +160,7 @@ fn orbits_at(sys: &HeldScrew, orbits: &[Orbit], f_hz: f64, opts: &Options) -> Ve
             &w[1]
         };
         let o = shooting::solve(sys, omega, &near.y0, opts, &set)
-            .or_else(|_| shoot_after_time_run(sys, f_hz, Some(&near.y0), opts));
+            .or_else(|_| shoot_after_time_run(sys, f_hz, Some(&near.y0), opts, setup));
         let Ok(o) = o else { continue };
         let Ok(p) = orbit_point(sys, &o, opts) else {
             continue;
@@ -159,7 +172,7 @@ fn orbits_at(sys: &HeldScrew, orbits: &[Orbit], f_hz: f64, opts: &Options) -> Ve
     if found.is_empty() {
         // Not on the branch (a gap, or beyond where it stopped): the start rule, a converged
         // time run from the static equilibrium, then Newton.
-        if let Ok(o) = shoot_after_time_run(sys, f_hz, None, opts) {
+        if let Ok(o) = shoot_after_time_run(sys, f_hz, None, opts, setup) {
             return vec![o];
         }
     }
@@ -254,9 +267,7 @@ fn run_leaves(
 ) -> Option<RunCheck> {
     let n = sys.model.dim();
     let rf = shooting::reference(sys, &orbit.y0, orbit.omega, opts).ok()?;
-    let scale: Vec<f64> = (0..n)
-        .map(|i| rf.half_range[i].max(super::Periodic::scale(sys, i)))
-        .collect();
+    let scale = shooting::scales_of(sys, &rf);
     let mut v = vec![1.0; n];
     for _ in 0..60 {
         let w: Vec<f64> = (0..n)
@@ -290,9 +301,8 @@ fn run_leaves(
             return Some(RunCheck::Leaves);
         };
         y = next;
-        d = (0..n)
-            .map(|i| ((y[i] - orbit.y0[i]) / scale[i]).abs())
-            .fold(0.0, f64::max);
+        let diff: Vec<f64> = y.iter().zip(&orbit.y0).map(|(a, b)| a - b).collect();
+        d = shooting::residual_norm(&diff, &scale);
         if d.is_nan() || d >= threshold {
             return Some(RunCheck::Leaves);
         }
@@ -311,7 +321,8 @@ fn run_leaves(
 /// as on the branch: for checks against time runs.
 pub fn orbit_at(sys: &HeldScrew, f_hz: f64) -> Result<(Orbit, FrfPoint)> {
     let opts = options(sys);
-    let o = start(sys, f_hz, &opts).map_err(|e| Error::bad("--at", e))?;
+    let setup = time_setup(sys).map_err(|e| Error::bad("--at", e))?;
+    let o = start(sys, f_hz, &opts, &setup).map_err(|e| Error::bad("--at", e))?;
     let mut p = [orbit_point(sys, &o, &opts)?];
     confirm_instability(sys, std::slice::from_ref(&o), &mut p, &opts);
     Ok((o, p[0]))
@@ -377,9 +388,13 @@ fn discretisation_check(
 /// as above the nut resonance where the time runs reach their cycle limit).
 pub fn at_frequencies(sys: &HeldScrew, freqs: &[f64]) -> Frf {
     let opts = options(sys);
+    let setup = time_setup(sys);
     let found: Vec<Option<Orbit>> = freqs
         .par_iter()
-        .map(|&f| shoot_after_time_run(sys, f, None, &opts).ok())
+        .map(|&f| {
+            let setup = setup.as_ref().ok()?;
+            shoot_after_time_run(sys, f, None, &opts, setup).ok()
+        })
         .collect();
     let missing: Vec<String> = freqs
         .iter()
@@ -414,7 +429,8 @@ pub fn at_frequencies(sys: &HeldScrew, freqs: &[f64]) -> Frf {
 /// The `frf` branch of the held screw `sys` (whose load cycle crosses its play) for `setup`.
 pub fn branch(sys: &HeldScrew, setup: &FrfSetup) -> Result<Frf> {
     let opts = options(sys);
-    let start = start(sys, setup.f_lo, &opts).map_err(|e| {
+    let runs = time_setup(sys).map_err(|e| Error::bad("--freqs", e))?;
+    let start = start(sys, setup.f_lo, &opts, &runs).map_err(|e| {
         Error::bad(
             "--freqs",
             format!(
@@ -430,7 +446,7 @@ pub fn branch(sys: &HeldScrew, setup: &FrfSetup) -> Result<Frf> {
         ..TraceSettings::default()
     };
     // Restarts past non-smooth points from a converged time run, as the time-domain sweep.
-    let restart = |y: &[f64], w: f64| time_run(sys, w / TAU, Some(y), &opts);
+    let restart = |y: &[f64], w: f64| time_run(sys, w / TAU, Some(y), &opts, &runs);
     let t0 = std::time::Instant::now();
     let br = shooting::trace(sys, start, TAU * setup.f_hi, &opts, &set, &restart);
     let t_trace = t0.elapsed();
@@ -447,7 +463,7 @@ pub fn branch(sys: &HeldScrew, setup: &FrfSetup) -> Result<Frf> {
     let at_orbits: Vec<Orbit> = setup
         .at
         .par_iter()
-        .map(|&f| orbits_at(sys, &br.orbits, f, &opts))
+        .map(|&f| orbits_at(sys, &br.orbits, f, &opts, &runs))
         .collect::<Vec<_>>()
         .into_iter()
         .flatten()
@@ -511,7 +527,7 @@ mod tests {
         let sys = HeldScrew::new(&m, &FrfSetup::default()).expect("held");
         let opts = options(&sys);
         for (f, unstable) in [(559.66, true), (500.0, false)] {
-            let o = start(&sys, f, &opts).expect("orbit");
+            let o = start(&sys, f, &opts, &time_setup(&sys).expect("setup")).expect("orbit");
             let mut op = opts.clone();
             op.h_max = op.h_max.min(1.0 / f / 8.0);
             let mono = floquet::integrated_monodromy(&sys, &o.y0, o.omega, &op).expect("monodromy");

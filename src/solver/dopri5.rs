@@ -267,18 +267,13 @@ pub fn integrate_mesh<S: OdeSystem + ?Sized>(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::solver::testing::{check_order, smooth_problems, Integrator, Osc};
+    use crate::solver::testing::{
+        adaptive, check_order, log_slope, smooth_problems, Integrator, Osc,
+    };
 
     #[test]
     fn harmonic_oscillator_with_tight_tolerance() {
-        let opts = Options {
-            rtol: 1e-10,
-            atol: vec![1e-12; 2],
-            h_init: None,
-            h_min: 1e-14,
-            h_max: 1.0,
-            max_steps: 100_000,
-        };
+        let opts = adaptive(1e-10, 1e-12, 2, 100_000);
         let mut y = [1.0, 0.0];
         let t_end = 10.0;
         integrate(&Osc, 0.0, &mut y, t_end, &opts, |_| Control::Continue).unwrap();
@@ -304,13 +299,7 @@ mod tests {
                     .fold(0.0, f64::max);
                 pts.push((h.ln(), e.ln()));
             }
-            let m = pts.len() as f64;
-            let (mx, my) = pts
-                .iter()
-                .fold((0.0, 0.0), |a, p| (a.0 + p.0 / m, a.1 + p.1 / m));
-            let num: f64 = pts.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
-            let den: f64 = pts.iter().map(|p| (p.0 - mx).powi(2)).sum();
-            let slope = num / den;
+            let slope = log_slope(&pts);
             assert!((slope - 5.0).abs() < 0.3, "{name}: order {slope}");
         }
     }
@@ -319,14 +308,7 @@ mod tests {
     /// the same stages, so the same end state to rounding.
     #[test]
     fn mesh_integration_repeats_the_adaptive_run() {
-        let opts = Options {
-            rtol: 1e-8,
-            atol: vec![1e-10; 2],
-            h_init: None,
-            h_min: 1e-14,
-            h_max: 1.0,
-            max_steps: 100_000,
-        };
+        let opts = adaptive(1e-8, 1e-10, 2, 100_000);
         let mut y = [1.0, 0.0];
         let mut mesh = vec![0.0];
         integrate(&Osc, 0.0, &mut y, 7.0, &opts, |sv| {

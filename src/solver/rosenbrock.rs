@@ -668,14 +668,7 @@ mod tests {
 
     #[test]
     fn stiff_linear_needs_few_implicit_steps() {
-        let opts = Options {
-            rtol: 1e-6,
-            atol: vec![1e-9; 2],
-            h_init: None,
-            h_min: 1e-14,
-            h_max: 1.0,
-            max_steps: 10_000_000,
-        };
+        let opts = crate::solver::testing::adaptive(1e-6, 1e-9, 2, 10_000_000);
         let t_end = 2.0;
         let y0 = [2.0, 1.0];
         // y = V diag(e^{l1 t}, e^{-t}) V^-1 y0 with V^-1 y0 = (1, 1).
@@ -715,14 +708,7 @@ mod tests {
 
     #[test]
     fn adaptive_rodas4_meets_tolerance_on_oscillator() {
-        let opts = Options {
-            rtol: 1e-8,
-            atol: vec![1e-10; 2],
-            h_init: None,
-            h_min: 1e-14,
-            h_max: 1.0,
-            max_steps: 100_000,
-        };
+        let opts = crate::solver::testing::adaptive(1e-8, 1e-10, 2, 100_000);
         for method in [Method::Rodas4, Method::Ros34pw2] {
             let mut y = [1.0, 0.0];
             let st = integrate_with(method, &Osc, 0.0, &mut y, 10.0, &opts, |_| {

@@ -51,6 +51,29 @@ pub fn smooth_problems() -> Vec<Problem> {
     ]
 }
 
+/// Error-controlled options for the test problems: `rtol`, `atol` on each of `n` states, steps
+/// up to 1, at most `max_steps`.
+pub fn adaptive(rtol: f64, atol: f64, n: usize, max_steps: usize) -> Options {
+    Options {
+        rtol,
+        atol: vec![atol; n],
+        h_init: None,
+        h_min: 1e-14,
+        h_max: 1.0,
+        max_steps,
+    }
+}
+
+/// Least-squares slope of the points (log h, log error): the observed order of convergence.
+pub fn log_slope(pts: &[(f64, f64)]) -> f64 {
+    let m = pts.len() as f64;
+    let (sx, sy) = pts.iter().fold((0.0, 0.0), |a, p| (a.0 + p.0, a.1 + p.1));
+    let (mx, my) = (sx / m, sy / m);
+    let num: f64 = pts.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
+    let den: f64 = pts.iter().map(|p| (p.0 - mx).powi(2)).sum();
+    num / den
+}
+
 /// Options that force fixed steps `h`: a huge rtol accepts every step, h_init = h_max = h.
 pub fn fixed_step(h: f64, n: usize) -> Options {
     Options {
@@ -96,12 +119,7 @@ pub fn observed_order(
         pts.push((h.ln(), e.ln()));
         errs.push(e);
     }
-    let m = pts.len() as f64;
-    let (sx, sy) = pts.iter().fold((0.0, 0.0), |a, p| (a.0 + p.0, a.1 + p.1));
-    let (mx, my) = (sx / m, sy / m);
-    let num: f64 = pts.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
-    let den: f64 = pts.iter().map(|p| (p.0 - mx).powi(2)).sum();
-    (num / den, errs)
+    (log_slope(&pts), errs)
 }
 
 /// Asserts that `integ` shows order `order` (within 0.3) on every problem of `problems`.
