@@ -22,7 +22,9 @@ pub struct StiffnessSetup {
     pub amplitude_n: f64,
     /// Mean force (N).
     pub mean_n: f64,
-    /// Relative change of the first-harmonic amplitude between cycles that counts as steady.
+    /// Relative change of the first-harmonic amplitude that counts as steady: between two
+    /// cycles, or across a gap its spread over the last W cycle-to-cycle changes, W one ringing
+    /// decay time in cycles (`duration::settle_window`, docs/model.md A39).
     pub tol: f64,
     /// Cycles integrated at least before convergence is tested.
     pub min_cycles: usize,
