@@ -22,7 +22,7 @@
 //!    the q-quantile of the band stiffness with its order-statistics interval, and the
 //!    fraction of draws that meet each limit.
 
-use super::{draws, stats, RobustStudy, Setup};
+use super::{band_draws, draws, limit_draws, stats, RobustStudy, Setup};
 use crate::error::{Error, Result};
 use crate::optimise::conic::{BranchProblem, Constraint};
 use crate::optimise::limits::BranchChoice;
@@ -264,88 +264,70 @@ fn design_of(branch: Branch, x: f64) -> Design {
 /// side, and its name (empty for the auxiliary rows).
 type Row = (Vec<(usize, f64)>, f64, String);
 
-/// Solves one branch's CVaR program on `m` draws of `setup` (seed of `setup`).
-fn solve_branch(
-    setup: &Setup,
+/// The limit side of a branch's CVaR program: its deterministic rows, the interval they
+/// leave and the per-draw affine fits h_cj(x) = gam_cj + del_cj x of every chance constraint.
+struct Limits<'a> {
+    branch: Branch,
+    rows: &'a [&'a Constraint],
+    lo: f64,
+    hi: f64,
+    chances: &'a [Chance],
+    gam: &'a [Vec<f64>],
+    del: &'a [Vec<f64>],
+}
+
+/// How a CVaR program ended.
+enum ProgramStatus {
+    /// Solved: the primal x, the duals z and the slacks s (Clarabel's), and the status name.
+    Solved {
+        x: Vec<f64>,
+        z: Vec<f64>,
+        s: Vec<f64>,
+        status: String,
+    },
+    /// No design meets the limits (Clarabel's status name).
+    Infeasible(String),
+}
+
+/// The CVaR linear program of a branch (module docs, step 3) and how Clarabel ended on it.
+///
+/// Variables `[x', w, t, u_1..u_M, (t_c, v_c1..v_cM) per chance]`, x' = x / hi. With
+/// `objective` the per-draw compliance fits `(alpha_j, beta_j)` give the epigraph rows of the
+/// CVaR of the compliance, minimised; without it the program is the feasibility problem of
+/// the limits alone (zero objective, no compliance rows), which is feasible exactly when the
+/// full program is (w, t and the u_j are then unconstrained by the limits).
+fn program(
     s: &Surrogates,
-    problem: &BranchProblem,
+    l: &Limits,
     st: &RobustSettings,
-) -> Result<RobustBranch> {
-    let branch = problem.branch;
-    let rows = kept(problem);
-    let Some((mut lo, hi)) = interval(&rows) else {
-        return Ok(unsolved(branch, true));
-    };
-    if branch == Branch::Preloaded {
-        lo = lo.max(1e-3 * hi);
-    }
-    let grid: Vec<f64> = if hi - lo <= 1e-12 * hi.abs().max(1e-300) {
-        vec![hi]
-    } else {
-        (0..GRID_POINTS)
-            .map(|k| lo + (hi - lo) * k as f64 / (GRID_POINTS - 1) as f64)
-            .collect()
-    };
-    let m = st.samples;
-    let seed = setup.params.inputs.seed;
-    let mut per_grid = Vec::with_capacity(grid.len());
-    for &x in &grid {
-        let sk = setup.with_design(design_of(branch, x))?;
-        per_grid.push((draws(&sk, seed, 0..m)?, sk));
-    }
-    let cs = chances(branch, setup);
-    let phis: Vec<f64> = grid.iter().map(|&x| shape(branch, s, x).0).collect();
-    // Per-draw fits.
-    let mut alpha = vec![0.0; m];
-    let mut beta = vec![0.0; m];
-    let mut gam = vec![vec![0.0; m]; cs.len()];
-    let mut del = vec![vec![0.0; m]; cs.len()];
-    let mut max_fit_error: f64 = 0.0;
-    for j in 0..m {
-        let c: Vec<f64> = per_grid
-            .iter()
-            .map(|(d, _)| 1.0 / d[j].band_stiffness)
-            .collect();
-        let (mut a, mut b) = fit_affine(&phis, &c);
-        if b < 0.0 {
-            b = 0.0;
-            a = c.iter().sum::<f64>() / c.len() as f64;
-        }
-        for (k, &ck) in c.iter().enumerate() {
-            max_fit_error = max_fit_error.max(((a + b * phis[k]) / ck - 1.0).abs());
-        }
-        alpha[j] = a;
-        beta[j] = b;
-        for (ci, ch) in cs.iter().enumerate() {
-            let h: Vec<f64> = per_grid.iter().map(|(d, sk)| ch.h(sk, &d[j])).collect();
-            let (g, dd) = fit_affine(&grid, &h);
-            gam[ci][j] = g;
-            del[ci][j] = dd;
-        }
-    }
-    // The linear program, variables [x', w, t, u_1..u_M, (t_c, v_c1..v_cM)...].
+    objective: Option<(&[f64], &[f64])>,
+) -> Result<(Vec<Row>, ProgramStatus)> {
+    let (branch, lo, hi) = (l.branch, l.lo, l.hi);
+    let m = l.gam.first().map_or(st.samples, Vec::len);
     let x_ref = hi;
     let phi_ref = shape(branch, s, x_ref).0.abs().max(f64::MIN_POSITIVE);
-    let c_ref = alpha.iter().sum::<f64>() / m as f64;
     let (ix, iw, it, iu) = (0usize, 1usize, 2usize, 3usize);
     let ic = |c: usize| 3 + m + c * (m + 1);
-    let nvar = 3 + m + cs.len() * (m + 1);
+    let nvar = 3 + m + l.chances.len() * (m + 1);
     let inv_qm = 1.0 / (st.quantile * m as f64);
     let mut q = vec![0.0; nvar];
-    q[it] = 1.0;
-    for j in 0..m {
-        q[iu + j] = inv_qm;
-    }
     let mut lin: Vec<Row> = Vec::new();
-    for j in 0..m {
-        lin.push((
-            vec![(iw, beta[j] * phi_ref / c_ref), (it, -1.0), (iu + j, -1.0)],
-            -alpha[j] / c_ref,
-            String::new(),
-        ));
-        lin.push((vec![(iu + j, -1.0)], 0.0, String::new()));
+    if let Some((alpha, beta)) = objective {
+        let c_ref = alpha.iter().sum::<f64>() / m as f64;
+        q[it] = 1.0;
+        for j in 0..m {
+            q[iu + j] = inv_qm;
+        }
+        for j in 0..m {
+            lin.push((
+                vec![(iw, beta[j] * phi_ref / c_ref), (it, -1.0), (iu + j, -1.0)],
+                -alpha[j] / c_ref,
+                String::new(),
+            ));
+            lin.push((vec![(iu + j, -1.0)], 0.0, String::new()));
+        }
     }
-    for r in &rows {
+    for r in l.rows {
         let a = r.coef * x_ref;
         if a == 0.0 {
             continue; // satisfied (interval() refused an unsatisfied fixed row)
@@ -353,7 +335,7 @@ fn solve_branch(
         lin.push((vec![(ix, a / a.abs())], r.rhs / a.abs(), r.name.to_string()));
     }
     lin.push((vec![(ix, -1.0)], 0.0, String::new()));
-    if branch == Branch::Preloaded {
+    if branch == Branch::Preloaded && objective.is_some() {
         for k in 0..TANGENTS {
             let pk = lo * (hi / lo).powf(k as f64 / (TANGENTS - 1) as f64);
             let (f, d) = shape(branch, s, pk);
@@ -364,12 +346,12 @@ fn solve_branch(
             ));
         }
     }
-    for (ci, ch) in cs.iter().enumerate() {
+    for (ci, ch) in l.chances.iter().enumerate() {
         let tc = ic(ci);
         for j in 0..m {
             lin.push((
-                vec![(ix, del[ci][j] * x_ref), (tc, -1.0), (tc + 1 + j, -1.0)],
-                -gam[ci][j],
+                vec![(ix, l.del[ci][j] * x_ref), (tc, -1.0), (tc + 1 + j, -1.0)],
+                -l.gam[ci][j],
                 String::new(),
             ));
             lin.push((vec![(tc + 1 + j, -1.0)], 0.0, String::new()));
@@ -390,7 +372,7 @@ fn solve_branch(
         b_vec.push(*rhs);
     }
     let mut cones: Vec<SupportedConeT<f64>> = vec![NonnegativeConeT(n_lin)];
-    if branch == Branch::Clearance {
+    if branch == Branch::Clearance && objective.is_some() {
         let mut row = vec![0.0; nvar];
         row[iw] = 1.0;
         row[ix] = -phi_ref.recip() * x_ref; // w = b / phi_ref with phi(b) = b
@@ -418,14 +400,15 @@ fn solve_branch(
     solver.solve();
     let sol = &solver.solution;
     let status = format!("{:?}", sol.status);
-    match sol.status {
-        SolverStatus::Solved | SolverStatus::AlmostSolved => {}
+    let ended = match sol.status {
+        SolverStatus::Solved | SolverStatus::AlmostSolved => ProgramStatus::Solved {
+            x: sol.x.clone(),
+            z: sol.z.clone(),
+            s: sol.s.clone(),
+            status,
+        },
         SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
-            let mut r = unsolved(branch, true);
-            r.interval = Some([lo, hi]);
-            r.grid = grid;
-            r.status = status;
-            return Ok(r);
+            ProgramStatus::Infeasible(status)
         }
         other => {
             return Err(Error::bad(
@@ -436,16 +419,119 @@ fn solve_branch(
                 ),
             ))
         }
+    };
+    Ok((lin, ended))
+}
+
+/// Solves one branch's CVaR program on `m` draws of `setup` (seed of `setup`).
+fn solve_branch(
+    setup: &Setup,
+    s: &Surrogates,
+    problem: &BranchProblem,
+    st: &RobustSettings,
+) -> Result<RobustBranch> {
+    let branch = problem.branch;
+    let rows = kept(problem);
+    let Some((mut lo, hi)) = interval(&rows) else {
+        return Ok(unsolved(branch, true));
+    };
+    if branch == Branch::Preloaded {
+        lo = lo.max(1e-3 * hi);
     }
-    let x = (sol.x[ix] * x_ref).clamp(lo, hi);
+    let grid: Vec<f64> = if hi - lo <= 1e-12 * hi.abs().max(1e-300) {
+        vec![hi]
+    } else {
+        (0..GRID_POINTS)
+            .map(|k| lo + (hi - lo) * k as f64 / (GRID_POINTS - 1) as f64)
+            .collect()
+    };
+    let m = st.samples;
+    let seed = setup.params.inputs.seed;
+    let cs = chances(branch, setup);
+    // Phase 1: the limits' metrics of every draw at every grid design (static solves), their
+    // affine fits, and the program without its objective. The chance constraints involve
+    // only these, so when they admit no design the band runs (nonlinear periodic responses,
+    // nearly all of a draw's cost) are not needed to know it.
+    let mut per_grid = Vec::with_capacity(grid.len());
+    for &x in &grid {
+        let sk = setup.with_design(design_of(branch, x))?;
+        per_grid.push((limit_draws(&sk, seed, 0..m)?, sk));
+    }
+    let mut gam = vec![vec![0.0; m]; cs.len()];
+    let mut del = vec![vec![0.0; m]; cs.len()];
+    for j in 0..m {
+        for (ci, ch) in cs.iter().enumerate() {
+            let h: Vec<f64> = per_grid.iter().map(|(d, sk)| ch.h(sk, &d[j])).collect();
+            let (g, dd) = fit_affine(&grid, &h);
+            gam[ci][j] = g;
+            del[ci][j] = dd;
+        }
+    }
+    let limits = Limits {
+        branch,
+        rows: &rows,
+        lo,
+        hi,
+        chances: &cs,
+        gam: &gam,
+        del: &del,
+    };
+    let infeasible = |status: String| {
+        let mut r = unsolved(branch, true);
+        r.interval = Some([lo, hi]);
+        r.grid = grid.clone();
+        r.status = status;
+        r
+    };
+    let (_, feasibility) = program(s, &limits, st, None)?;
+    if let ProgramStatus::Infeasible(status) = feasibility {
+        return Ok(infeasible(format!(
+            "{status} (the limits alone, before the band runs)"
+        )));
+    }
+    // Phase 2: the band stiffness of every draw at every grid design, and the full program.
+    for (d, sk) in per_grid.iter_mut() {
+        for (dm, k) in d.iter_mut().zip(band_draws(sk, seed, 0..m)?) {
+            dm.band_stiffness = k;
+        }
+    }
+    let phis: Vec<f64> = grid.iter().map(|&x| shape(branch, s, x).0).collect();
+    // Per-draw fits of the compliance.
+    let mut alpha = vec![0.0; m];
+    let mut beta = vec![0.0; m];
+    let mut max_fit_error: f64 = 0.0;
+    for j in 0..m {
+        let c: Vec<f64> = per_grid
+            .iter()
+            .map(|(d, _)| 1.0 / d[j].band_stiffness)
+            .collect();
+        let (mut a, mut b) = fit_affine(&phis, &c);
+        if b < 0.0 {
+            b = 0.0;
+            a = c.iter().sum::<f64>() / c.len() as f64;
+        }
+        for (k, &ck) in c.iter().enumerate() {
+            max_fit_error = max_fit_error.max(((a + b * phis[k]) / ck - 1.0).abs());
+        }
+        alpha[j] = a;
+        beta[j] = b;
+    }
+    let (lin, solved) = program(s, &limits, st, Some((&alpha, &beta)))?;
+    let (sol, status) = match solved {
+        ProgramStatus::Infeasible(status) => return Ok(infeasible(status)),
+        ProgramStatus::Solved { x, z, s, status } => ((x, z, s), status),
+    };
+    let ix = 0usize;
+    let x_ref = hi;
+    let x = (sol.0[ix] * x_ref).clamp(lo, hi);
     let mut active = Vec::new();
     let mut duals = BTreeMap::new();
     for (r, (_, _, name)) in lin.iter().enumerate() {
         if name.is_empty() {
             continue;
         }
-        let z = sol.z[r].max(0.0);
-        if sol.s[r] < ACTIVE_SLACK {
+        let z = sol.1[r].max(0.0);
+        if sol.2[r] < ACTIVE_SLACK {
             active.push(name.clone());
             duals.insert(name.clone(), z);
         } else {
@@ -980,5 +1066,99 @@ impl RobustRun {
         }
         s += &format!("time {:.1} s", o.seconds);
         s
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::optimise::limits_of;
+
+    /// Feasibility of the limits alone against the full program, on hand-made fits of one
+    /// chance constraint h_j(x) = gam_j + del_j x over 100 draws at q = 0.05 (CVaR over the
+    /// worst 5 draws).
+    #[test]
+    fn the_limits_alone_decide_feasibility_as_the_full_program_does() {
+        let p = Params::default_set();
+        let lim = limits_of(&p);
+        let s = surrogate::fit(&p, &lim).unwrap();
+        let problem = BranchProblem::clearance(&s, &lim);
+        let rows = kept(&problem);
+        let (lo, hi) = interval(&rows).unwrap();
+        let st = RobustSettings::default();
+        let m = st.samples;
+        let chances = [Chance::DragTorque];
+        // (gam_j, del_j) per draw, and whether some x in [lo, hi] has CVaR_0.95(h) <= 0,
+        // worked out by hand:
+        let cases: Vec<(&str, Vec<(f64, f64)>, bool)> = vec![
+            // Every draw meets the limit everywhere.
+            ("all met", vec![(-0.1, 0.0); m], true),
+            // 10 of 100 draws violate it by 1 everywhere: the worst 5 average 1 > 0.
+            (
+                "10 % violate",
+                (0..m)
+                    .map(|j| (if j < 10 { 1.0 } else { -0.1 }, 0.0))
+                    .collect(),
+                false,
+            ),
+            // 4 draws violate by 1, 96 meet by 0.1: worst 5 average (4 - 0.1) / 5 = 0.78 > 0.
+            (
+                "4 violate by 1",
+                (0..m)
+                    .map(|j| (if j < 4 { 1.0 } else { -0.1 }, 0.0))
+                    .collect(),
+                false,
+            ),
+            // 4 draws violate by 0.1, 96 meet by 1: worst 5 average (0.4 - 1) / 5 < 0.
+            (
+                "4 violate by 0.1",
+                (0..m)
+                    .map(|j| (if j < 4 { 0.1 } else { -1.0 }, 0.0))
+                    .collect(),
+                true,
+            ),
+            // h = 1 - 2 x / hi for every draw: met for x >= hi / 2, inside [lo, hi].
+            ("met above hi/2", vec![(1.0, -2.0 / hi); m], true),
+            // h = 1 - 0.5 x / hi: above 0.5 everywhere on [lo, hi].
+            ("never met", vec![(1.0, -0.5 / hi); m], false),
+        ];
+        assert!(
+            lo < 0.5 * hi,
+            "the interval must reach below hi/2 for the cases"
+        );
+        for (name, fits, feasible) in cases {
+            let gam = vec![fits.iter().map(|f| f.0).collect::<Vec<_>>()];
+            let del = vec![fits.iter().map(|f| f.1).collect::<Vec<_>>()];
+            let l = Limits {
+                branch: Branch::Clearance,
+                rows: &rows,
+                lo,
+                hi,
+                chances: &chances,
+                gam: &gam,
+                del: &del,
+            };
+            let alpha = vec![1e-8; m];
+            let beta: Vec<f64> = (0..m).map(|j| 1e-3 * (1.0 + 0.01 * j as f64)).collect();
+            let (_, alone) = program(&s, &l, &st, None).unwrap();
+            let (_, full) = program(&s, &l, &st, Some((&alpha, &beta))).unwrap();
+            let ok = |r: &ProgramStatus| matches!(r, ProgramStatus::Solved { .. });
+            assert_eq!(ok(&alone), feasible, "{name}: the limits alone");
+            assert_eq!(ok(&full), feasible, "{name}: the full program");
+            if let ProgramStatus::Solved { x, .. } = &full {
+                // The full program minimises the compliance, rising with b: the smallest
+                // admissible clearance, hi/2 where the limit binds.
+                let b = x[0] * hi;
+                let expect = if name == "met above hi/2" {
+                    0.5 * hi
+                } else {
+                    lo
+                };
+                assert!(
+                    (b - expect).abs() < 1e-5 * hi,
+                    "{name}: b = {b:e}, expected {expect:e}"
+                );
+            }
+        }
     }
 }

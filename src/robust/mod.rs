@@ -122,11 +122,34 @@ impl Setup {
 
 /// The metrics of draw `j` (generator stream j) of `setup`, on errors of seed `seed`.
 pub fn draw(setup: &Setup, seed: u64, j: u64) -> Result<DrawMetrics> {
+    let (model, mut m) = limits_on(setup, seed, j)?;
+    m.band_stiffness = surrogate::band_stiffness_of(&model, &setup.load, setup.design())?.k_mean;
+    Ok(m)
+}
+
+/// The metrics of draw `j` that the limits need, without the band stiffness (`NaN` there): a
+/// few static solves and algebraic evaluations, against the band's nonlinear periodic
+/// responses. The chance constraints depend on these alone, so they decide feasibility before
+/// any band run (`cvar`).
+pub fn limit_draw(setup: &Setup, seed: u64, j: u64) -> Result<DrawMetrics> {
+    Ok(limits_on(setup, seed, j)?.1)
+}
+
+/// The band stiffness of draw `j` alone (N/m): the model of draw `j`'s errors, then
+/// `optimise::surrogate::band_stiffness_of`, as [`draw`].
+pub fn band_draw(setup: &Setup, seed: u64, j: u64) -> Result<f64> {
+    let p = &setup.params;
+    let errors = MachiningErrors::draw(seed, j, p.inputs.sd, p.rollers(), p.threads());
+    let model = Model::with_errors(p, &errors);
+    Ok(surrogate::band_stiffness_of(&model, &setup.load, setup.design())?.k_mean)
+}
+
+/// Draw `j`'s model and its metrics other than the band stiffness (left `NaN`).
+fn limits_on(setup: &Setup, seed: u64, j: u64) -> Result<(Model, DrawMetrics)> {
     let p = &setup.params;
     let (lim, load) = (&setup.limits, &setup.load);
     let errors = MachiningErrors::draw(seed, j, p.inputs.sd, p.rollers(), p.threads());
     let model = Model::with_errors(p, &errors);
-    let band = surrogate::band_stiffness_of(&model, load, setup.design())?;
     let static_stiffness = match crate::statics::solve(&model, load.mean, 0.0)
         .and_then(|eq| crate::statics::static_stiffness(&model, &eq))
     {
@@ -146,23 +169,41 @@ pub fn draw(setup: &Setup, seed: u64, j: u64) -> Result<DrawMetrics> {
         0.0
     };
     let drag_torque = surrogate::running_friction_torque(&model, 0.0, lim.speed)?;
-    Ok(DrawMetrics {
+    let m = DrawMetrics {
         static_stiffness,
-        band_stiffness: band.k_mean,
+        band_stiffness: f64::NAN,
         max_thread_load,
         life,
         lift_off,
         drag_torque,
-    })
+    };
+    Ok((model, m))
 }
 
 /// The metrics of the draws `draws` of `setup` with seed `seed`, in order (in parallel; the
 /// result does not depend on the thread count).
 pub fn draws(setup: &Setup, seed: u64, draws: Range<usize>) -> Result<Vec<DrawMetrics>> {
+    par_draws(draws, |j| draw(setup, seed, j))
+}
+
+/// [`limit_draw`] of the draws `draws`, in order (in parallel, as [`draws`]).
+pub fn limit_draws(setup: &Setup, seed: u64, draws: Range<usize>) -> Result<Vec<DrawMetrics>> {
+    par_draws(draws, |j| limit_draw(setup, seed, j))
+}
+
+/// [`band_draw`] of the draws `draws`, in order (in parallel, as [`draws`]).
+pub fn band_draws(setup: &Setup, seed: u64, draws: Range<usize>) -> Result<Vec<f64>> {
+    par_draws(draws, |j| band_draw(setup, seed, j))
+}
+
+fn par_draws<T: Send>(
+    draws: Range<usize>,
+    f: impl Fn(u64) -> Result<T> + Sync + Send,
+) -> Result<Vec<T>> {
     use rayon::prelude::*;
     (draws.start as u64..draws.end as u64)
         .into_par_iter()
-        .map(|j| draw(setup, seed, j))
+        .map(f)
         .collect()
 }
 
