@@ -40,6 +40,11 @@ pub struct StiffnessSetup {
     /// the run toward its periodic state between pairs of cycles (docs/model.md A33); off,
     /// the free transient decays at its own rate.
     pub chord: bool,
+    /// Whether a point across a gap, where its transient outlasts
+    /// [`EXTRAPOLATION_MIN_WINDOW`] cycles, is moved toward its periodic state by minimal
+    /// polynomial extrapolation of its cycle-start states (docs/model.md A51); off, the
+    /// transient decays at its own rate.
+    pub extrapolate: bool,
 }
 
 impl Default for StiffnessSetup {
@@ -53,6 +58,7 @@ impl Default for StiffnessSetup {
             ringing_s: None,
             samples_per_cycle: 256,
             chord: true,
+            extrapolate: true,
         }
     }
 }
@@ -133,6 +139,95 @@ fn weighted_rms(a: &[f64], b: &[f64], w: &[f64]) -> f64 {
         .map(|((x, y), wi)| ((x - y) * wi).powi(2))
         .sum();
     (s / a.len() as f64).sqrt()
+}
+
+/// Coefficients k of the minimal polynomial extrapolation across a gap (A51): from k + 2
+/// consecutive cycle-start states (k + 1 cycles), the k + 1 weights that cancel the k slowest
+/// components of the transient. 4 removes the nut mode's pair and two more (the bristles'
+/// slow relaxation, multipliers up to 0.99 a period on the robot screw); measured on the robot
+/// screw's 0.5 - 2 kHz points, 3 or fewer left most of them at their cycle limit and 8 was ill
+/// conditioned (docs/performance.md).
+pub const EXTRAPOLATION_DIFFERENCES: usize = 4;
+/// Extrapolations tried per point at most (kept or not); after them the plain run settles on
+/// its own. One that does not bring the run closer to a periodic state (the cycle residual
+/// two cycles after it is not smaller than before it) is undone, and the next is tried
+/// k + 1 cycles later from the run's own state, where the transient is closer to linear.
+pub const MAX_EXTRAPOLATIONS: usize = 6;
+/// Cycle residual (weighted RMS of y(T) - y(0) in units of the integrator's absolute
+/// tolerances) below which a point is no longer extrapolated: the run is then periodic to
+/// about ten times the integrator's own accuracy, and the settling window decides the rest.
+pub const EXTRAPOLATION_STOP_RESIDUAL: f64 = 10.0;
+/// Largest multiplier of the transient, estimated by the extrapolation's own polynomial (its
+/// roots), toward whose fixed point a run is still extrapolated. An unstable orbit is a fixed
+/// point of the period map too, and the extrapolation would find it: across 0.01 mm at
+/// 4036 Hz (the default, uniform sharing, 16 kN) it put the run on the orbit whose multiplier
+/// is 1.36, and the verification of A33 passed it. The margin above 1 admits the estimates of
+/// the slow bristle multipliers (0.99 a period on the robot screw) from a nonlinear run.
+pub const EXTRAPOLATION_MAX_MULTIPLIER: f64 = 1.02;
+/// Settling windows (`duration::settle_window`, in cycles) from which a point across a gap is
+/// extrapolated: below, the transient decays within a couple of cycles on its own.
+pub const EXTRAPOLATION_MIN_WINDOW: usize = 3;
+
+/// Minimal polynomial extrapolation (Cabay and Jackson 1976; for periodic steady states
+/// Skelboe 1980) of the cycle-start states `x` = x_0 .. x_{k+1} toward the fixed point of the
+/// period map: with the differences u_j = x_{j+1} - x_j weighted by `w` (1 / atol), the c
+/// minimising |sum_{j<k} c_j u_j + u_k| give g = (c, 1) / sum (c, 1), and the estimate is
+/// sum_j g_j x_{j+1}. Exact for an affine map whose transient has at most k components.
+/// `None` when the polynomial sum_j g_j z^j has a root of modulus at or above
+/// [`EXTRAPOLATION_MAX_MULTIPLIER`] (the run is not contracting toward that fixed point), when
+/// the weights degenerate (sum near 0) or the estimate is not finite.
+fn mpe(x: &[Vec<f64>], w: &[f64]) -> Option<Vec<f64>> {
+    let k = x.len().checked_sub(2)?;
+    let n = w.len();
+    let u: Vec<Vec<f64>> = x
+        .windows(2)
+        .map(|p| {
+            p[1].iter()
+                .zip(&p[0])
+                .zip(w)
+                .map(|((a, b), wi)| (a - b) * wi)
+                .collect()
+        })
+        .collect();
+    let a = nalgebra::DMatrix::from_fn(n, k, |i, j| u[j][i]);
+    let b = nalgebra::DVector::from_fn(n, |i, _| -u[k][i]);
+    let svd = a.svd(true, true);
+    let smax = svd.singular_values.max();
+    let c = svd.solve(&b, 1e-10 * smax).ok()?;
+    // The roots of sum_j g_j z^j estimate the transient's multipliers: extrapolate only toward
+    // a state the run is contracting to (an unstable orbit is a fixed point too).
+    if k > 0 {
+        let companion = nalgebra::DMatrix::from_fn(k, k, |i, j| {
+            if i == 0 {
+                -c[k - 1 - j]
+            } else if i == j + 1 {
+                1.0
+            } else {
+                0.0
+            }
+        });
+        let largest = companion
+            .complex_eigenvalues()
+            .iter()
+            .map(|z| z.norm())
+            .fold(0.0, f64::max);
+        if largest.is_nan() || largest >= EXTRAPOLATION_MAX_MULTIPLIER {
+            return None;
+        }
+    }
+    let mut g: Vec<f64> = c.iter().copied().chain([1.0]).collect();
+    let sum: f64 = g.iter().sum();
+    if !sum.is_finite() || sum.abs() < 1e-8 {
+        return None;
+    }
+    g.iter_mut().for_each(|v| *v /= sum);
+    let mut out = vec![0.0; n];
+    for (gj, xj) in g.iter().zip(&x[1..]) {
+        for (o, v) in out.iter_mut().zip(xj) {
+            *o += gj * v;
+        }
+    }
+    out.iter().all(|v| v.is_finite()).then_some(out)
 }
 
 /// Changes below this share of the convergence tolerance count as noise in the verification's
@@ -251,6 +346,12 @@ pub fn point_from(
         (Some(t), false) => super::duration::settle_window(f_hz, t),
         _ => 1,
     };
+    // Across a gap, where the transient outlasts a few cycles, extrapolation toward the
+    // periodic state instead of chord steps (A51).
+    let extrap_k = EXTRAPOLATION_DIFFERENCES;
+    let extrapolate = setup.extrapolate && !chord_allowed && window >= EXTRAPOLATION_MIN_WINDOW;
+    let mut extrapolations = 0usize;
+    let mut history: Vec<Vec<f64>> = vec![y.clone()];
     let mut last = None;
     let mut converged = false;
     let mut cycles = 0;
@@ -294,6 +395,8 @@ pub fn point_from(
                 amps.clear();
                 amps.push(t.amp);
                 chord = None;
+                history.clear();
+                history.push(y.clone());
                 jumped = false;
                 h_next = None;
                 cycles += 1;
@@ -302,6 +405,7 @@ pub fn point_from(
             (Err(e), None) => return Err(e.into()),
         };
         h_next = h_last;
+        history.push(y.clone());
         stats.steps += s.steps;
         stats.rejected += s.rejected;
         stats.rhs_evals += s.rhs_evals;
@@ -339,6 +443,8 @@ pub fn point_from(
                 amps.clear();
                 amps.push(trial.amp);
                 chord = None;
+                history.clear();
+                history.push(y.clone());
                 y_start.copy_from_slice(&y);
                 continue;
             }
@@ -396,6 +502,24 @@ pub fn point_from(
                 *yi = y0 + di;
             }
             jumped = true;
+        } else if extrapolate
+            && verify.is_none()
+            && extrapolations < MAX_EXTRAPOLATIONS
+            && history.len() >= extrap_k + 2
+            && res > EXTRAPOLATION_STOP_RESIDUAL
+        {
+            if let Some(target) = mpe(&history[history.len() - extrap_k - 2..], &weights) {
+                trial = Some(Trial {
+                    fallback: y.clone(),
+                    residual: res,
+                    amp,
+                });
+                y.copy_from_slice(&target);
+                jumped = true;
+                extrapolations += 1;
+            }
+            history.clear();
+            history.push(y.clone());
         }
         y_start.copy_from_slice(&y);
     }
@@ -654,6 +778,74 @@ pub fn summarise(points: Vec<StiffnessPoint>) -> Sweep {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// MPE on the iterates of an affine map x -> A x + b whose transient has k components
+    /// (A of rank k: two rotating-decaying pairs in 5 states) recovers the fixed point
+    /// (I - A)^-1 b, solved here by hand, to rounding; with fewer coefficients it does not.
+    #[test]
+    fn extrapolation_finds_the_fixed_point_of_an_affine_map() {
+        // A = P diag(R(0.95, 0.3), R(0.9, 1.1), 0) P^-1 with R(r, t) a rotation by t scaled
+        // by r, P unit lower triangular with 0.5 below the diagonal.
+        use nalgebra::{Matrix5, Vector5};
+        let mut d = Matrix5::<f64>::zeros();
+        for (o, rho, t) in [(0usize, 0.95f64, 0.3f64), (2, 0.9, 1.1)] {
+            d[(o, o)] = rho * t.cos();
+            d[(o, o + 1)] = -rho * t.sin();
+            d[(o + 1, o)] = rho * t.sin();
+            d[(o + 1, o + 1)] = rho * t.cos();
+        }
+        let p = Matrix5::<f64>::from_fn(|i, j| match i.cmp(&j) {
+            std::cmp::Ordering::Equal => 1.0,
+            std::cmp::Ordering::Greater => 0.5,
+            std::cmp::Ordering::Less => 0.0,
+        });
+        let a = p * d * p.try_inverse().expect("P is invertible");
+        let b = Vector5::new(1.0, -2.0, 0.5, 3.0, -1.0);
+        // The fixed point x* = A x* + b, by LU of I - A: the reference.
+        let fixed = (Matrix5::identity() - a)
+            .lu()
+            .solve(&b)
+            .expect("I - A is regular");
+        let step = |x: &Vec<f64>| -> Vec<f64> {
+            let v = a * Vector5::from_column_slice(x) + b;
+            v.iter().copied().collect()
+        };
+        // From x_0 = b (one step from 0), so that the transient has no part along A's zero
+        // mode: its minimal polynomial then has degree 4.
+        let mut xs = vec![b.iter().copied().collect::<Vec<f64>>()];
+        for _ in 0..EXTRAPOLATION_DIFFERENCES + 1 {
+            let next = step(xs.last().unwrap());
+            xs.push(next);
+        }
+        let w = vec![1.0; 5];
+        let est = mpe(&xs, &w).expect("extrapolates");
+        let err = est
+            .iter()
+            .zip(&fixed)
+            .map(|(e, f)| (e - f).abs())
+            .fold(0.0, f64::max);
+        assert!(err < 1e-9, "MPE with k = 4 off by {err:e}");
+        // Two coefficients cancel one pair only: far from the fixed point.
+        let short = mpe(&xs[..4], &w).expect("extrapolates");
+        let err2 = short
+            .iter()
+            .zip(&fixed)
+            .map(|(e, f)| (e - f).abs())
+            .fold(0.0, f64::max);
+        assert!(err2 > 1e-3, "k = 2 should not cancel both pairs: {err2:e}");
+        // A growing transient (the first pair scaled to 1.3 a step): its fixed point is
+        // unstable, and the extrapolation refuses to jump there.
+        let grow = a * 1.3 / 0.95;
+        let mut ys = vec![b.iter().copied().collect::<Vec<f64>>()];
+        for _ in 0..EXTRAPOLATION_DIFFERENCES + 1 {
+            let v = grow * Vector5::from_column_slice(ys.last().unwrap()) + b;
+            ys.push(v.iter().copied().collect());
+        }
+        assert!(
+            mpe(&ys, &w).is_none(),
+            "extrapolated toward an unstable fixed point"
+        );
+    }
 
     #[test]
     fn projection_recovers_amplitude_and_phase() {

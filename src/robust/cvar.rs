@@ -1090,7 +1090,8 @@ mod tests {
         let chances = [Chance::DragTorque];
         // (gam_j, del_j) per draw, and whether some x in [lo, hi] has CVaR_0.95(h) <= 0,
         // worked out by hand:
-        let cases: Vec<(&str, Vec<(f64, f64)>, bool)> = vec![
+        type Case = (&'static str, Vec<(f64, f64)>, bool);
+        let cases: Vec<Case> = vec![
             // Every draw meets the limit everywhere.
             ("all met", vec![(-0.1, 0.0); m], true),
             // 10 of 100 draws violate it by 1 everywhere: the worst 5 average 1 > 0.
