@@ -150,7 +150,12 @@ fn default_report_has_every_key_figure_and_data_file() {
                 !why.is_empty() && html_text.contains(why),
                 "{b}: reason on the page"
             );
-            assert!(last < 5000.0, "{b}: {c}");
+            // Stopped short, or (orbits shot at the study frequencies) a frequency in between
+            // without an orbit, named in the reason.
+            assert!(
+                last < 5000.0 || why.contains("no orbit of one period at"),
+                "{b}: {c}"
+            );
         }
         for f in c["folds"].as_array().expect("frf.folds") {
             assert!(number(&f["f"], "fold.f") > 0.0 && number(&f["k"], "fold.k") > 0.0);

@@ -23,6 +23,34 @@ fn stability_runs(points: &[FrfPoint]) -> Vec<(bool, &[FrfPoint])> {
     out
 }
 
+/// The pieces of `points` (in branch order) between which one of the frequencies `gaps_at`
+/// lies strictly (beyond rounding, 1e-9 relative): where a solution was sought and none found.
+/// Empty `gaps_at`: one piece.
+fn contiguous<'a>(points: &'a [FrfPoint], gaps_at: &[f64]) -> Vec<&'a [FrfPoint]> {
+    let mut out = Vec::new();
+    let mut start = 0;
+    for i in 1..=points.len() {
+        let gap = i < points.len() && {
+            let (a, b) = (
+                points[i - 1].f.min(points[i].f),
+                points[i - 1].f.max(points[i].f),
+            );
+            // An orbit's frequency comes back from its angular frequency: it may differ
+            // from the frequency sought by rounding.
+            gaps_at
+                .iter()
+                .any(|&f| a * (1.0 + 1e-9) < f && f < b * (1.0 - 1e-9))
+        };
+        if i == points.len() || gap {
+            if start < i {
+                out.push(&points[start..i]);
+            }
+            start = i;
+        }
+    }
+    out
+}
+
 /// Dynamic stiffness against frequency, both definitions, with the branches, the sweeps and
 /// the linearised curves.
 pub fn stiffness(study: &Study) -> Result<Figure> {
@@ -71,10 +99,32 @@ pub fn stiffness(study: &Study) -> Result<Figure> {
                 }
             }
             if let Ok(b) = &fc.branch {
-                for (stable, run) in stability_runs(&b.points) {
-                    let style = if stable { Style::Line } else { Style::Dashed };
-                    p.series
-                        .push(Series::new("", run.iter().map(hp).collect(), color, style));
+                // Orbits shot at the study's frequencies (no continuation, `harmonics` 0) are
+                // not joined across a study frequency that has none.
+                let study_f: Vec<f64> = if b.harmonics == 0 {
+                    c.points.iter().map(|q| q.f).collect()
+                } else {
+                    Vec::new()
+                };
+                let pieces = contiguous(&b.points, &study_f);
+                for piece in &pieces {
+                    for (stable, run) in stability_runs(piece) {
+                        let style = if stable { Style::Line } else { Style::Dashed };
+                        let mut line: Vec<(f64, f64)> = run.iter().map(hp).collect();
+                        if let [(f, k)] = line[..] {
+                            // An isolated orbit: a short stroke (3 % in f) at its stiffness,
+                            // so that it shows with its stability.
+                            line = vec![(f / 1.015, k), (f * 1.015, k)];
+                        }
+                        p.series.push(Series::new("", line, color, style));
+                    }
+                }
+                if !b.converged && pieces.len() > 1 {
+                    stops.extend(
+                        pieces[..pieces.len() - 1]
+                            .iter()
+                            .filter_map(|q| q.last().map(hp)),
+                    );
                 }
                 folds.extend(b.folds.iter().map(|f| {
                     // The fold's k_elastic is not carried: the nearest branch point's stands in
@@ -90,7 +140,14 @@ pub fn stiffness(study: &Study) -> Result<Figure> {
                     (f.f, y)
                 }));
                 if !b.converged {
-                    stops.extend(b.points.last().map(hp));
+                    // The end of the solutions, unless it is at the last frequency sought.
+                    let last_sought = study_f.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+                    stops.extend(
+                        b.points
+                            .last()
+                            .filter(|q| study_f.is_empty() || q.f < last_sought)
+                            .map(hp),
+                    );
                 }
             }
         }
@@ -294,5 +351,24 @@ mod tests {
             ]
         );
         assert!(stability_runs(&[]).is_empty());
+    }
+
+    #[test]
+    fn orbits_are_not_joined_across_a_frequency_without_one() {
+        let pts = [pt(1.0, true), pt(2.0, true), pt(4.0, false), pt(5.0, false)];
+        let f = |v: Vec<&[FrfPoint]>| -> Vec<Vec<f64>> {
+            v.iter().map(|r| r.iter().map(|q| q.f).collect()).collect()
+        };
+        // Sought at 1 to 5: 3 has none.
+        assert_eq!(
+            f(contiguous(&pts, &[1.0, 2.0, 3.0, 4.0, 5.0])),
+            vec![vec![1.0, 2.0], vec![4.0, 5.0]]
+        );
+        // A continuation branch (nothing sought in between): one piece.
+        assert_eq!(f(contiguous(&pts, &[])), vec![vec![1.0, 2.0, 4.0, 5.0]]);
+        assert!(contiguous(&[], &[1.0]).is_empty());
+        // An orbit at 2 - 4e-16 is the one sought at 2.
+        let near = [pt(1.0, true), pt(2.0 * (1.0 - 2e-16), true), pt(3.0, true)];
+        assert_eq!(f(contiguous(&near, &[1.0, 2.0, 3.0])).len(), 1);
     }
 }
