@@ -168,6 +168,52 @@ pub const EXTRAPOLATION_MAX_MULTIPLIER: f64 = 1.02;
 /// extrapolated: below, the transient decays within a couple of cycles on its own.
 pub const EXTRAPOLATION_MIN_WINDOW: usize = 3;
 
+/// The cycle-start states of a point's run since its state last jumped, the latest
+/// [`EXTRAPOLATION_DIFFERENCES`] + 2 of them: what [`mpe`] works on. Nothing is kept when the
+/// point is not extrapolated (`on` false); the buffers are reused once full.
+struct CycleStarts {
+    on: bool,
+    states: Vec<Vec<f64>>,
+}
+
+impl CycleStarts {
+    const LEN: usize = EXTRAPOLATION_DIFFERENCES + 2;
+
+    fn new(on: bool, y: &[f64]) -> CycleStarts {
+        let mut c = CycleStarts {
+            on,
+            states: Vec::with_capacity(if on { Self::LEN } else { 0 }),
+        };
+        c.restart(y);
+        c
+    }
+
+    /// Starts again from `y` (after a jump or a fallback).
+    fn restart(&mut self, y: &[f64]) {
+        self.states.clear();
+        self.push(y);
+    }
+
+    /// The state `y` at the start of the next cycle; the oldest drops out once full.
+    fn push(&mut self, y: &[f64]) {
+        if !self.on {
+            return;
+        }
+        if self.states.len() == Self::LEN {
+            let mut oldest = self.states.remove(0);
+            oldest.copy_from_slice(y);
+            self.states.push(oldest);
+        } else {
+            self.states.push(y.to_vec());
+        }
+    }
+
+    /// Whether there are enough states to extrapolate from.
+    fn full(&self) -> bool {
+        self.on && self.states.len() == Self::LEN
+    }
+}
+
 /// Minimal polynomial extrapolation (Cabay and Jackson 1976; for periodic steady states
 /// Skelboe 1980) of the cycle-start states `x` = x_0 .. x_{k+1} toward the fixed point of the
 /// period map: with the differences u_j = x_{j+1} - x_j weighted by `w` (1 / atol), the c
@@ -348,10 +394,11 @@ pub fn point_from(
     };
     // Across a gap, where the transient outlasts a few cycles, extrapolation toward the
     // periodic state instead of chord steps (A51).
-    let extrap_k = EXTRAPOLATION_DIFFERENCES;
-    let extrapolate = setup.extrapolate && !chord_allowed && window >= EXTRAPOLATION_MIN_WINDOW;
+    let mut starts = CycleStarts::new(
+        setup.extrapolate && !chord_allowed && window >= EXTRAPOLATION_MIN_WINDOW,
+        &y,
+    );
     let mut extrapolations = 0usize;
-    let mut history: Vec<Vec<f64>> = vec![y.clone()];
     let mut last = None;
     let mut converged = false;
     let mut cycles = 0;
@@ -395,8 +442,7 @@ pub fn point_from(
                 amps.clear();
                 amps.push(t.amp);
                 chord = None;
-                history.clear();
-                history.push(y.clone());
+                starts.restart(&y);
                 jumped = false;
                 h_next = None;
                 cycles += 1;
@@ -405,7 +451,7 @@ pub fn point_from(
             (Err(e), None) => return Err(e.into()),
         };
         h_next = h_last;
-        history.push(y.clone());
+        starts.push(&y);
         stats.steps += s.steps;
         stats.rejected += s.rejected;
         stats.rhs_evals += s.rhs_evals;
@@ -443,8 +489,7 @@ pub fn point_from(
                 amps.clear();
                 amps.push(trial.amp);
                 chord = None;
-                history.clear();
-                history.push(y.clone());
+                starts.restart(&y);
                 y_start.copy_from_slice(&y);
                 continue;
             }
@@ -502,13 +547,12 @@ pub fn point_from(
                 *yi = y0 + di;
             }
             jumped = true;
-        } else if extrapolate
+        } else if starts.full()
             && verify.is_none()
             && extrapolations < MAX_EXTRAPOLATIONS
-            && history.len() >= extrap_k + 2
             && res > EXTRAPOLATION_STOP_RESIDUAL
         {
-            if let Some(target) = mpe(&history[history.len() - extrap_k - 2..], &weights) {
+            if let Some(target) = mpe(&starts.states, &weights) {
                 trial = Some(Trial {
                     fallback: y.clone(),
                     residual: res,
@@ -518,8 +562,7 @@ pub fn point_from(
                 jumped = true;
                 extrapolations += 1;
             }
-            history.clear();
-            history.push(y.clone());
+            starts.restart(&y);
         }
         y_start.copy_from_slice(&y);
     }

@@ -278,11 +278,11 @@ struct Limits<'a> {
 
 /// How a CVaR program ended.
 enum ProgramStatus {
-    /// Solved: the primal x, the duals z and the slacks s (Clarabel's), and the status name.
+    /// Solved: the design variable `x` (m or N, within [lo, hi]), each named limit row with its
+    /// slack (scaled) and dual, and Clarabel's status name.
     Solved {
-        x: Vec<f64>,
-        z: Vec<f64>,
-        s: Vec<f64>,
+        x: f64,
+        rows: Vec<(String, f64, f64)>,
         status: String,
     },
     /// No design meets the limits (Clarabel's status name).
@@ -301,7 +301,7 @@ fn program(
     l: &Limits,
     st: &RobustSettings,
     objective: Option<(&[f64], &[f64])>,
-) -> Result<(Vec<Row>, ProgramStatus)> {
+) -> Result<ProgramStatus> {
     let (branch, lo, hi) = (l.branch, l.lo, l.hi);
     let m = l.gam.first().map_or(st.samples, Vec::len);
     let x_ref = hi;
@@ -402,9 +402,13 @@ fn program(
     let status = format!("{:?}", sol.status);
     let ended = match sol.status {
         SolverStatus::Solved | SolverStatus::AlmostSolved => ProgramStatus::Solved {
-            x: sol.x.clone(),
-            z: sol.z.clone(),
-            s: sol.s.clone(),
+            x: (sol.x[ix] * x_ref).clamp(lo, hi),
+            rows: lin
+                .iter()
+                .enumerate()
+                .filter(|(_, (_, _, name))| !name.is_empty())
+                .map(|(r, (_, _, name))| (name.clone(), sol.s[r], sol.z[r]))
+                .collect(),
             status,
         },
         SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
@@ -420,7 +424,7 @@ fn program(
             ))
         }
     };
-    Ok((lin, ended))
+    Ok(ended)
 }
 
 /// Solves one branch's CVaR program on `m` draws of `setup` (seed of `setup`).
@@ -483,8 +487,7 @@ fn solve_branch(
         r.status = status;
         r
     };
-    let (_, feasibility) = program(s, &limits, st, None)?;
-    if let ProgramStatus::Infeasible(status) = feasibility {
+    if let ProgramStatus::Infeasible(status) = program(s, &limits, st, None)? {
         return Ok(infeasible(format!(
             "{status} (the limits alone, before the band runs)"
         )));
@@ -516,26 +519,18 @@ fn solve_branch(
         alpha[j] = a;
         beta[j] = b;
     }
-    let (lin, solved) = program(s, &limits, st, Some((&alpha, &beta)))?;
-    let (sol, status) = match solved {
+    let (x, named, status) = match program(s, &limits, st, Some((&alpha, &beta)))? {
         ProgramStatus::Infeasible(status) => return Ok(infeasible(status)),
-        ProgramStatus::Solved { x, z, s, status } => ((x, z, s), status),
+        ProgramStatus::Solved { x, rows, status } => (x, rows, status),
     };
-    let ix = 0usize;
-    let x_ref = hi;
-    let x = (sol.0[ix] * x_ref).clamp(lo, hi);
     let mut active = Vec::new();
     let mut duals = BTreeMap::new();
-    for (r, (_, _, name)) in lin.iter().enumerate() {
-        if name.is_empty() {
-            continue;
-        }
-        let z = sol.1[r].max(0.0);
-        if sol.2[r] < ACTIVE_SLACK {
+    for (name, slack, z) in named {
+        if slack < ACTIVE_SLACK {
             active.push(name.clone());
-            duals.insert(name.clone(), z);
+            duals.insert(name, z.max(0.0));
         } else {
-            duals.insert(name.clone(), 0.0);
+            duals.insert(name, 0.0);
         }
     }
     let phi_x = shape(branch, s, x).0;
@@ -633,8 +628,8 @@ fn best_case(
         Branch::Preloaded => hi,
     };
     let sk = setup.with_design(design_of(problem.branch, x))?;
-    let d = draws(&sk, setup.params.inputs.seed, 0..st.samples)?;
-    let mut c: Vec<f64> = d.iter().map(|m| 1.0 / m.band_stiffness).collect();
+    let k = band_draws(&sk, setup.params.inputs.seed, 0..st.samples)?;
+    let mut c: Vec<f64> = k.iter().map(|k| 1.0 / k).collect();
     Ok(Some((x, cvar_of(&mut c, st.quantile))))
 }
 
@@ -1141,15 +1136,15 @@ mod tests {
             };
             let alpha = vec![1e-8; m];
             let beta: Vec<f64> = (0..m).map(|j| 1e-3 * (1.0 + 0.01 * j as f64)).collect();
-            let (_, alone) = program(&s, &l, &st, None).unwrap();
-            let (_, full) = program(&s, &l, &st, Some((&alpha, &beta))).unwrap();
+            let alone = program(&s, &l, &st, None).unwrap();
+            let full = program(&s, &l, &st, Some((&alpha, &beta))).unwrap();
             let ok = |r: &ProgramStatus| matches!(r, ProgramStatus::Solved { .. });
             assert_eq!(ok(&alone), feasible, "{name}: the limits alone");
             assert_eq!(ok(&full), feasible, "{name}: the full program");
             if let ProgramStatus::Solved { x, .. } = &full {
                 // The full program minimises the compliance, rising with b: the smallest
                 // admissible clearance, hi/2 where the limit binds.
-                let b = x[0] * hi;
+                let b = *x;
                 let expect = if name == "met above hi/2" {
                     0.5 * hi
                 } else {

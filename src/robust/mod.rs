@@ -122,42 +122,42 @@ impl Setup {
 
 /// The metrics of draw `j` (generator stream j) of `setup`, on errors of seed `seed`.
 pub fn draw(setup: &Setup, seed: u64, j: u64) -> Result<DrawMetrics> {
-    let (model, mut m) = limits_on(setup, seed, j)?;
-    m.band_stiffness = surrogate::band_stiffness_of(&model, &setup.load, setup.design())?.k_mean;
-    Ok(m)
+    let (errors, model) = model_of(setup, seed, j);
+    Ok(DrawMetrics {
+        band_stiffness: band_on(setup, &model)?,
+        ..limits_on(setup, &errors, &model)?
+    })
 }
 
-/// The metrics of draw `j` that the limits need, without the band stiffness (`NaN` there): a
-/// few static solves and algebraic evaluations, against the band's nonlinear periodic
-/// responses. The chance constraints depend on these alone, so they decide feasibility before
-/// any band run (`cvar`).
-pub fn limit_draw(setup: &Setup, seed: u64, j: u64) -> Result<DrawMetrics> {
-    Ok(limits_on(setup, seed, j)?.1)
-}
-
-/// The band stiffness of draw `j` alone (N/m): the model of draw `j`'s errors, then
-/// `optimise::surrogate::band_stiffness_of`, as [`draw`].
-pub fn band_draw(setup: &Setup, seed: u64, j: u64) -> Result<f64> {
+/// Draw `j`'s machining errors (stream `j` of seed `seed`) and the model of `setup`'s
+/// parameters with them.
+fn model_of(setup: &Setup, seed: u64, j: u64) -> (MachiningErrors, Model) {
     let p = &setup.params;
     let errors = MachiningErrors::draw(seed, j, p.inputs.sd, p.rollers(), p.threads());
     let model = Model::with_errors(p, &errors);
-    Ok(surrogate::band_stiffness_of(&model, &setup.load, setup.design())?.k_mean)
+    (errors, model)
 }
 
-/// Draw `j`'s model and its metrics other than the band stiffness (left `NaN`).
-fn limits_on(setup: &Setup, seed: u64, j: u64) -> Result<(Model, DrawMetrics)> {
+/// The band stiffness of a draw's model (N/m), `optimise::surrogate::band_stiffness_of` at the
+/// design of `setup`: the draw's nonlinear periodic responses, nearly all of its cost.
+fn band_on(setup: &Setup, model: &Model) -> Result<f64> {
+    Ok(surrogate::band_stiffness_of(model, &setup.load, setup.design())?.k_mean)
+}
+
+/// The metrics of a draw (its errors and model, [`model_of`]) that the limits need, the band
+/// stiffness left `NaN`: a few static solves and algebraic evaluations. The chance constraints
+/// depend on these alone, so they decide feasibility before any band run (`cvar`).
+fn limits_on(setup: &Setup, errors: &MachiningErrors, model: &Model) -> Result<DrawMetrics> {
     let p = &setup.params;
     let (lim, load) = (&setup.limits, &setup.load);
-    let errors = MachiningErrors::draw(seed, j, p.inputs.sd, p.rollers(), p.threads());
-    let model = Model::with_errors(p, &errors);
-    let static_stiffness = match crate::statics::solve(&model, load.mean, 0.0)
-        .and_then(|eq| crate::statics::static_stiffness(&model, &eq))
+    let static_stiffness = match crate::statics::solve(model, load.mean, 0.0)
+        .and_then(|eq| crate::statics::static_stiffness(model, &eq))
     {
         Ok(k) => k,
         Err(Error::NoStiffness(_)) => 0.0,
         Err(e) => return Err(e),
     };
-    let net = Network::from_params(p, &errors, None)?;
+    let net = Network::from_params(p, errors, None)?;
     let peak = network::solve::solve(&net, load.peak, None)?;
     let max_thread_load = network::life::contact_loads(&peak)
         .into_iter()
@@ -168,16 +168,15 @@ fn limits_on(setup: &Setup, seed: u64, j: u64) -> Result<(Model, DrawMetrics)> {
     } else {
         0.0
     };
-    let drag_torque = surrogate::running_friction_torque(&model, 0.0, lim.speed)?;
-    let m = DrawMetrics {
+    let drag_torque = surrogate::running_friction_torque(model, 0.0, lim.speed)?;
+    Ok(DrawMetrics {
         static_stiffness,
         band_stiffness: f64::NAN,
         max_thread_load,
         life,
         lift_off,
         drag_torque,
-    };
-    Ok((model, m))
+    })
 }
 
 /// The metrics of the draws `draws` of `setup` with seed `seed`, in order (in parallel; the
@@ -186,14 +185,18 @@ pub fn draws(setup: &Setup, seed: u64, draws: Range<usize>) -> Result<Vec<DrawMe
     par_draws(draws, |j| draw(setup, seed, j))
 }
 
-/// [`limit_draw`] of the draws `draws`, in order (in parallel, as [`draws`]).
+/// The metrics of the draws `draws` that the limits need, the band stiffness left `NaN`, in
+/// order (in parallel, as [`draws`]).
 pub fn limit_draws(setup: &Setup, seed: u64, draws: Range<usize>) -> Result<Vec<DrawMetrics>> {
-    par_draws(draws, |j| limit_draw(setup, seed, j))
+    par_draws(draws, |j| {
+        let (errors, model) = model_of(setup, seed, j);
+        limits_on(setup, &errors, &model)
+    })
 }
 
-/// [`band_draw`] of the draws `draws`, in order (in parallel, as [`draws`]).
+/// The band stiffness (N/m) of the draws `draws` alone, in order (in parallel, as [`draws`]).
 pub fn band_draws(setup: &Setup, seed: u64, draws: Range<usize>) -> Result<Vec<f64>> {
-    par_draws(draws, |j| band_draw(setup, seed, j))
+    par_draws(draws, |j| band_on(setup, &model_of(setup, seed, j).1))
 }
 
 fn par_draws<T: Send>(

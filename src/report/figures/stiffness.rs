@@ -119,13 +119,6 @@ pub fn stiffness(study: &Study) -> Result<Figure> {
                         p.series.push(Series::new("", line, color, style));
                     }
                 }
-                if !b.converged && pieces.len() > 1 {
-                    stops.extend(
-                        pieces[..pieces.len() - 1]
-                            .iter()
-                            .filter_map(|q| q.last().map(hp)),
-                    );
-                }
                 folds.extend(b.folds.iter().map(|f| {
                     // The fold's k_elastic is not carried: the nearest branch point's stands in
                     // for the marker's height in the lower panel.
@@ -140,11 +133,13 @@ pub fn stiffness(study: &Study) -> Result<Figure> {
                     (f.f, y)
                 }));
                 if !b.converged {
-                    // The end of the solutions, unless it is at the last frequency sought.
+                    // Where the solutions stop short: the end of every piece but one that
+                    // ends at the last frequency sought.
                     let last_sought = study_f.iter().copied().fold(f64::NEG_INFINITY, f64::max);
                     stops.extend(
-                        b.points
-                            .last()
+                        pieces
+                            .iter()
+                            .filter_map(|q| q.last())
                             .filter(|q| study_f.is_empty() || q.f < last_sought)
                             .map(hp),
                     );
