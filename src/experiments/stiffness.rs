@@ -144,9 +144,10 @@ fn weighted_rms(a: &[f64], b: &[f64], w: &[f64]) -> f64 {
 /// Coefficients k of the minimal polynomial extrapolation across a gap (A51): from k + 2
 /// consecutive cycle-start states (k + 1 cycles), the k + 1 weights that cancel the k slowest
 /// components of the transient. 4 removes the nut mode's pair and two more (the bristles'
-/// slow relaxation, multipliers up to 0.99 a period on the robot screw); measured on the robot
-/// screw's 0.5 - 2 kHz points, 3 or fewer left most of them at their cycle limit and 8 was ill
-/// conditioned (docs/performance.md).
+/// slow relaxation, multipliers up to 0.99 a period on the robot screw). Measured on the robot
+/// screw's 0.5 - 2 kHz points: with 2 or fewer the 1 kHz point stayed at its cycle limit, with 3
+/// or fewer the 500 Hz one stopped where the plain run does, and 8 was ill conditioned
+/// (docs/performance.md).
 pub const EXTRAPOLATION_DIFFERENCES: usize = 4;
 /// Extrapolations tried per point at most (kept or not); after them the plain run settles on
 /// its own. One that does not bring the run closer to a periodic state (the cycle residual
