@@ -128,6 +128,7 @@ fn default_report_has_every_key_figure_and_data_file() {
     let branch_rows = std::fs::read_to_string(out.join("frf_branches.csv"))
         .expect("frf_branches.csv")
         .lines()
+        .filter(|l| !l.ends_with(",at"))
         .count();
     let mut points = 0;
     for (c, (b, v)) in frf.iter().zip(t2) {

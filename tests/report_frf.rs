@@ -86,6 +86,9 @@ fn hand_made() -> FrfStudy {
         harmonics: 4,
         converged: true,
         reason: None,
+        breaks: Vec::new(),
+        gaps: Vec::new(),
+        continuation: true,
     };
     let stopped = Frf {
         points: vec![fp(10.0, 9e7, true), fp(20.0, 8.9e7, true)],
@@ -96,6 +99,9 @@ fn hand_made() -> FrfStudy {
         harmonics: 4,
         converged: false,
         reason: Some("the corrector failed with the smallest step at f = 20.0000 Hz".into()),
+        breaks: Vec::new(),
+        gaps: Vec::new(),
+        continuation: true,
     };
     FrfStudy {
         amplitude: 16e3,
@@ -107,6 +113,7 @@ fn hand_made() -> FrfStudy {
         harmonics: Some(4),
         branches_run: true,
         sweeps_run: true,
+        shooting_branches: false,
         clearances: vec![
             FrfClearance {
                 clearance: 1e-5,

@@ -324,10 +324,14 @@ pub fn optimise(p: &Params, verify: bool) -> Result<Out> {
 }
 
 /// `report`: the design-review report (figures, tables, CSV, summary.json) written to `out`.
-pub fn report(p: &Params, out: &std::path::Path, quiet: bool) -> Result<Out> {
+pub fn report(p: &Params, out: &std::path::Path, quiet: bool, frf_branches: bool) -> Result<Out> {
     let pb = progress(1, quiet);
     pb.set_message("report");
-    let r = crate::report::generate(p, out, &pb);
+    let settings = crate::review::Settings {
+        frf_branches,
+        ..crate::review::Settings::for_params(p)
+    };
+    let r = crate::report::generate(p, &settings, out, &pb);
     pb.finish_and_clear();
     let summary = r?;
     // One stderr line per analysis that did not settle; the report is written all the same.

@@ -163,6 +163,12 @@ enum Command {
         /// No progress bar.
         #[arg(long)]
         quiet: bool,
+        /// Across a clearance, trace the continuation branch of periodic orbits (shooting, with
+        /// folds and stability) from the quasi-static frequency up instead of solving the orbits
+        /// at the study frequencies alone: about 30 s of this 2-core machine per clearance on
+        /// the default (docs/hb.md, "Report").
+        #[arg(long)]
+        frf_branches: bool,
     },
     /// Machining-error study: delta_emax / delta_max over Monte Carlo draws.
     Errors {
@@ -566,7 +572,11 @@ fn dispatch(cli: &Cli, params: &Params) -> Result<commands::Out> {
             let amp = amplitude_flag(amplitude)?;
             commands::compare(&params, &freqs, amp, force_flag("--mean-load", mean_load)?)?
         }
-        Command::Report { out, quiet } => commands::report(&params, out, *quiet)?,
+        Command::Report {
+            out,
+            quiet,
+            frf_branches,
+        } => commands::report(&params, out, *quiet, *frf_branches)?,
         Command::Errors {
             load,
             samples,

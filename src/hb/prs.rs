@@ -256,6 +256,36 @@ pub struct Frf {
     pub converged: bool,
     /// Why it stopped early.
     pub reason: Option<String>,
+    /// Indices i of `points` that do not continue `points[i - 1]`: a shooting branch restarted
+    /// there past a point its corrector could not pass (a stretch without an orbit of one period
+    /// may lie between), or an orbit solved at a given frequency follows one that had none.
+    /// Drawings and derived ranges do not join across them. Empty for harmonic balance.
+    pub breaks: Vec<usize>,
+    /// Frequency ranges (Hz, low to high) where no orbit of one period was found: stepped over
+    /// by a shooting branch's restarts, or a given frequency without one (a range of zero
+    /// width). Empty for harmonic balance.
+    pub gaps: Vec<(f64, f64)>,
+    /// Whether `points` are a branch traced by continuation (harmonic balance or shooting);
+    /// false for orbits solved at given frequencies alone, whose `converged` says whether every
+    /// frequency has one.
+    pub continuation: bool,
+}
+
+impl Frf {
+    /// The pieces of `points` between the [`Frf::breaks`], in order; each is a continuous
+    /// stretch of one solution family.
+    pub fn pieces(&self) -> Vec<&[FrfPoint]> {
+        let mut out = Vec::new();
+        let mut start = 0;
+        for &b in self.breaks.iter().chain([&self.points.len()]) {
+            let b = b.min(self.points.len());
+            if b > start {
+                out.push(&self.points[start..b]);
+                start = b;
+            }
+        }
+        out
+    }
 }
 
 /// The first-harmonic stiffness of a solution and the other outputs.
@@ -567,6 +597,9 @@ pub fn branch(model: &Model, setup: &FrfSetup) -> Result<Frf> {
                 harmonics: h,
                 converged: br.converged,
                 reason: br.reason,
+                breaks: Vec::new(),
+                gaps: Vec::new(),
+                continuation: true,
             });
         }
         h *= 2;

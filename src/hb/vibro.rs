@@ -396,14 +396,32 @@ pub fn at_frequencies(sys: &HeldScrew, freqs: &[f64]) -> Frf {
             shoot_after_time_run(sys, f, None, &opts, setup).ok()
         })
         .collect();
-    let missing: Vec<String> = freqs
+    let missing_f: Vec<f64> = freqs
         .iter()
         .zip(&found)
         .filter(|(_, o)| o.is_none())
-        .map(|(f, _)| format!("{f:.0}"))
+        .map(|(f, _)| *f)
         .collect();
-    let mut orbits: Vec<Orbit> = found.into_iter().flatten().collect();
-    orbits.sort_by(|a, b| a.omega.total_cmp(&b.omega));
+    let missing: Vec<String> = missing_f.iter().map(|f| format!("{f:.0}")).collect();
+    // In frequency order; an orbit after a frequency without one does not continue the one
+    // before.
+    let mut order: Vec<usize> = (0..freqs.len()).collect();
+    order.sort_by(|&a, &b| freqs[a].total_cmp(&freqs[b]));
+    let mut orbits: Vec<Orbit> = Vec::new();
+    let mut breaks = Vec::new();
+    let mut gap = false;
+    for i in order {
+        match &found[i] {
+            Some(o) => {
+                if gap && !orbits.is_empty() {
+                    breaks.push(orbits.len());
+                }
+                gap = false;
+                orbits.push(o.clone());
+            }
+            None => gap = true,
+        }
+    }
     let points = points_of(sys, &orbits, &opts, true);
     let h_change = discretisation_check(sys, &orbits, &points, &opts);
     let note = "periodic orbits by shooting at the given frequencies (no continuation: `rollerscrew frf` traces the branch)";
@@ -423,6 +441,9 @@ pub fn at_frequencies(sys: &HeldScrew, freqs: &[f64]) -> Frf {
                 missing.join(", ")
             )
         }),
+        breaks,
+        gaps: missing_f.iter().map(|&f| (f, f)).collect(),
+        continuation: false,
     }
 }
 
@@ -503,6 +524,9 @@ pub fn branch(sys: &HeldScrew, setup: &FrfSetup) -> Result<Frf> {
         harmonics: 0,
         converged: br.converged,
         reason,
+        breaks: br.restarts.clone(),
+        gaps: br.gaps.clone(),
+        continuation: true,
     })
 }
 

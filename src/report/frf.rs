@@ -44,6 +44,9 @@ fn entry(c: &FrfClearance) -> Value {
             "unstable_points": b.points.iter().filter(|p| !p.stable).count(),
             "folds": b.folds.iter().map(|f| json!({"f": f.f, "k": f.k})).collect::<Vec<_>>(),
             "coexisting": c.coexisting,
+            "continuation": b.continuation,
+            "gaps": b.gaps.iter().map(|g| json!([g.0, g.1])).collect::<Vec<_>>(),
+            "at": b.at.len(),
         }),
         Err(why) => json!({
             "clearance": c.clearance,
@@ -58,6 +61,9 @@ fn entry(c: &FrfClearance) -> Value {
             "unstable_points": 0,
             "folds": [],
             "coexisting": [],
+            "continuation": false,
+            "gaps": [],
+            "at": 0,
         }),
     };
     e["sweep_up"] = sweep(&c.up);
@@ -77,6 +83,7 @@ pub fn summary(f: &FrfStudy) -> Value {
         "max_points": f.max_points,
         "max_dlog_f": f.max_dlog_f,
         "harmonics": f.harmonics,
+        "shooting_branches": f.shooting_branches,
         "clearances": f.clearances.iter().map(entry).collect::<Vec<_>>(),
     })
 }
@@ -89,12 +96,14 @@ fn n(v: f64) -> String {
     }
 }
 
-/// The CSV files: every branch point in arclength order (`frf_branches.csv`), the folds and
+/// The CSV files: every branch point in arclength order (`frf_branches.csv`, kind `branch`, with
+/// the index of its piece between breaks), then the solutions at the given frequencies (kind
+/// `at`, no piece), the folds and
 /// coexisting ranges (`frf_folds.csv`), and the sweeps' points in the order run
 /// (`hysteresis_sweeps.csv`).
 pub fn csv(f: &FrfStudy) -> Vec<(String, String)> {
     let mut b = String::from(
-        "clearance_m,index,f_hz,k_n_per_m,k_elastic_n_per_m,k_pp_n_per_m,phase_rad,stable,max_multiplier,harmonics\n",
+        "clearance_m,index,f_hz,k_n_per_m,k_elastic_n_per_m,k_pp_n_per_m,phase_rad,stable,max_multiplier,harmonics,piece,kind\n",
     );
     let mut folds = String::from("clearance_m,kind,f_hz,f_hi_hz,k_n_per_m,solutions\n");
     let mut sw = String::from(
@@ -102,10 +111,16 @@ pub fn csv(f: &FrfStudy) -> Vec<(String, String)> {
     );
     for c in &f.clearances {
         if let Ok(r) = &c.branch {
-            for (i, p) in r.points.iter().enumerate() {
+            let pieces = r.pieces();
+            let rows = pieces
+                .iter()
+                .enumerate()
+                .flat_map(|(j, q)| q.iter().map(move |p| (p, j.to_string(), "branch")))
+                .chain(r.at.iter().map(|p| (p, String::new(), "at")));
+            for (i, (p, piece, kind)) in rows.enumerate() {
                 let _ = writeln!(
                     b,
-                    "{},{i},{},{},{},{},{},{},{},{}",
+                    "{},{i},{},{},{},{},{},{},{},{},{piece},{kind}",
                     n(c.clearance),
                     n(p.f),
                     n(p.k),
@@ -178,6 +193,19 @@ pub fn section(o: &mut String, f: &FrfStudy) {
     let h = f.harmonics.map_or("chosen by convergence".into(), |h| {
         format!("H = {h} (fixed)")
     });
+    let across = if f.shooting_branches {
+        "here traced as a continuation branch (pseudo-arclength on the start state and ln f, the \
+         orbits at the study frequencies as its solutions there) from the lowest study frequency at or \
+         above a tenth of the lowest ringing mode (below, the response is quasi-static and the time-domain \
+         points are the periodic response); where the corrector cannot pass a grazing or stick-slip point \
+         the branch restarts beyond it from a converged time run, and the line is not joined across a restart"
+    } else {
+        "here at the study's own frequencies from a tenth of the lowest ringing mode up \
+         (below, the response is quasi-static and the time-domain points are the periodic response): a \
+         continuation through the many grazing and stick-slip points of these branches costs about 30 s per \
+         clearance and is drawn with <code>rollerscrew report --frf-branches</code> or traced by \
+         <code>rollerscrew frf</code>"
+    };
     let _ = writeln!(
         o,
         "<p>For each clearance of the dynamic-stiffness study the periodic response under the same F<sub>0</sub> = \
@@ -186,10 +214,7 @@ pub fn section(o: &mut String, f: &FrfStudy) {
          at most {} points and {} in ln f per step). Across a clearance, as in this study, the nut strikes the \
          flanks twice a cycle and the impacts ring far beyond any practical harmonic count, so the periodic orbits \
          are found by shooting on the time-domain model (Newton on the one-period map, each orbit started from a \
-         converged time run), here at the study's own frequencies from a tenth of the lowest ringing mode up \
-         (below, the response is quasi-static and the time-domain points are the periodic response): a \
-         continuation through the many grazing and stick-slip points of these branches costs minutes per \
-         clearance and is left to <code>rollerscrew frf</code>. \
+         converged time run), {across}. \
          Every solution carries its Floquet stability. Where no orbit of one period exists (the irregular responses \
          above the nut resonance, where the time runs reach their cycle limit), none is drawn and the frequencies are \
          listed below; nothing is extended or joined beyond what was found. Coexisting ranges are the frequencies a \
@@ -334,8 +359,7 @@ pub fn section(o: &mut String, f: &FrfStudy) {
     o.push_str(
         "<p class=\"small\">Data: <a href=\"frf_branches.csv\">frf_branches.csv</a>, \
          <a href=\"frf_folds.csv\">frf_folds.csv</a>, <a href=\"hysteresis_sweeps.csv\">hysteresis_sweeps.csv</a>. \
-         Across a clearance the balance with a few harmonics misses the impacts' ringing (docs/hb.md, open \
-         problems: k 0.4 to 1.4 % from the time runs below 300 Hz, the phase lag far too small), so the branch \
-         shows where periodic solutions exist and coexist rather than the time runs' k to the per cent.</p>\n",
+         Across a clearance the shot orbits resolve the impacts as the time runs do, and agree with the converged \
+         time points at their frequencies within 0.12 % in k and 0.009 rad (docs/hb.md).</p>\n",
     );
 }

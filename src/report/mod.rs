@@ -362,15 +362,20 @@ pub fn summary(s: &Study, figures: &[String], runtime_s: f64) -> Value {
 const OUTPUT_UNITS: u64 = 3;
 
 /// The report command: checks `out`, runs the design-review campaign of [`crate::review`] for
-/// `params`, and renders it into `out` (built aside and swapped in at the end); returns the
-/// summary. `pb` shows progress (hidden when quiet or not a terminal).
-pub fn generate(params: &Params, out: &Path, pb: &ProgressBar) -> Result<Value> {
+/// `params` with `settings` (normally [`Settings::for_params`]), and renders it into `out`
+/// (built aside and swapped in at the end); returns the summary. `pb` shows progress (hidden
+/// when quiet or not a terminal).
+pub fn generate(
+    params: &Params,
+    settings: &Settings,
+    out: &Path,
+    pb: &ProgressBar,
+) -> Result<Value> {
     let t0 = Instant::now();
-    let settings = Settings::for_params(params);
     let staging = io::Staging::new(out)?;
     pb.set_length(settings.work_units(params) + OUTPUT_UNITS);
     pb.set_position(0);
-    let st = review::run(params, &settings, pb)?;
+    let st = review::run(params, settings, pb)?;
     if std::env::var_os("ROLLERSCREW_TIMINGS").is_some() {
         for (name, t) in &st.timings_s {
             eprintln!("rollerscrew: timing: {name} {t:.2} s");

@@ -16,6 +16,13 @@ use crate::params::Params;
 use indicatif::ProgressBar;
 use rayon::prelude::*;
 
+/// Largest step in ln f of the report's shooting branches ([`Settings::frf_branches`]): the
+/// branch's steps are mostly bounded by the non-smooth points across the play (1 to 4 % in f,
+/// docs/hb.md), and the whole 163 Hz - 5 kHz branch at 0.02 mm took 33 s with 0.05 and 35 s
+/// with 0.2; 0.05 keeps a smooth resonance of 3.5 % damping at about two points in its
+/// half-power band.
+pub const SHOOT_MAX_DLOG_F: f64 = 0.05;
+
 /// The study frequencies at which the periodic orbits across a clearance are shot: those at or
 /// above [`Settings::frf_quasi_static_share`] of the held screw's lowest ringing mode under the
 /// peak force (the study's amplitude, zero mean), with that frequency (Hz).
@@ -37,8 +44,15 @@ fn shot_frequencies(
 /// by every segment that spans it, so a branch that only rises covers each frequency once and
 /// gives no range; one fold pair (an S) gives the range between the two folds with three.
 pub fn coexisting(f: &[f64]) -> Vec<Coexisting> {
-    let segments: Vec<(f64, f64)> = f
-        .windows(2)
+    coexisting_over(&[f])
+}
+
+/// [`coexisting`] over a branch in pieces (the polyline of each piece, none joined to the next:
+/// [`crate::hb::prs::Frf::pieces`]).
+pub fn coexisting_over(pieces: &[&[f64]]) -> Vec<Coexisting> {
+    let segments: Vec<(f64, f64)> = pieces
+        .iter()
+        .flat_map(|f| f.windows(2))
         .filter(|w| w[0].is_finite() && w[1].is_finite() && w[0] != w[1])
         .map(|w| (w[0].min(w[1]), w[0].max(w[1])))
         .collect();
@@ -90,19 +104,23 @@ fn sweep(
 
 /// The frequencies (Hz) at which the time runs of one clearance (the independent points and
 /// both sweeps) reached the cycle limit, ascending, without repeats, each with whether the
-/// branch's points span it.
-fn cycle_limit_covered(time_points: &[&[StiffnessPoint]], branch_f: &[f64]) -> Vec<(f64, bool)> {
+/// branch covers it: a solution there (within 1e-9 relative), or two consecutive points of one
+/// piece of the branch on either side of it (`pieces`: the frequencies of each piece).
+fn cycle_limit_covered(time_points: &[&[StiffnessPoint]], pieces: &[&[f64]]) -> Vec<(f64, bool)> {
     let mut fs: Vec<f64> = time_points
         .iter()
         .flat_map(|pts| pts.iter().filter(|q| !q.converged).map(|q| q.f))
         .collect();
     fs.sort_by(f64::total_cmp);
     fs.dedup();
-    let lo = branch_f.iter().copied().fold(f64::INFINITY, f64::min);
-    let hi = branch_f.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-    fs.into_iter()
-        .map(|f| (f, lo <= f * (1.0 + 1e-12) && f <= hi * (1.0 + 1e-12)))
-        .collect()
+    let covered = |f: f64| {
+        pieces.iter().any(|p| {
+            p.iter().any(|&g| (g - f).abs() <= 1e-9 * f)
+                || p.windows(2)
+                    .any(|w| w[0].min(w[1]) < f && f < w[0].max(w[1]))
+        })
+    };
+    fs.into_iter().map(|f| (f, covered(f))).collect()
 }
 
 /// The branches and sweeps of every clearance of the dynamic-stiffness study `stiffness`, at
@@ -139,6 +157,7 @@ pub fn study(
         clearances: Vec::new(),
         branches_run: s.frf_max_points > 0,
         sweeps_run: s.hysteresis_sweeps,
+        shooting_branches: s.frf_branches,
     };
     if freqs.len() < 2 || f_lo.is_nan() || f_hi.is_nan() || f_lo >= f_hi {
         return study;
@@ -191,8 +210,22 @@ pub fn study(
                 // at the study's own frequencies instead.
                 let r = crate::hb::prs::HeldScrew::new(&model, &setup).and_then(|h| {
                     if h.crosses_gap {
-                        shot_frequencies(&model, s, freqs).map(|(shot, f_qs)| {
-                            let mut r = crate::hb::vibro::at_frequencies(&h, &shot);
+                        shot_frequencies(&model, s, freqs).and_then(|(shot, f_qs)| {
+                            let mut r = match (s.frf_branches, shot.first()) {
+                                // The continuation branch from the lowest shot frequency, with
+                                // the orbits at the shot frequencies as its solutions `at`.
+                                (true, Some(&lo)) => crate::hb::vibro::branch(
+                                    &h,
+                                    &FrfSetup {
+                                        f_lo: lo,
+                                        at: shot.clone(),
+                                        max_dlog_f: SHOOT_MAX_DLOG_F,
+                                        max_points: None,
+                                        ..setup.clone()
+                                    },
+                                )?,
+                                _ => crate::hb::vibro::at_frequencies(&h, &shot),
+                            };
                             if shot.len() < freqs.len() {
                                 r.reason = Some(format!(
                                     "{}; below {f_qs:.0} Hz ({} of the lowest ringing mode, quasi-static) the time-domain points only",
@@ -200,7 +233,7 @@ pub fn study(
                                     s.frf_quasi_static_share
                                 ));
                             }
-                            r
+                            Ok(r)
                         })
                     } else {
                         crate::hb::prs::study(&q, &setup)
@@ -210,10 +243,16 @@ pub fn study(
                 r.map_err(|e| e.to_string())
             };
             let (branch, (up, down)) = rayon::join(branch, sweeps);
-            let branch_f: Vec<f64> = branch
+            let piece_f: Vec<Vec<f64>> = branch
                 .as_ref()
-                .map(|r| r.points.iter().map(|q| q.f).collect())
+                .map(|r| {
+                    r.pieces()
+                        .iter()
+                        .map(|p| p.iter().map(|q| q.f).collect())
+                        .collect()
+                })
                 .unwrap_or_default();
+            let pieces: Vec<&[f64]> = piece_f.iter().map(Vec::as_slice).collect();
             let independent: &[StiffnessPoint] = stiffness
                 .curves
                 .iter()
@@ -226,11 +265,11 @@ pub fn study(
                     up.as_deref().unwrap_or(empty),
                     down.as_deref().unwrap_or(empty),
                 ],
-                &branch_f,
+                &pieces,
             );
             FrfClearance {
                 clearance: b,
-                coexisting: coexisting(&branch_f),
+                coexisting: coexisting_over(&pieces),
                 branch,
                 up,
                 down,
@@ -262,11 +301,15 @@ mod tests {
     fn cycle_limit_points_are_covered_inside_the_branch_only() {
         let a = [point(10.0, true), point(100.0, false), point(1000.0, false)];
         let b = [point(100.0, false), point(20.0, false)];
-        let c = cycle_limit_covered(&[&a, &b], &[10.0, 50.0, 30.0, 150.0]);
+        let c = cycle_limit_covered(&[&a, &b], &[&[10.0, 50.0, 30.0, 150.0]]);
         assert_eq!(c, vec![(20.0, true), (100.0, true), (1000.0, false)]);
         assert_eq!(
             cycle_limit_covered(&[&a], &[]),
             vec![(100.0, false), (1000.0, false)]
         );
+        // A frequency between two pieces (a gap of the branch) is not covered; one at a
+        // solution is.
+        let c = cycle_limit_covered(&[&a], &[&[10.0, 50.0], &[150.0, 1000.0]]);
+        assert_eq!(c, vec![(100.0, false), (1000.0, true)]);
     }
 }

@@ -332,6 +332,9 @@ pub struct FrfStudy {
     pub branches_run: bool,
     /// Whether the sweeps were run.
     pub sweeps_run: bool,
+    /// Whether across a clearance the continuation branches were traced
+    /// ([`super::Settings::frf_branches`]) rather than the orbits at the study frequencies alone.
+    pub shooting_branches: bool,
     /// One entry per clearance of the dynamic-stiffness study, in its order.
     pub clearances: Vec<FrfClearance>,
 }

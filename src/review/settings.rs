@@ -82,6 +82,13 @@ pub struct Settings {
     /// quasi-static and the time-domain points are the periodic response (A38). 0 shoots at
     /// every frequency.
     pub frf_quasi_static_share: f64,
+    /// Across a clearance: whether the study traces the continuation branch of periodic orbits
+    /// (shooting, [`crate::hb::vibro::branch`]: folds, coexisting solutions, stability) from the
+    /// lowest shot frequency to the top of the study, with the orbits at the study frequencies
+    /// as its `at` solutions, instead of those orbits alone. Off by default: a branch costs
+    /// about 30 s of this 2-core machine per clearance on the default, against about 4 s for the
+    /// orbits at the study frequencies (docs/hb.md, "Report"); `report --frf-branches`.
+    pub frf_branches: bool,
 }
 
 impl Default for Settings {
@@ -116,6 +123,7 @@ impl Default for Settings {
             frf_harmonics: Some(4),
             hysteresis_sweeps: true,
             frf_quasi_static_share: FRF_QUASI_STATIC_SHARE,
+            frf_branches: false,
         }
     }
 }

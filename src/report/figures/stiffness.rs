@@ -3,7 +3,7 @@
 
 use super::*;
 use crate::experiments::stiffness::StiffnessPoint;
-use crate::hb::prs::FrfPoint;
+use crate::hb::prs::{Frf, FrfPoint};
 
 /// Dark grey of the legend entries that explain a marker rather than a clearance.
 const KEY: RGBColor = RGBColor(60, 60, 60);
@@ -23,29 +23,28 @@ fn stability_runs(points: &[FrfPoint]) -> Vec<(bool, &[FrfPoint])> {
     out
 }
 
-/// The pieces of `points` (in branch order) between which one of the frequencies `gaps_at`
-/// lies strictly (beyond rounding, 1e-9 relative): where a solution was sought and none found.
-/// Empty `gaps_at`: one piece.
-fn contiguous<'a>(points: &'a [FrfPoint], gaps_at: &[f64]) -> Vec<&'a [FrfPoint]> {
-    let mut out = Vec::new();
-    let mut start = 0;
-    for i in 1..=points.len() {
-        let gap = i < points.len() && {
-            let (a, b) = (
-                points[i - 1].f.min(points[i].f),
-                points[i - 1].f.max(points[i].f),
-            );
-            // An orbit's frequency comes back from its angular frequency: it may differ
-            // from the frequency sought by rounding.
-            gaps_at
-                .iter()
-                .any(|&f| a * (1.0 + 1e-9) < f && f < b * (1.0 - 1e-9))
-        };
-        if i == points.len() || gap {
-            if start < i {
-                out.push(&points[start..i]);
-            }
-            start = i;
+/// Where the solutions of `b` stop short: the end of a piece that a stretch without an orbit
+/// of one period follows ([`Frf::gaps`] between it and the next piece), and the last point when
+/// a gap lies beyond it or a continuation branch ended before its range did.
+fn stop_marks(b: &Frf) -> Vec<&FrfPoint> {
+    let pieces = b.pieces();
+    let gap_within = |a: f64, c: f64| {
+        let (lo, hi) = (a.min(c), a.max(c));
+        b.gaps
+            .iter()
+            .any(|&(g0, g1)| g0 >= lo * (1.0 - 1e-9) && g1 <= hi * (1.0 + 1e-9))
+    };
+    let mut out: Vec<&FrfPoint> = pieces
+        .windows(2)
+        .filter_map(|w| match (w[0].last(), w[1].first()) {
+            (Some(e), Some(nx)) if gap_within(e.f, nx.f) => Some(e),
+            _ => None,
+        })
+        .collect();
+    if let Some(last) = pieces.last().and_then(|p| p.last()) {
+        let gap_beyond = b.gaps.iter().any(|&(g0, _)| g0 >= last.f * (1.0 - 1e-9));
+        if gap_beyond || (b.continuation && !b.converged) {
+            out.push(last);
         }
     }
     out
@@ -99,14 +98,9 @@ pub fn stiffness(study: &Study) -> Result<Figure> {
                 }
             }
             if let Ok(b) = &fc.branch {
-                // Orbits shot at the study's frequencies (no continuation, `harmonics` 0) are
-                // not joined across a study frequency that has none.
-                let study_f: Vec<f64> = if b.harmonics == 0 {
-                    c.points.iter().map(|q| q.f).collect()
-                } else {
-                    Vec::new()
-                };
-                let pieces = contiguous(&b.points, &study_f);
+                // Not joined across a break: a restart of a shooting branch, or a frequency
+                // without an orbit between orbits shot at given frequencies.
+                let pieces = b.pieces();
                 for piece in &pieces {
                     for (stable, run) in stability_runs(piece) {
                         let style = if stable { Style::Line } else { Style::Dashed };
@@ -132,18 +126,7 @@ pub fn stiffness(study: &Study) -> Result<Figure> {
                     };
                     (f.f, y)
                 }));
-                if !b.converged {
-                    // Where the solutions stop short: the end of every piece but one that
-                    // ends at the last frequency sought.
-                    let last_sought = study_f.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-                    stops.extend(
-                        pieces
-                            .iter()
-                            .filter_map(|q| q.last())
-                            .filter(|q| study_f.is_empty() || q.f < last_sought)
-                            .map(hp),
-                    );
-                }
+                stops.extend(stop_marks(b).into_iter().map(hp));
             }
         }
         for (j, l) in s.linear.iter().enumerate() {
@@ -179,7 +162,7 @@ pub fn stiffness(study: &Study) -> Result<Figure> {
         }
         if !stops.is_empty() {
             p.series.push(Series::new(
-                "branch stopped (reason on the page)",
+                "solutions end short (no orbit beyond, or stopped; see the page)",
                 stops,
                 PALETTE[6],
                 Style::Squares,
@@ -348,22 +331,48 @@ mod tests {
         assert!(stability_runs(&[]).is_empty());
     }
 
+    fn frf(points: Vec<FrfPoint>, breaks: Vec<usize>, gaps: Vec<(f64, f64)>) -> Frf {
+        Frf {
+            points,
+            at: Vec::new(),
+            folds: Vec::new(),
+            h_converged: true,
+            h_change: 0.0,
+            harmonics: 0,
+            converged: gaps.is_empty(),
+            reason: None,
+            breaks,
+            gaps,
+            continuation: false,
+        }
+    }
+
     #[test]
-    fn orbits_are_not_joined_across_a_frequency_without_one() {
-        let pts = [pt(1.0, true), pt(2.0, true), pt(4.0, false), pt(5.0, false)];
-        let f = |v: Vec<&[FrfPoint]>| -> Vec<Vec<f64>> {
-            v.iter().map(|r| r.iter().map(|q| q.f).collect()).collect()
-        };
-        // Sought at 1 to 5: 3 has none.
-        assert_eq!(
-            f(contiguous(&pts, &[1.0, 2.0, 3.0, 4.0, 5.0])),
-            vec![vec![1.0, 2.0], vec![4.0, 5.0]]
-        );
-        // A continuation branch (nothing sought in between): one piece.
-        assert_eq!(f(contiguous(&pts, &[])), vec![vec![1.0, 2.0, 4.0, 5.0]]);
-        assert!(contiguous(&[], &[1.0]).is_empty());
-        // An orbit at 2 - 4e-16 is the one sought at 2.
-        let near = [pt(1.0, true), pt(2.0 * (1.0 - 2e-16), true), pt(3.0, true)];
-        assert_eq!(f(contiguous(&near, &[1.0, 2.0, 3.0])).len(), 1);
+    fn solutions_are_not_joined_across_a_break_and_stop_before_a_gap() {
+        let f = |v: Vec<&FrfPoint>| -> Vec<f64> { v.iter().map(|q| q.f).collect() };
+        let pts = vec![pt(1.0, true), pt(2.0, true), pt(4.0, false), pt(5.0, false)];
+        // Orbits sought at 1 to 5: 3 has none, so the orbit at 4 does not continue the one at 2.
+        let b = frf(pts.clone(), vec![2], vec![(3.0, 3.0)]);
+        let pieces: Vec<Vec<f64>> = b
+            .pieces()
+            .iter()
+            .map(|r| r.iter().map(|q| q.f).collect())
+            .collect();
+        assert_eq!(pieces, vec![vec![1.0, 2.0], vec![4.0, 5.0]]);
+        assert_eq!(f(stop_marks(&b)), vec![2.0]);
+        // A frequency above the last without an orbit: the last point is marked too.
+        let b = frf(pts.clone(), vec![2], vec![(3.0, 3.0), (6.0, 6.0)]);
+        assert_eq!(f(stop_marks(&b)), vec![2.0, 5.0]);
+        // A restart without a gap breaks the line but marks nothing.
+        let b = frf(pts.clone(), vec![2], Vec::new());
+        assert_eq!(b.pieces().len(), 2);
+        assert!(stop_marks(&b).is_empty());
+        // A continuation branch that ended short of its range: its last point.
+        let mut b = frf(pts, Vec::new(), Vec::new());
+        b.continuation = true;
+        b.converged = false;
+        assert_eq!(b.pieces().len(), 1);
+        assert_eq!(f(stop_marks(&b)), vec![5.0]);
+        assert!(frf(Vec::new(), vec![0], Vec::new()).pieces().is_empty());
     }
 }

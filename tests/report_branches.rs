@@ -1,0 +1,185 @@
+//! `report --frf-branches` (issue 13, item 5): across each clearance of the dynamic-stiffness
+//! study the report traces the continuation branch of periodic orbits (shooting) instead of the
+//! orbits at the study frequencies alone. Checked on the default through the binary:
+//! - every clearance gets a continuation branch that covers the shot study frequencies;
+//! - the branch's solutions at the study frequencies agree with the time-domain points that
+//!   converged there (two independent methods: the `stiffness` time run from the static
+//!   equilibrium, and Newton on the one-period map started from the branch), within the issue's
+//!   1 % in k and 0.02 rad in phase;
+//! - every range of coexisting solutions ends at a turning point of its branch (a fold, or the
+//!   end of a piece between restarts), and at least one branch has folds;
+//! - the figure has the branches' stable and unstable lines and the fold marks.
+
+use std::collections::HashMap;
+use std::path::PathBuf;
+use std::process::Command;
+
+fn scratch() -> PathBuf {
+    let d = std::env::temp_dir().join(format!("rollerscrew-branches-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).expect("scratch directory");
+    d
+}
+
+/// Rows of a CSV as maps from the header's names.
+fn rows(text: &str) -> Vec<HashMap<String, String>> {
+    let mut lines = text.lines();
+    let head: Vec<String> = lines
+        .next()
+        .expect("header")
+        .split(',')
+        .map(str::to_string)
+        .collect();
+    lines
+        .map(|l| {
+            head.iter()
+                .cloned()
+                .zip(l.split(',').map(str::to_string))
+                .collect()
+        })
+        .collect()
+}
+
+fn num(r: &HashMap<String, String>, k: &str) -> f64 {
+    r[k].parse()
+        .unwrap_or_else(|_| panic!("{k} = {:?} is not a number", r[k]))
+}
+
+#[test]
+fn frf_branches_cover_the_study_and_agree_with_the_time_runs() {
+    let root = scratch();
+    let out = root.join("rep");
+    let o = Command::new(env!("CARGO_BIN_EXE_rollerscrew"))
+        .args(["report", "--frf-branches", "--quiet", "--out"])
+        .arg(&out)
+        .output()
+        .expect("the binary runs");
+    assert!(
+        o.status.success(),
+        "report --frf-branches failed: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let frf = &s["frf"];
+    assert_eq!(frf["shooting_branches"], true);
+    let branch = rows(&std::fs::read_to_string(out.join("frf_branches.csv")).unwrap());
+    let time = rows(&std::fs::read_to_string(out.join("dynamic_stiffness.csv")).unwrap());
+    let clearances = frf["clearances"].as_array().expect("clearances");
+    assert_eq!(clearances.len(), 3);
+    let mut compared = 0;
+    let mut with_folds = 0;
+    let (mut worst_k, mut worst_phase) = (0.0f64, 0.0f64);
+    for c in clearances {
+        let b = c["clearance"].as_f64().unwrap();
+        let same = |r: &HashMap<String, String>| (num(r, "clearance_m") - b).abs() < 1e-12;
+        assert_eq!(c["continuation"], true, "{c}");
+        assert_eq!(
+            c["converged"], true,
+            "the branch reaches the top of the range: {c}"
+        );
+        let pts: Vec<&HashMap<String, String>> = branch
+            .iter()
+            .filter(|r| same(r) && r["kind"] == "branch")
+            .collect();
+        let at: Vec<&HashMap<String, String>> = branch
+            .iter()
+            .filter(|r| same(r) && r["kind"] == "at")
+            .collect();
+        // The branch resolves the response between the study frequencies: more points than
+        // study frequencies it spans.
+        let f_first = c["f_first"].as_f64().unwrap();
+        let spanned = time
+            .iter()
+            .filter(|r| same(r) && num(r, "f_hz") >= f_first * (1.0 - 1e-9))
+            .count();
+        assert!(
+            pts.len() > 3 * spanned,
+            "b = {b}: {} branch points for {spanned} study frequencies",
+            pts.len()
+        );
+        // Agreement with the converged time points at the study frequencies (the solution
+        // nearest in k where several coexist).
+        for t in time.iter().filter(|r| same(r) && r["converged"] == "true") {
+            let f = num(t, "f_hz");
+            let near = at
+                .iter()
+                .filter(|a| (num(a, "f_hz") - f).abs() <= 1e-9 * f)
+                .min_by(|x, y| {
+                    let d = |a: &HashMap<String, String>| {
+                        (num(a, "k_n_per_m") - num(t, "k_n_per_m")).abs()
+                    };
+                    d(x).total_cmp(&d(y))
+                });
+            let Some(a) = near else { continue };
+            let dk = (num(a, "k_n_per_m") / num(t, "k_n_per_m") - 1.0).abs();
+            let dp = (num(a, "phase_rad") - num(t, "phase_rad")).abs();
+            assert!(
+                dk <= 0.01 && dp <= 0.02,
+                "b = {b}, {f} Hz: branch solution k {} phase {} against the time run's {} / {}",
+                a["k_n_per_m"],
+                a["phase_rad"],
+                t["k_n_per_m"],
+                t["phase_rad"]
+            );
+            compared += 1;
+            worst_k = worst_k.max(dk);
+            worst_phase = worst_phase.max(dp);
+        }
+        eprintln!(
+            "b = {b}: {} branch points, {} solutions at study frequencies, {} folds, {} coexisting ranges",
+            pts.len(),
+            at.len(),
+            c["folds"].as_array().map_or(0, Vec::len),
+            c["coexisting"].as_array().map_or(0, Vec::len)
+        );
+        // Coexisting ranges lie between folds: each range's ends are turning points of the
+        // branch, so a fold lies within 2 % of each end (the folds are refined between the
+        // points, the ranges taken from the points).
+        let folds: Vec<f64> = c["folds"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x["f"].as_f64().unwrap())
+            .collect();
+        if !folds.is_empty() {
+            with_folds += 1;
+        }
+        // The ends of the pieces between restarts, where a family of solutions starts or stops.
+        let mut ends: Vec<f64> = Vec::new();
+        for w in pts.windows(2) {
+            if w[0]["piece"] != w[1]["piece"] {
+                ends.push(num(w[0], "f_hz"));
+                ends.push(num(w[1], "f_hz"));
+            }
+        }
+        for r in c["coexisting"].as_array().unwrap() {
+            for end in [r["f_lo"].as_f64().unwrap(), r["f_hi"].as_f64().unwrap()] {
+                assert!(
+                    folds
+                        .iter()
+                        .chain(&ends)
+                        .any(|&f| (f / end - 1.0).abs() <= 0.02),
+                    "b = {b}: coexisting range end {end} Hz neither near a fold ({folds:?}) nor a piece end"
+                );
+            }
+        }
+    }
+    eprintln!(
+        "{compared} converged time points compared: worst {worst_k:.2e} in k, {worst_phase:.2e} rad"
+    );
+    assert!(
+        compared >= 30,
+        "only {compared} time points compared with the branches' solutions"
+    );
+    assert!(with_folds >= 1, "no branch has a fold");
+    let svg = std::fs::read_to_string(out.join("dynamic_stiffness.svg")).unwrap();
+    for key in [
+        "periodic solution (frf), stable",
+        "periodic solution (frf), unstable",
+        "fold",
+    ] {
+        assert!(svg.contains(key), "the figure's legend has {key:?}");
+    }
+    let _ = std::fs::remove_dir_all(&root);
+}
