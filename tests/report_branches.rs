@@ -8,7 +8,9 @@
 //!   1 % in k and 0.02 rad in phase;
 //! - every range of coexisting solutions ends at a turning point of its branch (a fold, or the
 //!   end of a piece between restarts), and at least one branch has folds;
-//! - the figure has the branches' stable and unstable lines and the fold marks.
+//! - the branch's pieces pass the converged time points within the same bounds where they
+//!   bracket their frequency;
+//! - some branch points are unstable, and the figure marks the folds.
 
 use std::collections::HashMap;
 use std::path::PathBuf;
@@ -70,6 +72,8 @@ fn frf_branches_cover_the_study_and_agree_with_the_time_runs() {
     let mut compared = 0;
     let mut with_folds = 0;
     let (mut worst_k, mut worst_phase) = (0.0f64, 0.0f64);
+    let (mut on_branch, mut worst_branch) = (0, 0.0f64);
+    let mut unstable_rows = 0;
     for c in clearances {
         let b = c["clearance"].as_f64().unwrap();
         let same = |r: &HashMap<String, String>| (num(r, "clearance_m") - b).abs() < 1e-12;
@@ -98,8 +102,38 @@ fn frf_branches_cover_the_study_and_agree_with_the_time_runs() {
             "b = {b}: {} branch points for {spanned} study frequencies",
             pts.len()
         );
-        // Agreement with the converged time points at the study frequencies (the solution
-        // nearest in k where several coexist).
+        // The branch itself against the converged time points: where two consecutive points of
+        // one piece bracket a study frequency, the piece interpolated linearly in ln f (the
+        // nearest in k where several pieces or passes bracket it) within the 1 % in k
+        // and 0.02 rad. Independent of the time runs: the branch points come from the
+        // continuation's predictor and corrector, not from a time run at that frequency.
+        for t in time.iter().filter(|r| same(r) && r["converged"] == "true") {
+            let f = num(t, "f_hz");
+            let (kt, pt) = (num(t, "k_n_per_m"), num(t, "phase_rad"));
+            let best = pts
+                .windows(2)
+                .filter(|w| w[0]["piece"] == w[1]["piece"])
+                .filter_map(|w| {
+                    let (fa, fb) = (num(w[0], "f_hz"), num(w[1], "f_hz"));
+                    if !(fa.min(fb) <= f && f <= fa.max(fb)) || fa == fb {
+                        return None;
+                    }
+                    let s = (f / fa).ln() / (fb / fa).ln();
+                    let lerp = |k: &str| num(w[0], k) * (1.0 - s) + num(w[1], k) * s;
+                    Some((lerp("k_n_per_m"), lerp("phase_rad")))
+                })
+                .min_by(|a, b| (a.0 - kt).abs().total_cmp(&(b.0 - kt).abs()));
+            let Some((kb, pb)) = best else { continue };
+            assert!(
+                (kb / kt - 1.0).abs() <= 0.01 && (pb - pt).abs() <= 0.02,
+                "b = {b}, {f} Hz: the branch passes k {kb:.6e}, phase {pb:.4}; the time run {kt:.6e}, {pt:.4}"
+            );
+            on_branch += 1;
+            worst_branch = worst_branch.max((kb / kt - 1.0).abs());
+        }
+        // The solutions at the study frequencies (Newton from the bracketing branch points, and
+        // the start rule's orbit where it is another) against the converged time points, the
+        // nearest in k where several coexist.
         for t in time.iter().filter(|r| same(r) && r["converged"] == "true") {
             let f = num(t, "f_hz");
             let near = at
@@ -145,8 +179,15 @@ fn frf_branches_cover_the_study_and_agree_with_the_time_runs() {
         if !folds.is_empty() {
             with_folds += 1;
         }
-        // The ends of the pieces between restarts, where a family of solutions starts or stops.
-        let mut ends: Vec<f64> = Vec::new();
+        unstable_rows += pts.iter().filter(|r| r["stable"] == "false").count();
+        // The ends of the pieces between restarts, where a family of solutions starts or stops,
+        // and the branch's own ends.
+        let mut ends: Vec<f64> = pts
+            .first()
+            .into_iter()
+            .chain(pts.last())
+            .map(|r| num(r, "f_hz"))
+            .collect();
         for w in pts.windows(2) {
             if w[0]["piece"] != w[1]["piece"] {
                 ends.push(num(w[0], "f_hz"));
@@ -166,20 +207,26 @@ fn frf_branches_cover_the_study_and_agree_with_the_time_runs() {
         }
     }
     eprintln!(
-        "{compared} converged time points compared: worst {worst_k:.2e} in k, {worst_phase:.2e} rad"
+        "{compared} converged time points compared with the solutions at their frequencies: worst {worst_k:.2e} in k, {worst_phase:.2e} rad; {on_branch} bracketed by a piece of the branch: worst {worst_branch:.2e} in k"
+    );
+    assert!(
+        on_branch >= 30,
+        "only {on_branch} time points bracketed by a piece of a branch"
+    );
+    assert!(
+        unstable_rows > 0,
+        "no unstable branch point on any clearance"
     );
     assert!(
         compared >= 30,
         "only {compared} time points compared with the branches' solutions"
     );
     assert!(with_folds >= 1, "no branch has a fold");
+    // The folds are marked in the figure (the key is drawn only with marks).
     let svg = std::fs::read_to_string(out.join("dynamic_stiffness.svg")).unwrap();
-    for key in [
-        "periodic solution (frf), stable",
-        "periodic solution (frf), unstable",
-        "fold",
-    ] {
-        assert!(svg.contains(key), "the figure's legend has {key:?}");
-    }
+    assert!(
+        svg.lines().any(|l| l.trim() == "fold"),
+        "the figure marks the folds"
+    );
     let _ = std::fs::remove_dir_all(&root);
 }

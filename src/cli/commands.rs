@@ -164,6 +164,8 @@ pub fn frf(p: &Params, setup: &crate::hb::prs::FrfSetup) -> Result<Out> {
         "harmonics": r.harmonics,
         "converged": r.converged,
         "reason": r.reason,
+        "breaks": r.breaks,
+        "gaps": r.gaps,
     }));
     let mut s = String::from("f (Hz)      k (N/um)  phase (rad)  stable  max |mu|\n");
     for q in &r.points {

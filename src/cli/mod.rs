@@ -164,9 +164,9 @@ enum Command {
         #[arg(long)]
         quiet: bool,
         /// Across a clearance, trace the continuation branch of periodic orbits (shooting, with
-        /// folds and stability) from the quasi-static frequency up instead of solving the orbits
-        /// at the study frequencies alone: about 30 s of this 2-core machine per clearance on
-        /// the default (docs/hb.md, "Report").
+        /// folds and stability) from the lowest shot study frequency (at or above a tenth of the
+        /// lowest ringing mode) up, instead of solving the orbits at the study frequencies alone:
+        /// the default's report takes about 165 s instead of 30 (docs/hb.md, "Report").
         #[arg(long)]
         frf_branches: bool,
     },

@@ -137,6 +137,11 @@ fn shoot_after_time_run(
 /// Every orbit at `f_hz` on the branch `orbits`: Newton from the nearer end of each pair of
 /// consecutive orbits that brackets it (after a few settled periods where Newton from the
 /// orbit itself fails); solutions closer than 1e-6 in k to one found already are the same.
+/// Then the start rule's orbit (a converged time run from the static equilibrium, then
+/// Newton), unless it is within [`SAME_ORBIT_K`] in k of one of those: the stable response a
+/// time run settles on may belong to a family the branch does not pass there (measured on the
+/// report's branch at 0.03 mm, 1382 Hz: the branch's one solution unstable, the time run's
+/// stable orbit 0.7 % stiffer; docs/hb.md).
 fn orbits_at(
     sys: &HeldScrew,
     orbits: &[Orbit],
@@ -169,15 +174,26 @@ fn orbits_at(
             found.push((o, p.k));
         }
     }
-    if found.is_empty() {
-        // Not on the branch (a gap, or beyond where it stopped): the start rule, a converged
-        // time run from the static equilibrium, then Newton.
-        if let Ok(o) = shoot_after_time_run(sys, f_hz, None, opts, setup) {
-            return vec![o];
+    // The start rule, a converged time run from the static equilibrium, then Newton: on the
+    // branch or not (a gap, beyond where it stopped, another family).
+    if let Ok(o) = shoot_after_time_run(sys, f_hz, None, opts, setup) {
+        let known = orbit_point(sys, &o, opts).is_ok_and(|p| {
+            found
+                .iter()
+                .any(|(_, k)| ((k - p.k) / p.k).abs() < SAME_ORBIT_K)
+        });
+        if !known {
+            found.push((o, f64::NAN));
         }
     }
     found.into_iter().map(|(o, _)| o).collect()
 }
+
+/// Two orbits at one frequency found from different starts (so on meshes chosen from different
+/// periods) whose k differ by less than this share are the same: each is converged to
+/// [`SHOOT_TOL`] of the scales on its own mesh, which moves k by up to about 1e-5, while distinct
+/// coexisting solutions differ by 1e-3 and more (0.7 % at 1382 Hz, 0.03 mm).
+pub const SAME_ORBIT_K: f64 = 1e-4;
 
 /// The relative change of k at the orbit `o` when the integrator's tolerances are divided by
 /// [`DISCRETISATION_TOL_FACTOR`] (Newton from the orbit on the tighter mesh).
@@ -382,7 +398,7 @@ fn discretisation_check(
 
 /// The orbits at the frequencies `freqs` (Hz) alone, each by the start rule (a converged time
 /// run from the static equilibrium, then Newton), in parallel, with their confirmed stability:
-/// no continuation, so no folds. Across a clearance a branch costs minutes (docs/hb.md), so the
+/// no continuation, so no folds. Across a clearance a branch costs about a minute (docs/hb.md), so by default the
 /// report's frequency-domain study takes these. `points` in frequency order; `converged` when
 /// every frequency has an orbit, else `reason` names those without one (no orbit of one period,
 /// as above the nut resonance where the time runs reach their cycle limit).
@@ -396,12 +412,13 @@ pub fn at_frequencies(sys: &HeldScrew, freqs: &[f64]) -> Frf {
             shoot_after_time_run(sys, f, None, &opts, setup).ok()
         })
         .collect();
-    let missing_f: Vec<f64> = freqs
+    let mut missing_f: Vec<f64> = freqs
         .iter()
         .zip(&found)
         .filter(|(_, o)| o.is_none())
         .map(|(f, _)| *f)
         .collect();
+    missing_f.sort_by(f64::total_cmp);
     let missing: Vec<String> = missing_f.iter().map(|f| format!("{f:.0}")).collect();
     // In frequency order; an orbit after a frequency without one does not continue the one
     // before.

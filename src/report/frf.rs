@@ -202,8 +202,8 @@ pub fn section(o: &mut String, f: &FrfStudy) {
     } else {
         "here at the study's own frequencies from a tenth of the lowest ringing mode up \
          (below, the response is quasi-static and the time-domain points are the periodic response): a \
-         continuation through the many grazing and stick-slip points of these branches costs about 30 s per \
-         clearance and is drawn with <code>rollerscrew report --frf-branches</code> or traced by \
+         continuation through the many grazing and stick-slip points of these branches costs 45 to 100 s per \
+         clearance on the default and is drawn with <code>rollerscrew report --frf-branches</code> or traced by \
          <code>rollerscrew frf</code>"
     };
     let _ = writeln!(
@@ -242,7 +242,12 @@ pub fn section(o: &mut String, f: &FrfStudy) {
                     let first = b.points.first().map_or(f64::NAN, |p| p.f);
                     let last = b.points.last().map_or(f64::NAN, |p| p.f);
                     let status = if b.converged {
-                        "reached the end of the range".to_string()
+                        // A shooting branch may reach the end by restarts past stretches
+                        // without an orbit of one period, which its reason lists.
+                        match &b.reason {
+                            Some(why) => format!("reached the end of the range; {}", esc(why)),
+                            None => "reached the end of the range".to_string(),
+                        }
                     } else {
                         format!(
                             "<b>stopped</b> at {} Hz: {}",
@@ -356,10 +361,18 @@ pub fn section(o: &mut String, f: &FrfStudy) {
         ],
         &rows,
     );
-    o.push_str(
-        "<p class=\"small\">Data: <a href=\"frf_branches.csv\">frf_branches.csv</a>, \
-         <a href=\"frf_folds.csv\">frf_folds.csv</a>, <a href=\"hysteresis_sweeps.csv\">hysteresis_sweeps.csv</a>. \
-         Across a clearance the shot orbits resolve the impacts as the time runs do, and agree with the converged \
-         time points at their frequencies within 0.12 % in k and 0.009 rad (docs/hb.md).</p>\n",
+    let _ = writeln!(
+        o,
+        "<p class=\"small\">Data: <a href=\"frf_branches.csv\">frf_branches.csv</a> (kind <code>branch</code>: \
+         the points in arclength order with their piece between restarts; kind <code>at</code>: the solutions at the \
+         study frequencies), <a href=\"frf_folds.csv\">frf_folds.csv</a>, <a href=\"hysteresis_sweeps.csv\">hysteresis_sweeps.csv</a>. \
+         Across a clearance the shot orbits resolve the impacts as the time runs do; {}</p>",
+        if f.shooting_branches {
+            "the branches' pieces pass the converged time points within 0.1 % in k where a piece brackets \
+             their frequency (tests/report_branches.rs, docs/hb.md)."
+        } else {
+            "the orbits agree with the converged time points at their frequencies within 0.12 % in k and \
+             0.009 rad (docs/hb.md)."
+        }
     );
 }

@@ -515,8 +515,7 @@ pub fn index(s: &Study, params: &[ParamRow], runtime_s: f64) -> String {
              the held screw plus 12 cycles: at most {} cycles, at the top frequency). Upper panel: k from the total deformation x; lower: k_elastic, which leaves the gap traverse \
              out. Filled circles: these runs from the equilibrium; triangles up and down: the hysteresis sweeps (each \
              point from the previous one's final state); lines in the clearance's colour: the periodic solutions of `frf` \
-             (harmonic balance where the screw stays in contact; across a clearance the orbits found by shooting at these \
-             frequencies, each from a converged time run, docs/hb.md), solid where stable and dashed where unstable by their \
+             (harmonic balance where the screw stays in contact; across a clearance {}, docs/hb.md), solid where stable and dashed where unstable by their \
              Floquet multipliers; crosses: folds; a square: where the solutions stop short of the range, the reason in the \
              table below). The dotted curves are the linearised model 1/|G(j 2 pi f)|: a linearisation needs contact, which a \
              zero mean through the clearance does not give, so it is taken about the equilibrium under a mean load \
@@ -527,6 +526,12 @@ pub fn index(s: &Study, params: &[ParamRow], runtime_s: f64) -> String {
             sk.amplitude,
             short(sk.sd * 1e6, 3),
             sk.max_cycles,
+            if s.frf.shooting_branches {
+                "the continuation branches of orbits found by shooting, each piece between restarts \
+                 drawn on its own"
+            } else {
+                "the orbits found by shooting at these frequencies, each from a converged time run"
+            },
             lin_text.join(" and "),
             unconverged,
             failure_text

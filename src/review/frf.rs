@@ -18,9 +18,9 @@ use rayon::prelude::*;
 
 /// Largest step in ln f of the report's shooting branches ([`Settings::frf_branches`]): the
 /// branch's steps are mostly bounded by the non-smooth points across the play (1 to 4 % in f,
-/// docs/hb.md), and the whole 163 Hz - 5 kHz branch at 0.02 mm took 33 s with 0.05 and 35 s
-/// with 0.2; 0.05 keeps a smooth resonance of 3.5 % damping at about two points in its
-/// half-power band.
+/// docs/hb.md), and a 163 Hz - 5 kHz branch at 0.02 mm (the default's model, measured with
+/// `examples/shoot_branch.rs`) took 33 s with 0.05 and 35 s with 0.2; 0.05 keeps a smooth
+/// resonance of 3.5 % damping at about two points in its half-power band.
 pub const SHOOT_MAX_DLOG_F: f64 = 0.05;
 
 /// The study frequencies at which the periodic orbits across a clearance are shot: those at or
@@ -206,15 +206,18 @@ pub fn study(
                 if s.frf_max_points == 0 {
                     return not_run("frf_max_points = 0");
                 }
-                // Across a clearance a branch costs minutes (shooting, docs/hb.md): the orbits
-                // at the study's own frequencies instead.
+                // Across a clearance a branch costs 45 to 100 s per clearance on the default
+                // (shooting, docs/hb.md): by default the orbits at the study's own frequencies
+                // instead, the branch with `frf_branches`.
                 let r = crate::hb::prs::HeldScrew::new(&model, &setup).and_then(|h| {
                     if h.crosses_gap {
-                        shot_frequencies(&model, s, freqs).and_then(|(shot, f_qs)| {
-                            let mut r = match (s.frf_branches, shot.first()) {
-                                // The continuation branch from the lowest shot frequency, with
-                                // the orbits at the shot frequencies as its solutions `at`.
-                                (true, Some(&lo)) => crate::hb::vibro::branch(
+                        shot_frequencies(&model, s, freqs).map(|(shot, f_qs)| {
+                            let lo = shot.iter().copied().fold(f64::INFINITY, f64::min);
+                            // The continuation branch from the lowest shot frequency, with the
+                            // orbits at the shot frequencies as its solutions `at`; where it
+                            // finds no start there, the orbits alone, saying so.
+                            let traced = (s.frf_branches && lo.is_finite()).then(|| {
+                                crate::hb::vibro::branch(
                                     &h,
                                     &FrfSetup {
                                         f_lo: lo,
@@ -223,17 +226,31 @@ pub fn study(
                                         max_points: None,
                                         ..setup.clone()
                                     },
-                                )?,
-                                _ => crate::hb::vibro::at_frequencies(&h, &shot),
+                                )
+                            });
+                            let mut r = match traced {
+                                Some(Ok(r)) => r,
+                                Some(Err(e)) => {
+                                    let mut r = crate::hb::vibro::at_frequencies(&h, &shot);
+                                    r.reason = Some(format!(
+                                        "no branch ({e}); {}",
+                                        r.reason.unwrap_or_default()
+                                    ));
+                                    r
+                                }
+                                None => crate::hb::vibro::at_frequencies(&h, &shot),
                             };
                             if shot.len() < freqs.len() {
-                                r.reason = Some(format!(
-                                    "{}; below {f_qs:.0} Hz ({} of the lowest ringing mode, quasi-static) the time-domain points only",
-                                    r.reason.unwrap_or_default(),
+                                let qs = format!(
+                                    "below {f_qs:.0} Hz ({} of the lowest ringing mode, quasi-static) the time-domain points only",
                                     s.frf_quasi_static_share
-                                ));
+                                );
+                                r.reason = Some(match r.reason {
+                                    Some(why) => format!("{why}; {qs}"),
+                                    None => qs,
+                                });
                             }
-                            Ok(r)
+                            r
                         })
                     } else {
                         crate::hb::prs::study(&q, &setup)
@@ -252,7 +269,17 @@ pub fn study(
                         .collect()
                 })
                 .unwrap_or_default();
+            // The solutions at given frequencies cover their frequency too (single points).
+            let at_f: Vec<[f64; 1]> = branch
+                .as_ref()
+                .map(|r| r.at.iter().map(|q| [q.f]).collect())
+                .unwrap_or_default();
             let pieces: Vec<&[f64]> = piece_f.iter().map(Vec::as_slice).collect();
+            let covering: Vec<&[f64]> = pieces
+                .iter()
+                .copied()
+                .chain(at_f.iter().map(|a| a.as_slice()))
+                .collect();
             let independent: &[StiffnessPoint] = stiffness
                 .curves
                 .iter()
@@ -265,7 +292,7 @@ pub fn study(
                     up.as_deref().unwrap_or(empty),
                     down.as_deref().unwrap_or(empty),
                 ],
-                &pieces,
+                &covering,
             );
             FrfClearance {
                 clearance: b,

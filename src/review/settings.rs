@@ -86,7 +86,7 @@ pub struct Settings {
     /// (shooting, [`crate::hb::vibro::branch`]: folds, coexisting solutions, stability) from the
     /// lowest shot frequency to the top of the study, with the orbits at the study frequencies
     /// as its `at` solutions, instead of those orbits alone. Off by default: a branch costs
-    /// about 30 s of this 2-core machine per clearance on the default, against about 4 s for the
+    /// 45 to 100 s of this 2-core machine per clearance on the default, against about 4 s for the
     /// orbits at the study frequencies (docs/hb.md, "Report"); `report --frf-branches`.
     pub frf_branches: bool,
 }

@@ -113,6 +113,18 @@ pub fn stiffness(study: &Study) -> Result<Figure> {
                         p.series.push(Series::new("", line, color, style));
                     }
                 }
+                // The solutions at given frequencies (on the branch, or of another family that
+                // a time run settles on): short strokes in their stability's style.
+                for q in &b.at {
+                    let (f, k) = hp(q);
+                    let style = if q.stable { Style::Line } else { Style::Dashed };
+                    p.series.push(Series::new(
+                        "",
+                        vec![(f / 1.015, k), (f * 1.015, k)],
+                        color,
+                        style,
+                    ));
+                }
                 folds.extend(b.folds.iter().map(|f| {
                     // The fold's k_elastic is not carried: the nearest branch point's stands in
                     // for the marker's height in the lower panel.
