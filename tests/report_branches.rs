@@ -1,15 +1,18 @@
 //! `report --frf-branches` (issue 13, item 5): across each clearance of the dynamic-stiffness
 //! study the report traces the continuation branch of periodic orbits (shooting) instead of the
 //! orbits at the study frequencies alone. Checked on the default through the binary:
-//! - every clearance gets a continuation branch that covers the shot study frequencies;
-//! - the branch's solutions at the study frequencies agree with the time-domain points that
-//!   converged there (two independent methods: the `stiffness` time run from the static
-//!   equilibrium, and Newton on the one-period map started from the branch), within the issue's
-//!   1 % in k and 0.02 rad in phase;
-//! - every range of coexisting solutions ends at a turning point of its branch (a fold, or the
-//!   end of a piece between restarts), and at least one branch has folds;
-//! - the branch's pieces pass the converged time points within the same bounds where they
-//!   bracket their frequency;
+//! - every clearance gets a continuation branch that reaches the top of the range;
+//! - the branch's pieces pass the converged time-domain points within the issue's 1 % in k and
+//!   0.02 rad where two consecutive points of a piece bracket their frequency: two independent
+//!   methods, the `stiffness` time run from the static equilibrium and the continuation's
+//!   predictor and corrector on the one-period map;
+//! - the solutions at the study frequencies, the nearest in k, agree with those time points
+//!   within the same bounds (not independent where the nearest is the start rule's orbit, which
+//!   Newton finds from a time run at that frequency: there it checks that the time point is
+//!   periodic);
+//! - the folds (sign changes of the tangent's frequency component) agree with where the
+//!   polyline of points turns back: every coexisting range (derived from the points) ends
+//!   within 2 % of a fold or at an end of a piece, and at least one branch has folds;
 //! - some branch points are unstable, and the figure marks the folds.
 
 use std::collections::HashMap;
@@ -78,9 +81,20 @@ fn frf_branches_cover_the_study_and_agree_with_the_time_runs() {
         let b = c["clearance"].as_f64().unwrap();
         let same = |r: &HashMap<String, String>| (num(r, "clearance_m") - b).abs() < 1e-12;
         assert_eq!(c["continuation"], true, "{c}");
-        assert_eq!(
-            c["converged"], true,
-            "the branch reaches the top of the range: {c}"
+        // The branch reaches the top of the range: its last point, or a stretch without an
+        // orbit of one period that the restarts stepped over up to it.
+        let top = frf["f_hi"].as_f64().unwrap();
+        let last = c["f_last"].as_f64().unwrap();
+        let last_gap = c["gaps"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|g| g[1].as_f64().unwrap())
+            .fold(0.0, f64::max);
+        assert!(
+            c["converged"] == true
+                && (last >= top * (1.0 - 1e-9) || last_gap >= top * (1.0 - 1e-9)),
+            "the branch reaches {top} Hz: {c}"
         );
         let pts: Vec<&HashMap<String, String>> = branch
             .iter()
@@ -133,7 +147,9 @@ fn frf_branches_cover_the_study_and_agree_with_the_time_runs() {
         }
         // The solutions at the study frequencies (Newton from the bracketing branch points, and
         // the start rule's orbit where it is another) against the converged time points, the
-        // nearest in k where several coexist.
+        // nearest in k where several coexist. Where the nearest is the start rule's orbit, Newton
+        // started from a time run at this frequency: the check is then that the time point is
+        // the periodic response, not an independent one of the branch (that is the one above).
         for t in time.iter().filter(|r| same(r) && r["converged"] == "true") {
             let f = num(t, "f_hz");
             let near = at
@@ -167,9 +183,9 @@ fn frf_branches_cover_the_study_and_agree_with_the_time_runs() {
             c["folds"].as_array().map_or(0, Vec::len),
             c["coexisting"].as_array().map_or(0, Vec::len)
         );
-        // Coexisting ranges lie between folds: each range's ends are turning points of the
-        // branch, so a fold lies within 2 % of each end (the folds are refined between the
-        // points, the ranges taken from the points).
+        // The folds against the points: a coexisting range ends where the polyline of points
+        // turns back or where a piece ends; at a turning point the fold, detected from the
+        // tangents and refined between the points, lies within 2 % of it.
         let folds: Vec<f64> = c["folds"]
             .as_array()
             .unwrap()

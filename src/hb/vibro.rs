@@ -136,12 +136,11 @@ fn shoot_after_time_run(
 
 /// Every orbit at `f_hz` on the branch `orbits`: Newton from the nearer end of each pair of
 /// consecutive orbits that brackets it (after a few settled periods where Newton from the
-/// orbit itself fails); solutions closer than 1e-6 in k to one found already are the same.
-/// Then the start rule's orbit (a converged time run from the static equilibrium, then
-/// Newton), unless it is within [`SAME_ORBIT_K`] in k of one of those: the stable response a
-/// time run settles on may belong to a family the branch does not pass there (measured on the
-/// report's branch at 0.03 mm, 1382 Hz: the branch's one solution unstable, the time run's
-/// stable orbit 0.7 % stiffer; docs/hb.md).
+/// orbit itself fails), then the start rule's orbit (a converged time run from the static
+/// equilibrium, then Newton): the stable response a time run settles on may belong to a
+/// family the branch does not pass there (measured on the report's branch at 0.03 mm,
+/// 1382 Hz: the branch's one solution unstable, the time run's stable orbit 0.7 % stiffer;
+/// docs/hb.md). A solution within [`SAME_ORBIT_K`] in k of one found already is the same.
 fn orbits_at(
     sys: &HeldScrew,
     orbits: &[Orbit],
@@ -166,27 +165,29 @@ fn orbits_at(
         };
         let o = shooting::solve(sys, omega, &near.y0, opts, &set)
             .or_else(|_| shoot_after_time_run(sys, f_hz, Some(&near.y0), opts, setup));
-        let Ok(o) = o else { continue };
-        let Ok(p) = orbit_point(sys, &o, opts) else {
-            continue;
-        };
-        if !found.iter().any(|(_, k)| ((k - p.k) / p.k).abs() < 1e-6) {
-            found.push((o, p.k));
+        if let Ok(o) = o {
+            add_if_new(sys, &mut found, o, opts);
         }
     }
-    // The start rule, a converged time run from the static equilibrium, then Newton: on the
-    // branch or not (a gap, beyond where it stopped, another family).
+    // The start rule: on the branch or not (a gap, beyond where it stopped, another family).
     if let Ok(o) = shoot_after_time_run(sys, f_hz, None, opts, setup) {
-        let known = orbit_point(sys, &o, opts).is_ok_and(|p| {
-            found
-                .iter()
-                .any(|(_, k)| ((k - p.k) / p.k).abs() < SAME_ORBIT_K)
-        });
-        if !known {
-            found.push((o, f64::NAN));
-        }
+        add_if_new(sys, &mut found, o, opts);
     }
     found.into_iter().map(|(o, _)| o).collect()
+}
+
+/// Appends `o` with its k to `found` unless an orbit there has its k within [`SAME_ORBIT_K`]
+/// (or its outputs cannot be evaluated).
+fn add_if_new(sys: &HeldScrew, found: &mut Vec<(Orbit, f64)>, o: Orbit, opts: &Options) {
+    let Ok(p) = orbit_point(sys, &o, opts) else {
+        return;
+    };
+    if !found
+        .iter()
+        .any(|(_, k)| ((k - p.k) / p.k).abs() < SAME_ORBIT_K)
+    {
+        found.push((o, p.k));
+    }
 }
 
 /// Two orbits at one frequency found from different starts (so on meshes chosen from different
@@ -412,20 +413,13 @@ pub fn at_frequencies(sys: &HeldScrew, freqs: &[f64]) -> Frf {
             shoot_after_time_run(sys, f, None, &opts, setup).ok()
         })
         .collect();
-    let mut missing_f: Vec<f64> = freqs
-        .iter()
-        .zip(&found)
-        .filter(|(_, o)| o.is_none())
-        .map(|(f, _)| *f)
-        .collect();
-    missing_f.sort_by(f64::total_cmp);
-    let missing: Vec<String> = missing_f.iter().map(|f| format!("{f:.0}")).collect();
     // In frequency order; an orbit after a frequency without one does not continue the one
     // before.
     let mut order: Vec<usize> = (0..freqs.len()).collect();
     order.sort_by(|&a, &b| freqs[a].total_cmp(&freqs[b]));
     let mut orbits: Vec<Orbit> = Vec::new();
     let mut breaks = Vec::new();
+    let mut missing_f: Vec<f64> = Vec::new();
     let mut gap = false;
     for i in order {
         match &found[i] {
@@ -436,9 +430,13 @@ pub fn at_frequencies(sys: &HeldScrew, freqs: &[f64]) -> Frf {
                 gap = false;
                 orbits.push(o.clone());
             }
-            None => gap = true,
+            None => {
+                gap = true;
+                missing_f.push(freqs[i]);
+            }
         }
     }
+    let missing: Vec<String> = missing_f.iter().map(|f| format!("{f:.0}")).collect();
     let points = points_of(sys, &orbits, &opts, true);
     let h_change = discretisation_check(sys, &orbits, &points, &opts);
     let note = "periodic orbits by shooting at the given frequencies (no continuation: `rollerscrew frf` traces the branch)";

@@ -260,26 +260,20 @@ pub fn study(
                 r.map_err(|e| e.to_string())
             };
             let (branch, (up, down)) = rayon::join(branch, sweeps);
+            // The frequencies of each piece of the branch, then each solution at a given
+            // frequency as a piece of its own: a single point adds no segment to the coexisting
+            // ranges and covers its own frequency.
             let piece_f: Vec<Vec<f64>> = branch
                 .as_ref()
                 .map(|r| {
                     r.pieces()
                         .iter()
                         .map(|p| p.iter().map(|q| q.f).collect())
+                        .chain(r.at.iter().map(|q| vec![q.f]))
                         .collect()
                 })
                 .unwrap_or_default();
-            // The solutions at given frequencies cover their frequency too (single points).
-            let at_f: Vec<[f64; 1]> = branch
-                .as_ref()
-                .map(|r| r.at.iter().map(|q| [q.f]).collect())
-                .unwrap_or_default();
             let pieces: Vec<&[f64]> = piece_f.iter().map(Vec::as_slice).collect();
-            let covering: Vec<&[f64]> = pieces
-                .iter()
-                .copied()
-                .chain(at_f.iter().map(|a| a.as_slice()))
-                .collect();
             let independent: &[StiffnessPoint] = stiffness
                 .curves
                 .iter()
@@ -292,7 +286,7 @@ pub fn study(
                     up.as_deref().unwrap_or(empty),
                     down.as_deref().unwrap_or(empty),
                 ],
-                &covering,
+                &pieces,
             );
             FrfClearance {
                 clearance: b,

@@ -23,6 +23,12 @@ fn stability_runs(points: &[FrfPoint]) -> Vec<(bool, &[FrfPoint])> {
     out
 }
 
+/// A solution drawn on its own (an isolated orbit, or one at a given frequency): a short
+/// stroke, 3 % in f, at its stiffness, so that it shows with its stability's line style.
+fn stroke((f, k): (f64, f64)) -> Vec<(f64, f64)> {
+    vec![(f / 1.015, k), (f * 1.015, k)]
+}
+
 /// Where the solutions of `b` stop short: the end of a piece that a stretch without an orbit
 /// of one period follows ([`Frf::gaps`] between it and the next piece), and the last point when
 /// a gap lies beyond it or a continuation branch ended before its range did.
@@ -104,26 +110,18 @@ pub fn stiffness(study: &Study) -> Result<Figure> {
                 for piece in &pieces {
                     for (stable, run) in stability_runs(piece) {
                         let style = if stable { Style::Line } else { Style::Dashed };
-                        let mut line: Vec<(f64, f64)> = run.iter().map(hp).collect();
-                        if let [(f, k)] = line[..] {
-                            // An isolated orbit: a short stroke (3 % in f) at its stiffness,
-                            // so that it shows with its stability.
-                            line = vec![(f / 1.015, k), (f * 1.015, k)];
-                        }
+                        let line = match run {
+                            [q] => stroke(hp(q)),
+                            _ => run.iter().map(hp).collect(),
+                        };
                         p.series.push(Series::new("", line, color, style));
                     }
                 }
                 // The solutions at given frequencies (on the branch, or of another family that
                 // a time run settles on): short strokes in their stability's style.
                 for q in &b.at {
-                    let (f, k) = hp(q);
                     let style = if q.stable { Style::Line } else { Style::Dashed };
-                    p.series.push(Series::new(
-                        "",
-                        vec![(f / 1.015, k), (f * 1.015, k)],
-                        color,
-                        style,
-                    ));
+                    p.series.push(Series::new("", stroke(hp(q)), color, style));
                 }
                 folds.extend(b.folds.iter().map(|f| {
                     // The fold's k_elastic is not carried: the nearest branch point's stands in
