@@ -1,4 +1,4 @@
-//! Regenerates the numeric tables of `docs/results.md` and `docs/performance.md` from a report
+//! Regenerates the numeric tables of `docs/results.md` from a report
 //! directory (`summary.json` and the CSVs beside it).
 //!
 //! ```text

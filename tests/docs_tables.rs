@@ -1,4 +1,4 @@
-//! The generated tables of docs/results.md and docs/performance.md against the committed
+//! The generated tables of docs/results.md against the committed
 //! `reports/` (issue 11 item 7): fails when a page drifts from the report it is generated from.
 //! Fix with `cargo run --release --example doc_tables` (after regenerating `reports/` if needed).
 
@@ -65,9 +65,37 @@ fn a_missing_summary_key_is_an_error() {
     let r = doc_tables::Report::from_summary(&dir, v);
     let e = doc_tables::results_blocks(&r).unwrap_err();
     assert!(e.contains("table2.0.02mm.max_k"), "{e}");
-    let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
-    v.as_object_mut().unwrap().remove("runtime_s");
-    let r = doc_tables::Report::from_summary(&dir, v);
-    let e = doc_tables::performance_blocks(&r).unwrap_err();
-    assert!(e.contains("runtime_s"), "{e}");
+}
+
+/// Issue 25 item 1: no generated block reads a value that changes from run to run, so a fresh
+/// `cargo run --release -- report` (which rewrites `reports/summary.json` with its own wall
+/// time) leaves the generated pages valid. A summary whose `runtime_s` differs (or is absent)
+/// gives the same blocks.
+#[test]
+fn generated_blocks_do_not_depend_on_the_wall_time() {
+    let dir = root().join("reports");
+    let text = std::fs::read_to_string(dir.join("summary.json")).unwrap();
+    let blocks = |v: serde_json::Value| -> Vec<doc_tables::Block> {
+        let r = doc_tables::Report::from_summary(&dir, v);
+        doc_tables::PAGES
+            .iter()
+            .flat_map(|(page, build)| build(&r).unwrap_or_else(|e| panic!("{page}: {e}")))
+            .collect()
+    };
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let mut slow = v.clone();
+    slow["runtime_s"] = serde_json::json!(12345.678);
+    let mut none = v.clone();
+    none.as_object_mut().unwrap().remove("runtime_s");
+    let reference = blocks(v);
+    assert_eq!(
+        blocks(slow),
+        reference,
+        "a different wall time changes a generated block"
+    );
+    assert_eq!(
+        blocks(none),
+        reference,
+        "the generated blocks read runtime_s"
+    );
 }

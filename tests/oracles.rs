@@ -7,6 +7,8 @@
 //! crate is used (the equilibrium solver, the Jacobian, the integrator, the binary) it is the
 //! thing under test, and the oracle is a second, independent method.
 
+#[path = "common/default_report.rs"]
+mod default_report;
 #[path = "common/limits.rs"]
 mod limits;
 
@@ -1120,14 +1122,10 @@ fn every_contract_key_of_every_command_with_its_type() {
         assert!(d.as_f64().is_some_and(f64::is_finite), "dual {name}");
     }
     // report: the files and the echo in summary.json.
-    let out = d.join("report");
-    let st = Command::new(env!("CARGO_BIN_EXE_rollerscrew"))
-        .args(["report", "--out", out.to_str().unwrap(), "--quiet"])
-        .status()
-        .unwrap();
-    assert!(st.success());
+    // The shared default report (common/default_report.rs: produced once per build).
+    let out = default_report::path();
     assert!(out.join("index.html").is_file());
-    let svgs = std::fs::read_dir(&out)
+    let svgs = std::fs::read_dir(out)
         .unwrap()
         .filter(|e| {
             e.as_ref()

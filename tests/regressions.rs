@@ -173,11 +173,31 @@ fn report_with_config(
 
 #[test]
 fn a_report_without_friction_runs_and_says_so() {
-    let (dir, out, o) = report_with_config("nofriction", "friction = false\n");
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    // The config path (`friction = false` in TOML) into the campaign and the page, on reduced
+    // settings: the check is on what the page says, not on the numbers (issue 25 item 8).
+    let inputs = Inputs::from_toml("friction = false\n").expect("config parses");
+    let p = Params::resolve(inputs).expect("resolves");
+    let s = rollerscrew::review::Settings {
+        stiffness_freqs: (10.0, 1000.0, 3),
+        linear_points: 10,
+        bode_freqs: (10.0, 1e4, 20),
+        error_draws: 20,
+        optimiser_verify: false,
+        robust_draws: 0,
+        frf_max_points: 0,
+        hysteresis_sweeps: false,
+        ..rollerscrew::review::Settings::for_params(&p)
+    };
+    let pb = indicatif::ProgressBar::hidden();
+    let t0 = std::time::Instant::now();
+    let study = rollerscrew::review::run(&p, &s, &pb).expect("campaign");
+    let out = std::env::temp_dir().join(format!("rollerscrew-nofriction-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    let staging = rollerscrew::report::io::Staging::new(&out).expect("staging");
+    rollerscrew::report::write(&study, staging, t0, &pb).expect("report written");
     let html = std::fs::read_to_string(out.join("index.html")).unwrap();
     assert!(html.contains("Not run: friction is switched off"));
-    let _ = std::fs::remove_dir_all(&dir);
+    let _ = std::fs::remove_dir_all(&out);
 }
 
 #[test]

@@ -1,7 +1,10 @@
 //! Acceptance tests of the `report` command (issue 6): the default report written through the
-//! binary into a temporary directory, every summary.json key, every figure and data file that
-//! index.html references, the whole-directory swap, and a 3-roller config changing the bond-graph
-//! drawing.
+//! binary (the shared one of `common/default_report.rs`, produced once per build), every
+//! summary.json key, every figure and data file that index.html references, the whole-directory
+//! swap, and a 3-roller config changing the bond-graph drawing.
+
+#[path = "common/default_report.rs"]
+mod default_report;
 
 use serde_json::Value;
 use std::path::{Path, PathBuf};
@@ -14,13 +17,7 @@ fn scratch(tag: &str) -> PathBuf {
     d
 }
 
-/// One report at a time: each takes both cores (the harmonic-balance branches' stability is
-/// about 85 CPU-s of it, docs/performance.md), and the runtime bound below is for one report,
-/// not for two sharing the machine.
-static ONE_REPORT: std::sync::Mutex<()> = std::sync::Mutex::new(());
-
 fn report(out: &Path, config: Option<&Path>) -> std::process::Output {
-    let _one = ONE_REPORT.lock().unwrap_or_else(|e| e.into_inner());
     let mut cmd = Command::new(env!("CARGO_BIN_EXE_rollerscrew"));
     if let Some(c) = config {
         cmd.arg("--config").arg(c);
@@ -56,26 +53,7 @@ fn number(v: &Value, what: &str) -> f64 {
 
 #[test]
 fn default_report_has_every_key_figure_and_data_file() {
-    let root = scratch("default");
-    let out = root.join("rep");
-    // A previous report with a stale file: the run replaces the directory whole.
-    std::fs::create_dir(&out).unwrap();
-    std::fs::write(out.join("stale.txt"), "old").unwrap();
-    run_ok(&out, None);
-    assert!(
-        !out.join("stale.txt").exists(),
-        "the old report is replaced whole"
-    );
-    let leftovers: Vec<_> = std::fs::read_dir(&root)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .filter(|n| n != "rep")
-        .collect();
-    assert!(
-        leftovers.is_empty(),
-        "no staging directory left: {leftovers:?}"
-    );
-
+    let out = default_report::path();
     let s: Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     let rel = number(&s["step_rel_error"], "step_rel_error");
@@ -207,7 +185,8 @@ fn default_report_has_every_key_figure_and_data_file() {
     }
     assert!(s.get("optimum").is_some(), "optimum key present");
     let rt = number(&s["runtime_s"], "runtime_s");
-    assert!(rt > 0.0 && rt < 180.0, "runtime {rt} s");
+    // A wall time: recorded, never bounded in a test (benches/ and docs/performance.md).
+    assert!(rt.is_finite() && rt > 0.0, "runtime {rt} s");
     for k in ["clearance", "preload", "sd", "seed", "slide_roll"] {
         assert!(
             s[k].as_f64().is_some() || s[k].as_u64().is_some(),
@@ -251,19 +230,33 @@ fn default_report_has_every_key_figure_and_data_file() {
             "table {table}"
         );
     }
-    let _ = std::fs::remove_dir_all(&root);
 }
 
 #[test]
 fn three_rollers_change_the_bond_graph_and_bad_output_leaves_nothing() {
     let root = scratch("rollers");
-    let five = root.join("five");
+    let five = default_report::path();
     let three = root.join("three");
     let cfg = root.join("three.toml");
     // Only the roller count changes: the geometry (diameters, starts) stays consistent.
     std::fs::write(&cfg, "rollers = 3\n").unwrap();
-    run_ok(&five, None);
+    // A previous report with a stale file: the run replaces the directory whole.
+    std::fs::create_dir(&three).unwrap();
+    std::fs::write(three.join("stale.txt"), "old").unwrap();
     run_ok(&three, Some(&cfg));
+    assert!(
+        !three.join("stale.txt").exists(),
+        "the old report is replaced whole"
+    );
+    let leftovers: Vec<_> = std::fs::read_dir(&root)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n != "three" && n != "three.toml")
+        .collect();
+    assert!(
+        leftovers.is_empty(),
+        "no staging directory left: {leftovers:?}"
+    );
     let a = std::fs::read_to_string(five.join("bond_graph.svg")).unwrap();
     let b = std::fs::read_to_string(three.join("bond_graph.svg")).unwrap();
     assert_ne!(a, b);

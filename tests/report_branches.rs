@@ -1,6 +1,10 @@
 //! `report --frf-branches` (issue 13, item 5): across each clearance of the dynamic-stiffness
 //! study the report traces the continuation branch of periodic orbits (shooting) instead of the
-//! orbits at the study frequencies alone. Checked on the default through the binary:
+//! orbits at the study frequencies alone. Checked on the default's campaign and report writer
+//! (`review::run` with `Settings::frf_branches`, then `report::write`, the path of
+//! `report --frf-branches`) at the default's 0.02 mm clearance, the one with folds and coexisting
+//! ranges, with the sections this test does not read left out (issue 25 item 8: the whole
+//! branch report over three clearances took 170 s of the suite):
 //! - every clearance gets a continuation branch that reaches the top of the range;
 //! - the branch's pieces pass the converged time-domain points within the issue's 1 % in k and
 //!   0.02 rad where two consecutive points of a piece bracket their frequency: two independent
@@ -17,7 +21,6 @@
 
 use std::collections::HashMap;
 use std::path::PathBuf;
-use std::process::Command;
 
 fn scratch() -> PathBuf {
     let d = std::env::temp_dir().join(format!("rollerscrew-branches-{}", std::process::id()));
@@ -52,18 +55,34 @@ fn num(r: &HashMap<String, String>, k: &str) -> f64 {
 
 #[test]
 fn frf_branches_cover_the_study_and_agree_with_the_time_runs() {
+    use rollerscrew::params::{Inputs, Params};
+    use rollerscrew::review::{self, Settings};
     let root = scratch();
     let out = root.join("rep");
-    let o = Command::new(env!("CARGO_BIN_EXE_rollerscrew"))
-        .args(["report", "--frf-branches", "--quiet", "--out"])
-        .arg(&out)
-        .output()
-        .expect("the binary runs");
-    assert!(
-        o.status.success(),
-        "report --frf-branches failed: {}",
-        String::from_utf8_lossy(&o.stderr)
-    );
+    let p = Params::resolve(Inputs::default()).expect("the default resolves");
+    let defaults = Settings::for_params(&p);
+    let settings = Settings {
+        clearances: vec![0.02e-3],
+        frf_branches: true,
+        // Not read here: the friction speeds and slide-roll ratios beyond one, the linear and
+        // error studies' sizes, the optimiser's verification and the robust section.
+        friction_speeds: vec![62.8],
+        slide_rolls: Vec::new(),
+        linear_points: 10,
+        bode_freqs: (10.0, 1e4, 20),
+        error_draws: 20,
+        optimiser_verify: false,
+        robust_draws: 0,
+        hysteresis_sweeps: false,
+        ..defaults.clone()
+    };
+    // The study's frequencies and amplitude are the report's own.
+    assert_eq!(settings.stiffness_freqs, defaults.stiffness_freqs);
+    let pb = indicatif::ProgressBar::hidden();
+    let t0 = std::time::Instant::now();
+    let study = review::run(&p, &settings, &pb).expect("campaign");
+    let staging = rollerscrew::report::io::Staging::new(&out).expect("staging");
+    rollerscrew::report::write(&study, staging, t0, &pb).expect("report written");
     let s: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     let frf = &s["frf"];
@@ -71,7 +90,7 @@ fn frf_branches_cover_the_study_and_agree_with_the_time_runs() {
     let branch = rows(&std::fs::read_to_string(out.join("frf_branches.csv")).unwrap());
     let time = rows(&std::fs::read_to_string(out.join("dynamic_stiffness.csv")).unwrap());
     let clearances = frf["clearances"].as_array().expect("clearances");
-    assert_eq!(clearances.len(), 3);
+    assert_eq!(clearances.len(), 1);
     let mut compared = 0;
     let mut with_folds = 0;
     let (mut worst_k, mut worst_phase) = (0.0f64, 0.0f64);
@@ -226,7 +245,7 @@ fn frf_branches_cover_the_study_and_agree_with_the_time_runs() {
         "{compared} converged time points compared with the solutions at their frequencies: worst {worst_k:.2e} in k, {worst_phase:.2e} rad; {on_branch} bracketed by a piece of the branch: worst {worst_branch:.2e} in k"
     );
     assert!(
-        on_branch >= 30,
+        on_branch >= 10,
         "only {on_branch} time points bracketed by a piece of a branch"
     );
     assert!(
@@ -234,7 +253,7 @@ fn frf_branches_cover_the_study_and_agree_with_the_time_runs() {
         "no unstable branch point on any clearance"
     );
     assert!(
-        compared >= 30,
+        compared >= 10,
         "only {compared} time points compared with the branches' solutions"
     );
     assert!(with_folds >= 1, "no branch has a fold");

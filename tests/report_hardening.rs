@@ -2,6 +2,9 @@
 //! intact; the same seed gives byte-identical CSV and JSON across runs and thread counts; the
 //! page renders in headless chromium with every image loaded and every table present.
 
+#[path = "common/default_report.rs"]
+mod default_report;
+
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
@@ -71,7 +74,8 @@ fn snapshot(dir: &Path) -> BTreeMap<String, Vec<u8>> {
 fn interrupted_report_leaves_the_previous_report_intact_and_runs_are_deterministic() {
     let root = scratch("interrupt");
     let out = root.join("rep");
-    run_report(&out, 2);
+    // The previous report: a copy of the shared default report (two threads).
+    default_report::copy_to(&out);
     let before = snapshot(&out);
     assert!(before.contains_key("index.html") && before.contains_key("summary.json"));
     let raw_before = raw_files(&out);
@@ -95,9 +99,11 @@ fn interrupted_report_leaves_the_previous_report_intact_and_runs_are_determinist
             "report changed by a run killed after {delay_ms} ms"
         );
     }
-    // Determinism: a second run with 2 threads and a run with 1 thread give the same bytes.
-    run_report(&out, 2);
-    assert_eq!(snapshot(&out), before, "two runs differ");
+    // Determinism: a run with 1 thread over the old report gives the bytes of the shared
+    // report's run with 2 threads (another process, another thread count).
+    assert_eq!(default_report::THREADS, 2);
+    run_report(&out, 1);
+    assert_eq!(snapshot(&out), before, "1 and 2 threads differ");
     // The killed runs' staging directories are cleaned up by the next run.
     let litter: Vec<String> = std::fs::read_dir(&root)
         .unwrap()
@@ -105,9 +111,6 @@ fn interrupted_report_leaves_the_previous_report_intact_and_runs_are_determinist
         .filter(|n| n.starts_with("rep.tmp-") || n.starts_with("rep.old-"))
         .collect();
     assert!(litter.is_empty(), "left behind: {litter:?}");
-    let out1 = root.join("rep1");
-    run_report(&out1, 1);
-    assert_eq!(snapshot(&out1), before, "1 and 2 threads differ");
     let _ = std::fs::remove_dir_all(&root);
 }
 
@@ -134,7 +137,7 @@ fn index_renders_in_headless_chromium_with_every_image_and_table() {
     };
     let root = scratch("chromium");
     let out = root.join("rep");
-    run_report(&out, 2);
+    default_report::copy_to(&out);
     let html = std::fs::read_to_string(out.join("index.html")).unwrap();
     let tables = html.matches("<table").count();
     assert!(tables >= 3, "the page has {tables} tables");

@@ -53,7 +53,9 @@ fn job_array_on_a_real_slurm_merges_to_the_unsharded_run() {
             have_slurm()
         );
         assert!(!under_ci(), "{why}: under CI the Slurm test must run");
-        eprintln!("{why}: not run outside CI");
+        eprintln!(
+            "slurm test skipped: {why}; outside CI it does not run (under CI it fails instead)"
+        );
         return;
     }
     let base = std::env::temp_dir().join(format!("rollerscrew-slurm-{}", std::process::id()));

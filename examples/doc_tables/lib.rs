@@ -1,4 +1,4 @@
-//! The generated tables of `docs/results.md` and `docs/performance.md`, built from a report
+//! The generated tables of `docs/results.md`, built from a report
 //! directory (`summary.json` and the CSVs beside it, as `rollerscrew report` writes them).
 //!
 //! Shared by `examples/doc_tables.rs` (which rewrites the pages) and `tests/docs_tables.rs`
@@ -28,10 +28,11 @@ pub type Block = (&'static str, String);
 pub type Builder = fn(&Report) -> Res<Vec<Block>>;
 
 /// The pages with generated blocks, relative to the docs directory, and their builders.
-pub const PAGES: [(&str, Builder); 2] = [
-    ("results.md", results_blocks),
-    ("performance.md", performance_blocks),
-];
+///
+/// Only run-invariant content is generated: a wall time (`runtime_s`) changes from run to run,
+/// so docs/performance.md records its times by hand with the command and date (issue 25 item 1:
+/// `cargo run --release -- report` followed by the tests must pass).
+pub const PAGES: [(&str, Builder); 1] = [("results.md", results_blocks)];
 
 /// One CSV file of the report (header plus rows; quoted fields as `csv.rs` writes them).
 pub struct Csv {
@@ -780,30 +781,6 @@ fn table3(r: &Report) -> Res<String> {
         &rows,
     );
     Ok(s)
-}
-
-// ---------------------------------------------------------------- docs/performance.md
-
-/// Every block of docs/performance.md.
-pub fn performance_blocks(r: &Report) -> Res<Vec<Block>> {
-    let t = r.num(&["runtime_s"])?;
-    let figs = r
-        .get(&["figures"])?
-        .as_array()
-        .ok_or("summary.json: `figures` is not an array")?
-        .len();
-    Ok(vec![(
-        "report_runtime",
-        table(
-            &["run", "figures", "wall (s)", "source"],
-            &[vec![
-                "the committed `reports/`".into(),
-                format!("{figs}"),
-                format!("**{t:.2}**"),
-                "`runtime_s` in `reports/summary.json`".into(),
-            ]],
-        ),
-    )])
 }
 
 // ---------------------------------------------------------------- splicing and writing
