@@ -6,7 +6,8 @@
 //!
 //! The draws come from a ChaCha generator with a fixed seed (a failing screw is named by its
 //! index and printed whole), and run on a short frequency list without the optimiser's
-//! nonlinear verification, to keep the suite inside its CI budget.
+//! nonlinear verification. To keep the suite inside its 10-minute budget it runs every eighth
+//! screw of the list; `ROLLERSCREW_SCREWS=all` runs the 64 (docs/testing.md).
 
 mod common;
 
@@ -15,6 +16,9 @@ use rollerscrew::params::{Inputs, Params, ALL_GRADES};
 use std::f64::consts::PI;
 
 const SCREWS: usize = 64;
+
+/// The suite's selection: every STRIDE-th screw of the list (8 of the 64).
+const STRIDE: usize = 8;
 
 /// One plausible screw from `rng`.
 fn draw(rng: &mut rand::rngs::ChaCha8Rng) -> Inputs {
@@ -70,17 +74,24 @@ fn draw(rng: &mut rand::rngs::ChaCha8Rng) -> Inputs {
 fn the_report_holds_over_the_realistic_range() {
     let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(11);
     let screws: Vec<Inputs> = (0..SCREWS).map(|_| draw(&mut rng)).collect();
-    // ROLLERSCREW_SCREWS=a..b runs a part of the list (to look at one screw); CI runs all.
-    let range = std::env::var("ROLLERSCREW_SCREWS")
-        .ok()
-        .and_then(|r| {
-            let (a, b) = r.split_once("..")?;
-            Some(a.parse::<usize>().ok()?..b.parse::<usize>().ok()?)
-        })
-        .unwrap_or(0..SCREWS);
+    // The suite runs every STRIDE-th screw of the fixed draw list (the draws themselves do not
+    // change, so screw j is the same screw in every selection); ROLLERSCREW_SCREWS=all runs all
+    // 64 (by hand, about 15 CPU-minutes), ROLLERSCREW_SCREWS=a..b a part of the list (to look at
+    // one screw). Issue 25 item 8: the whole list was 450 s of a 20-minute suite.
+    let picked: Vec<usize> = match std::env::var("ROLLERSCREW_SCREWS").ok().as_deref() {
+        Some("all") => (0..SCREWS).collect(),
+        Some(r) => {
+            let (a, b) = r
+                .split_once("..")
+                .and_then(|(a, b)| Some((a.parse::<usize>().ok()?, b.parse::<usize>().ok()?)))
+                .unwrap_or_else(|| panic!("ROLLERSCREW_SCREWS={r}: expected `all` or `a..b`"));
+            (a..b.min(SCREWS)).collect()
+        }
+        None => (0..SCREWS).step_by(STRIDE).collect(),
+    };
     use rayon::prelude::*;
-    screws[range.clone()].par_iter().enumerate().for_each(|(j, inp)| {
-        let j = j + range.start;
+    picked.par_iter().for_each(|&j| {
+        let inp = &screws[j];
         let t0 = std::time::Instant::now();
         let p = Params::resolve(inp.clone())
             .unwrap_or_else(|e| panic!("screw {j} does not resolve: {e}\n{inp:?}"));
