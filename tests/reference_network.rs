@@ -84,7 +84,7 @@ fn cases() -> Vec<Case> {
         Case {
             name: "default",
             params: config(""),
-            loads: vec![1600.0, 16000.0],
+            loads: vec![0.0, 1600.0, 16000.0],
             rating: 60e3,
         },
         Case {
