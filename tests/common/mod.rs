@@ -62,6 +62,9 @@ pub fn check_screw(name: &str, p: &Params, s: &Settings) {
         eprintln!("{name}: warning {}: {}", w["analysis"], w["reason"]);
     }
     eprintln!("{name}: report in {:.1} s", t0.elapsed().as_secs_f64());
+    for (what, t) in &study.timings_s {
+        eprintln!("{name}: timing {what} {t:.2} s");
+    }
 
     let i = &p.inputs;
     let load = s.operating_load;
