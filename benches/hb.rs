@@ -50,7 +50,7 @@ fn main() {
         "hb branch with stability: {} points, {:.2} s ({} unstable)",
         rs.points.len(),
         t_stab,
-        rs.points.iter().filter(|p| !p.stable).count()
+        rs.points.iter().filter(|p| p.stable == Some(false)).count()
     );
     let setup =
         stiffness::with_physics_bounds(&m, &stiffness::StiffnessSetup::default()).expect("bounds");

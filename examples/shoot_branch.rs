@@ -29,7 +29,7 @@ fn main() {
     };
     let t = std::time::Instant::now();
     let r = branch(&m, &setup).expect("branch");
-    let unstable = r.points.iter().filter(|p| !p.stable).count();
+    let unstable = r.points.iter().filter(|p| p.stable == Some(false)).count();
     println!(
         "b = {b:e}: {} points ({} unstable), {} folds, in {:.1?}; converged {}; {:?}",
         r.points.len(),
@@ -46,7 +46,7 @@ fn main() {
     let uns: Vec<String> = r
         .points
         .iter()
-        .filter(|p| !p.stable)
+        .filter(|p| p.stable == Some(false))
         .map(|p| format!("{:.2} Hz ({:.3})", p.f, p.max_multiplier))
         .collect();
     println!("  unstable: {}", uns.join(", "));
@@ -56,7 +56,7 @@ fn main() {
             p.f,
             p.k * 1e-6,
             p.phase,
-            p.stable,
+            p.stable.map_or("null".into(), |s| s.to_string()),
             p.max_multiplier
         );
     }

@@ -93,7 +93,7 @@ fn main() {
         "{f} Hz: k {:.4} N/um phase {:.4} stable {} max {:.4} ({} iterations)",
         pt.k * 1e-6,
         pt.phase,
-        pt.stable,
+        pt.stable.map_or("null".into(), |s| s.to_string()),
         pt.max_multiplier,
         orbit.iterations
     );

@@ -76,7 +76,7 @@ fn an_extrapolated_point_across_the_play_is_the_shooting_orbit() {
             plain.cycles,
             plain.converged
         );
-        assert!(orbit.stable);
+        assert_eq!(orbit.stable, Some(true));
         assert!(ext.converged, "{ext:?}");
         assert!(
             (ext.k / orbit.k - 1.0).abs() < 2e-4,

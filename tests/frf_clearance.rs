@@ -138,7 +138,7 @@ fn clearance_frf_agrees_with_time_runs() {
                 .min_by(|a, b| (a.k - t.k).abs().total_cmp(&(b.k - t.k).abs()));
             let line = best.map_or("no frf orbit".to_string(), |p| {
                 format!(
-                    "k frf {:.3} N/um, phase frf {:.4}, stable {} ({:.3})",
+                    "k frf {:.3} N/um, phase frf {:.4}, stable {:?} ({:.3})",
                     p.k * 1e-6,
                     p.phase,
                     p.stable,
@@ -198,10 +198,10 @@ fn clearance_orbit_stability_matches_time_runs() {
         let early = d[4];
         let late = d[9..].iter().copied().fold(0.0, f64::max);
         eprintln!(
-            "{f} Hz: stable {} (max multiplier {:.3}), distance after 5 periods {early:.2e}, largest from the 10th {late:.2e}",
+            "{f} Hz: stable {:?} (max multiplier {:.3}), distance after 5 periods {early:.2e}, largest from the 10th {late:.2e}",
             p.stable, p.max_multiplier
         );
-        assert_eq!(!p.stable, unstable, "{f} Hz stability mark");
+        assert_eq!(p.stable, Some(!unstable), "{f} Hz stability mark");
         if unstable {
             assert!(late > 20.0 * early, "{f} Hz: the run stays on the orbit");
         } else {
@@ -214,7 +214,8 @@ fn clearance_orbit_stability_matches_time_runs() {
 }
 
 /// Without stability (`FrfSetup::stability = false`, the bench's first run) a branch across the
-/// play gives the same orbits and outputs, and its points carry no multipliers: stable, NaN.
+/// play gives the same orbits and outputs, and its points carry no multipliers: `stable` is
+/// `None` (JSON null: not computed), the multiplier NaN (null). With it every point has a mark.
 #[test]
 fn a_branch_without_stability_has_the_same_orbits_and_no_multipliers() {
     let m = model(2e-5);
@@ -234,9 +235,12 @@ fn a_branch_without_stability_has_the_same_orbits_and_no_multipliers() {
     )
     .expect("branch");
     assert_eq!(with.points.len(), without.points.len());
-    assert!(with.points.iter().all(|p| p.max_multiplier.is_finite()));
+    assert!(with
+        .points
+        .iter()
+        .all(|p| p.max_multiplier.is_finite() && p.stable.is_some()));
     for (a, b) in with.points.iter().zip(&without.points) {
         assert_eq!((a.f, a.k, a.phase), (b.f, b.k, b.phase));
-        assert!(b.stable && b.max_multiplier.is_nan(), "{b:?}");
+        assert!(b.stable.is_none() && b.max_multiplier.is_nan(), "{b:?}");
     }
 }

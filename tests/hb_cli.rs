@@ -148,3 +148,94 @@ fn sweep_lists_points_in_sweep_order() {
         .collect();
     assert_eq!(fs, vec![300.0, 200.0, 100.0]);
 }
+
+/// The `frf` JSON of `args` (exit 0).
+fn frf_json(args: &[&str]) -> serde_json::Value {
+    let out = Command::new(BIN)
+        .args(args)
+        .output()
+        .expect("run the binary");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(0), "{args:?}: {err}");
+    serde_json::from_slice(&out.stdout).expect("JSON")
+}
+
+/// The third wave's contract on `frf --json`: every point (and every `at` solution) lies in
+/// [lo, hi] with finite f, k, k_elastic, k_pp and phase (non-null), or the result says
+/// `converged: false` with a `reason`; `stable` is a bool or null, never anything else.
+fn assert_honest(v: &serde_json::Value, lo: f64, hi: f64) {
+    let converged = v["converged"].as_bool().expect("converged is a bool");
+    let mut outside = Vec::new();
+    for p in v["points"]
+        .as_array()
+        .expect("points")
+        .iter()
+        .chain(v["at"].as_array().expect("at"))
+    {
+        let fin = ["f", "k", "k_elastic", "k_pp", "phase"]
+            .iter()
+            .all(|key| p[key].as_f64().is_some_and(f64::is_finite));
+        let f = p["f"].as_f64().unwrap_or(f64::NAN);
+        if !fin || !(lo * (1.0 - 1e-9)..=hi * (1.0 + 1e-9)).contains(&f) {
+            outside.push(p.clone());
+        }
+        assert!(p["stable"].is_boolean() || p["stable"].is_null(), "{p}");
+    }
+    if converged {
+        assert!(
+            outside.is_empty(),
+            "converged with points outside: {outside:?}"
+        );
+    } else {
+        assert!(
+            v["reason"].as_str().is_some_and(|r| !r.is_empty()),
+            "unconverged without a reason"
+        );
+    }
+    // Whatever the verdict, the points themselves stay in the range: the branch is cut.
+    assert!(outside.is_empty(), "points outside the range: {outside:?}");
+}
+
+/// `stable` is null where stability was not computed (`--no-stability`) and a bool where it
+/// was, on a held screw's harmonic-balance branch (2 kN preload, 8 +- 1 kN).
+#[test]
+fn stable_is_null_where_not_computed() {
+    let args = |extra: Option<&'static str>| {
+        let mut a = vec![
+            "--preload",
+            "2kN",
+            "frf",
+            "--freqs",
+            "100:200",
+            "--amplitude",
+            "1kN",
+            "--mean-load",
+            "8kN",
+            "--harmonics",
+            "2",
+            "--json",
+        ];
+        a.extend(extra);
+        a
+    };
+    let without = frf_json(&args(Some("--no-stability")));
+    let with = frf_json(&args(None));
+    for (v, computed) in [(&without, false), (&with, true)] {
+        assert_honest(v, 100.0, 200.0);
+        let pts = v["points"].as_array().expect("points");
+        assert!(pts.len() > 3, "{v}");
+        for p in pts {
+            if computed {
+                assert!(p["stable"].is_boolean(), "{p}");
+                assert!(
+                    p["max_multiplier"].as_f64().is_some_and(f64::is_finite),
+                    "{p}"
+                );
+            } else {
+                assert!(p["stable"].is_null(), "{p}");
+                assert!(p["max_multiplier"].is_null(), "{p}");
+            }
+            assert!(p["perturbation_growth"].is_null(), "{p}");
+        }
+    }
+}

@@ -322,3 +322,211 @@ fn unstable_points_leave_the_branch_and_stable_ones_stay() {
     }
     assert_eq!(seen, (2, 1));
 }
+
+/// exp(A s) of the oscillator's linear piece with contact stiffness `k` (N/m) in the states
+/// [x, p = m x']: A = [[0, 1/m], [-k, -c/m]], underdamped here, by the closed form
+/// e^(tr s / 2) [cos(q s) I + sin(q s) / q (A - tr/2 I)], q = sqrt(det - tr^2 / 4).
+fn piece_exp(k: f64, s: f64) -> [[f64; 2]; 2] {
+    let a = [[0.0, 1.0 / M], [-k, -C / M]];
+    let tr = a[0][0] + a[1][1];
+    let det = a[0][0] * a[1][1] - a[0][1] * a[1][0];
+    let q2 = det - 0.25 * tr * tr;
+    assert!(q2 > 0.0, "underdamped piece");
+    let q = q2.sqrt();
+    let (e, cs, sn) = ((0.5 * tr * s).exp(), (q * s).cos(), (q * s).sin() / q);
+    let mut out = [[0.0; 2]; 2];
+    for (r, row) in out.iter_mut().enumerate() {
+        for (c, v) in row.iter_mut().enumerate() {
+            let id = if r == c { 1.0 } else { 0.0 };
+            *v = e * (cs * id + sn * (a[r][c] - 0.5 * tr * id));
+        }
+    }
+    out
+}
+
+/// The Floquet multipliers' largest modulus of the dead-zone oscillator's periodic orbit from
+/// `y0` at `w`, derived without the variational equation: the force is continuous across the
+/// contact switches |x| = B, so the saltation matrices there are the identity (Leine and
+/// Nijmeijer 2004: S = I + (f+ - f-) n^T / (n^T f-), f+ = f-), and the monodromy is the product
+/// of the linear pieces' closed-form exponentials between the switching times, which are found
+/// on the orbit's dense output by bisection. Also the number of switches in the period.
+fn piecewise_linear_multiplier(y0: &[f64], w: f64, opts: &Options) -> (f64, usize) {
+    let sys = Oscillator;
+    let ode = AtFrequency {
+        sys: &sys,
+        omega: w,
+    };
+    let period = TAU / w;
+    let mut switches = vec![0.0];
+    let mut y = y0.to_vec();
+    dopri5::integrate(&ode, 0.0, &mut y, period, opts, |sv| {
+        let g = |t: f64| sv.interpolate(0, t).abs() - B;
+        let (mut a, mut b) = (sv.t0, sv.t1);
+        if g(a) * g(b) < 0.0 {
+            for _ in 0..100 {
+                let m = 0.5 * (a + b);
+                if g(a) * g(m) <= 0.0 {
+                    b = m;
+                } else {
+                    a = m;
+                }
+            }
+            switches.push(0.5 * (a + b));
+        }
+        Control::Continue
+    })
+    .expect("orbit period");
+    switches.push(period);
+    let mut phi = [[1.0, 0.0], [0.0, 1.0]];
+    let mut yt = y0.to_vec();
+    for s in switches.windows(2) {
+        // The piece's contact state from its middle.
+        let mid = 0.5 * (s[0] + s[1]);
+        let mut ym = yt.clone();
+        dopri5::integrate(&ode, s[0], &mut ym, mid, opts, |_| Control::Continue).expect("mid");
+        let k = if ym[0].abs() > B { K0 + KC } else { K0 };
+        dopri5::integrate(&ode, s[0], &mut yt, s[1], opts, |_| Control::Continue).expect("piece");
+        let e = piece_exp(k, s[1] - s[0]);
+        let mut next = [[0.0; 2]; 2];
+        for r in 0..2 {
+            for c in 0..2 {
+                next[r][c] = e[r][0] * phi[0][c] + e[r][1] * phi[1][c];
+            }
+        }
+        phi = next;
+    }
+    let tr = phi[0][0] + phi[1][1];
+    let det = phi[0][0] * phi[1][1] - phi[0][1] * phi[1][0];
+    let disc = 0.25 * tr * tr - det;
+    let max = if disc < 0.0 {
+        det.sqrt()
+    } else {
+        (0.5 * tr).abs() + disc.sqrt()
+    };
+    (max, switches.len() - 2)
+}
+
+/// The confirmation of stability marks that `frf` applies across a clearance to every orbit,
+/// stable and unstable alike (`hb::vibro::confirmed_stability`, the error-controlled
+/// variational equation), against the piecewise-linear oscillator's monodromy derived from its
+/// switching times and closed-form piece exponentials: the three coexisting orbits between the
+/// folds (two stable, one unstable; the small one inside the dead zone, linear) get the right
+/// mark and the same largest multiplier.
+#[test]
+fn stability_marks_are_confirmed_against_the_piecewise_linear_monodromy() {
+    use rollerscrew::hb::shooting::{self, ShootSettings};
+    let sys = Oscillator;
+    let w = 1.5;
+    let roots = hand_amplitudes(w);
+    assert_eq!(
+        roots.len(),
+        3,
+        "three describing-function roots at w = {w}: {roots:?}"
+    );
+    let opts = Options {
+        rtol: 1e-11,
+        atol: vec![1e-13, 1e-13],
+        h_init: None,
+        h_min: 1e-14,
+        h_max: 0.01,
+        max_steps: 10_000_000,
+    };
+    let set = ShootSettings {
+        tol: 1e-11,
+        max_iterations: 40,
+    };
+    let mut marks = Vec::new();
+    let mut worst = 0.0f64;
+    let mut crossing = 0;
+    for x in roots {
+        let g = guess_h1(x, w);
+        let start = [g[0] + g[2], g[1] + g[3]];
+        let orbit = shooting::solve(&sys, w, &start, &opts, &set).expect("orbit");
+        let (_, s) = rollerscrew::hb::vibro::confirmed_stability(&sys, &orbit.y0, w, &opts)
+            .expect("variational monodromy");
+        let (hand, switches) = piecewise_linear_multiplier(&orbit.y0, w, &opts);
+        eprintln!(
+            "X ~ {x:.4}: confirmed max multiplier {:.9} (stable {}), piecewise-linear {hand:.9} ({switches} switches)",
+            s.max_multiplier, s.stable
+        );
+        crossing += usize::from(switches > 0);
+        worst = worst.max((s.max_multiplier - hand).abs() / hand);
+        assert_eq!(s.stable, hand <= 1.0 + floquet::UNSTABLE_MARGIN, "X ~ {x}");
+        marks.push(s.stable);
+    }
+    marks.sort();
+    assert_eq!(
+        marks,
+        vec![false, true, true],
+        "two stable orbits and one unstable"
+    );
+    assert!(
+        crossing >= 2,
+        "the large orbits cross the dead zone's edges"
+    );
+    eprintln!("worst relative difference {worst:.2e}");
+    // Measured 1.22e-4 (the unstable orbit, 1.95737 against 1.95761; the stable ones within
+    // 1.5e-7 of exp(-c T / 2 m), their complex pair's exact modulus), tolerance 1e-3: the
+    // variational copies carry an absolute tolerance of 1e-6 (`floquet::VARIATIONAL_ATOL`)
+    // which the unstable orbit's growth amplifies.
+    assert!(worst < 1e-3, "{worst:.2e}");
+}
+
+/// A shooting branch stays inside its range (issue 25: a branch across the PRS's play ended at
+/// 4.89e91 Hz and said it converged): on the oscillator from w = 1 to 1.3, every orbit's
+/// frequency lies in [1, 1.3], the branch ends on an orbit at 1.3 itself, and that orbit is
+/// periodic by an adaptive time run of one period (its cycle residual, independent of the
+/// frozen mesh the branch used).
+#[test]
+fn a_shooting_branch_ends_inside_its_range() {
+    use rollerscrew::hb::shooting::{self, ShootSettings, TraceSettings};
+    let sys = Oscillator;
+    let opts = Options {
+        rtol: 1e-9,
+        atol: vec![1e-11, 1e-11],
+        h_init: None,
+        h_min: 1e-14,
+        h_max: 0.05,
+        max_steps: 10_000_000,
+    };
+    let (lo, hi) = (1.0, 1.3);
+    let x = *hand_amplitudes(lo).last().expect("a root at w = 1");
+    let g = guess_h1(x, lo);
+    let start = shooting::solve(
+        &sys,
+        lo,
+        &[g[0] + g[2], g[1] + g[3]],
+        &opts,
+        &ShootSettings {
+            tol: 1e-9,
+            max_iterations: 40,
+        },
+    )
+    .expect("start orbit");
+    let set = TraceSettings {
+        tol: 1e-9,
+        max_dlog_f: 0.05,
+        ..TraceSettings::default()
+    };
+    let restart = |y: &[f64], w: f64| {
+        shooting::settle(&sys, y, w, 50, &opts).map_err(|e| e.to_string())
+    };
+    let br = shooting::trace(&sys, start, hi, &opts, &set, &restart);
+    let ws: Vec<f64> = br.orbits.iter().map(|o| o.omega).collect();
+    eprintln!("{} orbits, last at w = {:?}, converged {}", ws.len(), ws.last(), br.converged);
+    assert!(br.converged, "{:?}", br.reason);
+    assert!(ws.len() > 3);
+    assert!(ws.iter().all(|&w| (lo..=hi).contains(&w)), "{ws:?}");
+    let last = br.orbits.last().expect("orbits");
+    assert_eq!(last.omega, hi);
+    let end = shooting::settle(&sys, &last.y0, hi, 1, &opts).expect("one period");
+    let res = end
+        .iter()
+        .zip(&last.y0)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    let amp = last.y0.iter().map(|v| v.abs()).fold(0.0, f64::max);
+    eprintln!("cycle residual of the end orbit by an adaptive period: {:.2e} of {amp:.3}", res);
+    // Measured below; tolerance 1e-6 of the orbit's size (rtol 1e-9 over one period).
+    assert!(res < 1e-6 * amp, "{res:e}");
+}

@@ -309,7 +309,7 @@ fn preloaded_branch_is_stable_without_isolated_marks() {
     assert!(r
         .points
         .iter()
-        .all(|p| p.stable && p.max_multiplier.is_finite()));
+        .all(|p| p.stable == Some(true) && p.max_multiplier.is_finite()));
     assert!(jump.0 < 0.05, "{jump:?}");
     assert_eq!(r.at.len(), 1);
     let (sys, grid, y) = prs::solve_point(&m, &setup, f_res, 4).expect("solution");
@@ -323,7 +323,7 @@ fn preloaded_branch_is_stable_without_isolated_marks() {
         "{f_res} Hz: branch {:.4}, product {:.4}, integrated {:.4}",
         r.at[0].max_multiplier, product.max_multiplier, integrated.max_multiplier
     );
-    assert!(integrated.stable && product.stable && r.at[0].stable);
+    assert!(integrated.stable && product.stable && r.at[0].stable == Some(true));
     assert!((product.max_multiplier - integrated.max_multiplier).abs() < 0.03);
     assert!((r.at[0].max_multiplier - product.max_multiplier).abs() < 0.01);
 }

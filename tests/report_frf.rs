@@ -49,8 +49,9 @@ fn fp(f: f64, k: f64, stable: bool) -> FrfPoint {
         k_elastic: 1.1 * k,
         k_pp: 0.9 * k,
         phase: -0.01,
-        stable,
+        stable: Some(stable),
         max_multiplier: if stable { 0.5 } else { 1.5 },
+        perturbation_growth: None,
         harmonics: 4,
     }
 }
@@ -256,7 +257,7 @@ fn the_review_study_reports_found_and_missing_orbits() {
         (f[0] - 10.0).abs() < 1e-9 && (f[1] - 11.0).abs() < 1e-9,
         "{f:?}"
     );
-    assert!(b.points.iter().all(|q| q.k > 0.0 && q.stable));
+    assert!(b.points.iter().all(|q| q.k > 0.0 && q.stable == Some(true)));
     let up: Vec<f64> =
         c.up.as_ref()
             .expect("up sweep")

@@ -174,7 +174,11 @@ pub fn frf(p: &Params, setup: &crate::hb::prs::FrfSetup) -> Result<Out> {
             q.f,
             q.k * 1e-6,
             q.phase,
-            q.stable,
+            match q.stable {
+                Some(true) => "yes",
+                Some(false) => "no",
+                None => "-",
+            },
             q.max_multiplier
         );
     }

@@ -129,8 +129,8 @@ enum Command {
         /// Frequencies (Hz, comma-separated) at which every solution on the branch is reported.
         #[arg(long, allow_hyphen_values = true)]
         at: Option<String>,
-        /// Skip the Floquet multipliers (for timing; `stable` is then true and
-        /// `max_multiplier` null).
+        /// Skip the Floquet multipliers (for timing; `stable` and
+        /// `max_multiplier` are then null).
         #[arg(long = "no-stability")]
         no_stability: bool,
     },

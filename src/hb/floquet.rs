@@ -54,6 +54,13 @@ pub fn classify(mut mults: Vec<c64>, neutral: usize) -> Stability {
     }
 }
 
+/// The stability mark of `s`: `None` where its largest multiplier is not finite (a monodromy
+/// that is not finite or whose eigenvalues failed), so that nothing is claimed that was not
+/// computed.
+pub fn mark(s: &Stability) -> Option<bool> {
+    s.max_multiplier.is_finite().then_some(s.stable)
+}
+
 /// Eigenvalues of a real square matrix (NaN-filled if the decomposition fails).
 fn eigenvalues(phi: &Mat<f64>) -> Vec<c64> {
     phi.eigenvalues()

@@ -219,11 +219,16 @@ pub struct FrfPoint {
     pub k_pp: f64,
     /// arg(X1 / F1) (rad).
     pub phase: f64,
-    /// Every non-neutral Floquet multiplier inside the unit circle (true when stability was
-    /// not computed; then `max_multiplier` is NaN).
-    pub stable: bool,
-    /// Largest |multiplier| of the non-neutral modes.
+    /// Every non-neutral Floquet multiplier inside the unit circle; `None` (JSON null) where
+    /// stability was not computed or could not be (then `max_multiplier` is NaN, null).
+    pub stable: Option<bool>,
+    /// Largest |multiplier| of the non-neutral modes (NaN, JSON null, where not computed).
     pub max_multiplier: f64,
+    /// Across a clearance, where the error-controlled variational equation gives a multiplier
+    /// above 1 and a time run from the orbit perturbed along its dominant direction is checked
+    /// (A38): that run's distance factor per period, a finite-perturbation growth factor (below
+    /// 1 where the run stays, and `stable` then follows the run). `None` elsewhere.
+    pub perturbation_growth: Option<f64>,
     /// Harmonics H of the solution.
     pub harmonics: usize,
 }
@@ -319,8 +324,9 @@ fn outputs_of_samples(sys: &HeldScrew, ys: &[f64], harmonics: usize) -> FrfPoint
         k_elastic: sys.amplitude_n / xe1.norm(),
         k_pp: 2.0 * sys.amplitude_n / (xmax - xmin),
         phase: (x1 / f1).arg(),
-        stable: true,
+        stable: None,
         max_multiplier: f64::NAN,
+        perturbation_growth: None,
         harmonics,
     }
 }
@@ -338,7 +344,7 @@ fn point(
     p.f = omega / TAU;
     if stability {
         let s = stability_of(sys, grid, y, omega);
-        p.stable = s.stable;
+        p.stable = floquet::mark(&s);
         p.max_multiplier = s.max_multiplier;
     }
     p
@@ -635,19 +641,23 @@ pub fn solve_point<'a>(
     Ok((sys, grid, y))
 }
 
-/// The `frf` command on the model of `p` (error stream 0).
+/// The `frf` command on the model of `p` (error stream 0): every point in the range with
+/// finite outputs, or `converged: false` with the reason ([`keep_to_range`]).
 pub fn study(p: &Params, setup: &FrfSetup) -> Result<Frf> {
     check(setup)?;
-    branch(&Model::new(p, 0), setup)
+    let mut r = branch(&Model::new(p, 0), setup)?;
+    keep_to_range(&mut r, setup.f_lo, setup.f_hi);
+    Ok(r)
 }
 
 /// Samples per period at which a shooting orbit's outputs are evaluated.
 pub const ORBIT_SAMPLES: usize = OUTPUT_SAMPLES;
 
-/// The outputs and the Floquet stability of a periodic orbit found by shooting
-/// ([`super::shooting`]): the period is integrated once more from the orbit's start and
-/// sampled at [`ORBIT_SAMPLES`] phases; the multipliers are the eigenvalues of the orbit's
-/// monodromy. `harmonics` is 0: the orbit is not truncated to a harmonic count.
+/// The outputs of a periodic orbit found by shooting ([`super::shooting`]): the period is
+/// integrated once more from the orbit's start and sampled at [`ORBIT_SAMPLES`] phases.
+/// `harmonics` is 0: the orbit is not truncated to a harmonic count. No stability: the
+/// frozen mesh's monodromy is not trusted for it (`vibro`, A38), so `stable` is `None` until
+/// the error-controlled variational equation has given it.
 pub fn orbit_point(
     sys: &HeldScrew,
     orbit: &super::shooting::Orbit,
@@ -674,14 +684,65 @@ pub fn orbit_point(
     })?;
     let mut p = outputs_of_samples(sys, &ys, 0);
     p.f = omega / TAU;
-    let m = faer::Mat::<f64>::from_fn(n, n, |r, c| orbit.map.monodromy[r * n + c]);
-    let mults = m
-        .eigenvalues()
-        .map_err(|e| Error::Statics(format!("shooting: monodromy eigenvalues failed: {e:?}")))?;
-    let s = floquet::classify(mults, 0);
-    p.stable = s.stable;
-    p.max_multiplier = s.max_multiplier;
     Ok(p)
+}
+
+/// Keeps a result from claiming what it did not find (issue 25, CONTRACT third wave): the
+/// branch is cut before its first point outside [`f_lo`, `f_hi`] (relative slack 1e-9) or with
+/// a non-finite f, k, k_elastic, k_pp or phase, and then says `converged: false` with the
+/// reason; the breaks, folds and gaps beyond the cut go with it. `at` solutions with a
+/// non-finite output are dropped and the reason says how many.
+pub fn keep_to_range(r: &mut Frf, f_lo: f64, f_hi: f64) {
+    let slack = 1e-9;
+    let bad = |p: &FrfPoint| {
+        ![p.f, p.k, p.k_elastic, p.k_pp, p.phase]
+            .iter()
+            .all(|v| v.is_finite())
+            || p.f < f_lo * (1.0 - slack)
+            || p.f > f_hi * (1.0 + slack)
+    };
+    let mut notes: Vec<String> = Vec::new();
+    if let Some(cut) = r.points.iter().position(bad) {
+        let p = r.points[cut];
+        let why =
+            if p.f.is_finite() && !(f_lo * (1.0 - slack)..=f_hi * (1.0 + slack)).contains(&p.f) {
+                format!(
+                    "the branch left the range {f_lo}-{f_hi} Hz (to f = {:.4e} Hz)",
+                    p.f
+                )
+            } else {
+                "the next solution's outputs are not finite".to_string()
+            };
+        let at = r.points[..cut].last().map_or(f_lo, |q| q.f);
+        notes.push(format!("the branch stops at {at:.2} Hz: {why}"));
+        r.points.truncate(cut);
+        r.breaks.retain(|&b| b < cut);
+        let hi = r
+            .points
+            .iter()
+            .map(|q| q.f)
+            .fold(f64::NEG_INFINITY, f64::max);
+        r.folds
+            .retain(|fo| fo.f.is_finite() && fo.f <= hi && fo.k.is_finite());
+        r.gaps.retain(|g| g.0 <= hi);
+        r.converged = false;
+    }
+    let before = r.at.len();
+    r.at.retain(|p| !bad(p));
+    if r.at.len() < before {
+        notes.push(format!(
+            "{} solution(s) at the --at frequencies dropped: outputs not finite",
+            before - r.at.len()
+        ));
+    }
+    if !notes.is_empty() {
+        let note = notes.join("; ");
+        r.reason = Some(
+            r.reason
+                .take()
+                .map_or(note.clone(), |old| format!("{old}; {note}")),
+        );
+    }
 }
 
 #[cfg(test)]

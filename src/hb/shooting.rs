@@ -179,12 +179,20 @@ pub fn period_map<S: Periodic + ?Sized>(
     })
 }
 
-/// Size of a cycle residual `r` (or of any state difference): the largest |r_i| / scale_i.
+/// Size of a cycle residual `r` (or of any state difference): the largest |r_i| / scale_i;
+/// infinite where any entry is not finite (`f64::max` would drop a NaN, and a period whose
+/// states all went NaN would count as converged: issue 25's branch point with f and k null).
 pub fn residual_norm(r: &[f64], scale: &[f64]) -> f64 {
     r.iter()
         .zip(scale)
         .map(|(ri, s)| (ri / s).abs())
-        .fold(0.0, f64::max)
+        .fold(0.0, |a, v| {
+            if v.is_finite() {
+                a.max(v)
+            } else {
+                f64::INFINITY
+            }
+        })
 }
 
 /// Scale of every state from a reference period: its half range, at least its typical
@@ -488,6 +496,16 @@ fn correct<S: Periodic + ?Sized>(
     let mut fresh = false;
     let mut refreshes = 0;
     for _ in 0..set.max_chord {
+        // The corrector moves on the hyperplane normal to the tangent; one that carries the
+        // frequency farther than a whole step's bound from the predictor has left the branch
+        // (issue 25: one ran to 4.9e91 Hz, where the map barely moves the state, and the
+        // "orbit" there was accepted).
+        if !(z[n] - zp[n]).abs().le(&set.max_dlog_f) || z.iter().any(|v| !v.is_finite()) {
+            return Err(format!(
+                "the corrector left the step's frequency band (ln f moved by {:.3e})",
+                z[n] - zp[n]
+            ));
+        }
         let (y, w) = unscale(&z, scale);
         work.1 += 1;
         let end = end_on_mesh(sys, &y, w, mesh).map_err(|e| e.to_string())?;
@@ -608,6 +626,7 @@ pub fn trace<S: Periodic + ?Sized>(
             work,
         );
     };
+    let omega_lo = start.omega;
     let mut orbits = vec![start];
     let mut folds = Vec::new();
     let mut restarts = Vec::new();
@@ -724,6 +743,40 @@ pub fn trace<S: Periodic + ?Sized>(
             let reason = format!("shooting: no tangent at {:.2} Hz", orbit.omega / TAU);
             return stop(orbits, folds, restarts, gaps, Some(reason), work);
         };
+        // Every orbit inside the range (issue 25): one that turns back below its start ends the
+        // branch, unconverged; one past its end is replaced by the orbit at the end itself.
+        if orbit.omega < omega_lo * (1.0 - 1e-9) {
+            let reason = format!(
+                "shooting: the branch turns back below the start of the range at {:.2} Hz",
+                last.omega / TAU
+            );
+            return stop(orbits, folds, restarts, gaps, Some(reason), work);
+        }
+        if orbit.omega > omega_hi {
+            let near = if (orbit.omega - omega_hi).abs() < (last.omega - omega_hi).abs() {
+                &orbit.y0
+            } else {
+                &last.y0
+            };
+            let shoot = ShootSettings {
+                tol: set.tol,
+                max_iterations: set.max_newton * 2,
+            };
+            work.0 += 1;
+            return match solve(sys, omega_hi, near, opts, &shoot) {
+                Ok(end) => {
+                    orbits.push(end);
+                    stop(orbits, folds, restarts, gaps, None, work)
+                }
+                Err(e) => {
+                    let reason = format!(
+                        "shooting: the branch passes the end of the range after {:.2} Hz, but Newton found no orbit at the end itself: {e}",
+                        last.omega / TAU
+                    );
+                    stop(orbits, folds, restarts, gaps, Some(reason), work)
+                }
+            };
+        }
         if t_new[n] * t[n] < 0.0 {
             folds.push(orbits.len());
         }

@@ -12,7 +12,7 @@
 //! tolerances are divided by 10 ([`DISCRETISATION_TOL_FACTOR`]).
 
 use super::floquet;
-use super::prs::{orbit_point, Fold, Frf, FrfPoint, FrfSetup, HeldScrew, H_TOL};
+use super::prs::{keep_to_range, orbit_point, Fold, Frf, FrfPoint, FrfSetup, HeldScrew, H_TOL};
 use super::shooting::{self, Orbit, ShootSettings, TraceSettings};
 use crate::error::{Error, Result};
 use crate::experiments::{
@@ -224,39 +224,67 @@ pub const CHECK_PERTURBATION: f64 = 1e-3;
 /// growth mu^P would reach 100.
 pub const CHECK_PERIODS: (usize, usize) = (20, 200);
 
-/// Unstable marks of `points` (on `orbits`) checked twice: the multipliers are recomputed
-/// from the error-controlled variational equation (A37), and where that still gives one above
-/// 1 a time run from the orbit perturbed along the monodromy's dominant direction must leave it
-/// ([`run_leaves`]). Across the play the variational equation through a contact's damping
-/// switch is not the derivative of the map for a finite disturbance (a contact grazing at the
-/// orbit), and the issue's own test of an unstable mark is that a time run started on it
-/// diverges: where the run stays, the point is stable and its `max_multiplier` is the run's
-/// growth factor per period (A38).
-fn confirm_instability(sys: &HeldScrew, orbits: &[Orbit], points: &mut [FrfPoint], opts: &Options) {
-    let redo: Vec<usize> = (0..points.len()).filter(|&i| !points[i].stable).collect();
-    let fixed: Vec<Option<(bool, f64)>> = redo
+/// The stability of every point of `points` (on `orbits`, in parallel), stable marks as well
+/// as unstable ones, from the variational equation integrated under error control (A37,
+/// [`confirmed_stability`]): the frozen mesh's monodromy, which the corrector needs anyway, can
+/// put a contact's damping ramp into its differences on a stage that lands inside the ramp, in
+/// either direction (measured: the same orbit at 1000 Hz, 0.03 mm, 1.27 on one mesh and 0.62 on
+/// another, docs/hb.md), so it marks nothing. Where the variational equation gives a multiplier
+/// above 1, a time run from the orbit perturbed along the monodromy's dominant direction must
+/// leave it ([`run_leaves`]): across the play the variational equation through a contact's
+/// damping switch is not the derivative of the map for a finite disturbance (a contact grazing
+/// at the orbit), and the issue's own test of an unstable mark is that a time run started on it
+/// diverges. Where the run stays, the point is stable by that run, `max_multiplier` stays the
+/// variational one and the run's growth factor per period is `perturbation_growth` (A38).
+/// Where the monodromy cannot be integrated (or a point has no outputs) `stable` stays `None`.
+fn confirm_stability(sys: &HeldScrew, orbits: &[Orbit], points: &mut [FrfPoint], opts: &Options) {
+    let marks: Vec<(Option<bool>, f64, Option<f64>)> = orbits
         .par_iter()
-        .map(|&i| {
-            let o = &orbits[i];
+        .zip(points.par_iter())
+        .map(|(o, p)| {
+            if !p.k.is_finite() {
+                return (None, f64::NAN, None);
+            }
             let mut op = opts.clone();
             op.h_max = op.h_max.min(TAU / o.omega / 8.0);
-            let m = floquet::integrated_monodromy(sys, &o.y0, o.omega, &op).ok()?;
-            let s = floquet::classify(m.eigenvalues().ok()?, 0);
+            let Some((m, s)) = confirmed_stability(sys, &o.y0, o.omega, &op) else {
+                return (None, f64::NAN, None);
+            };
             if s.stable {
-                return Some((true, s.max_multiplier));
+                return (Some(true), s.max_multiplier, None);
             }
             match run_leaves(sys, o, &m, s.max_multiplier, &op) {
-                Some(RunCheck::Leaves) | None => Some((false, s.max_multiplier)),
-                Some(RunCheck::Stays { growth }) => Some((true, growth)),
+                Some(RunCheck::Leaves) | None => (Some(false), s.max_multiplier, None),
+                Some(RunCheck::Stays { growth }) => (Some(true), s.max_multiplier, Some(growth)),
             }
         })
         .collect();
-    for (&i, f) in redo.iter().zip(fixed) {
-        if let Some((stable, max)) = f {
-            points[i].stable = stable;
-            points[i].max_multiplier = max;
-        }
+    for (p, (stable, max, growth)) in points.iter_mut().zip(marks) {
+        p.stable = stable;
+        p.max_multiplier = max;
+        p.perturbation_growth = growth;
     }
+}
+
+/// The monodromy of the periodic solution from `y0` at `omega` (rad/s) by the variational
+/// equation integrated under error control ([`floquet::integrated_monodromy`], `opts` in time
+/// units), and its stability (no neutral modes: across the play none of the multipliers belongs
+/// to a zero mode, docs/hb.md); `None` where the integration fails or the monodromy or its
+/// largest multiplier is not finite. Generic, so that it is checked against systems with a known
+/// monodromy (tests/hb_oscillator.rs).
+pub fn confirmed_stability<S: super::Periodic + ?Sized>(
+    sys: &S,
+    y0: &[f64],
+    omega: f64,
+    opts: &Options,
+) -> Option<(faer::Mat<f64>, floquet::Stability)> {
+    let m = floquet::integrated_monodromy(sys, y0, omega, opts).ok()?;
+    let n = m.nrows();
+    if !(0..n).all(|r| (0..n).all(|c| m[(r, c)].is_finite())) {
+        return None;
+    }
+    let s = floquet::classify(m.eigenvalues().ok()?, 0);
+    s.max_multiplier.is_finite().then_some((m, s))
 }
 
 /// What the checking run of an unstable mark did.
@@ -341,14 +369,14 @@ pub fn orbit_at(sys: &HeldScrew, f_hz: f64) -> Result<(Orbit, FrfPoint)> {
     let setup = time_setup(sys).map_err(|e| Error::bad("--at", e))?;
     let o = start(sys, f_hz, &opts, &setup).map_err(|e| Error::bad("--at", e))?;
     let mut p = [orbit_point(sys, &o, &opts)?];
-    confirm_instability(sys, std::slice::from_ref(&o), &mut p, &opts);
+    confirm_stability(sys, std::slice::from_ref(&o), &mut p, &opts);
     Ok((o, p[0]))
 }
 
-/// The outputs of the orbits (in parallel, in order), their unstable marks confirmed; an orbit
-/// whose extra period fails to integrate gives NaN outputs and counts as unstable. Without
-/// `stability` the points say nothing about it, as the harmonic-balance ones (stable, NaN
-/// multiplier), and no mark is confirmed.
+/// The outputs of the orbits (in parallel, in order) and, with `stability`, their confirmed
+/// stability ([`confirm_stability`]); an orbit whose extra period fails to integrate gives NaN
+/// outputs (JSON null, and the branch is cut there, `prs::keep_to_range`). Without `stability`
+/// the points say nothing about it: `stable` null, NaN multiplier.
 fn points_of(sys: &HeldScrew, orbits: &[Orbit], opts: &Options, stability: bool) -> Vec<FrfPoint> {
     let mut points: Vec<FrfPoint> = orbits
         .par_iter()
@@ -359,19 +387,15 @@ fn points_of(sys: &HeldScrew, orbits: &[Orbit], opts: &Options, stability: bool)
                 k_elastic: f64::NAN,
                 k_pp: f64::NAN,
                 phase: f64::NAN,
-                stable: false,
+                stable: None,
                 max_multiplier: f64::NAN,
+                perturbation_growth: None,
                 harmonics: 0,
             })
         })
         .collect();
     if stability {
-        confirm_instability(sys, orbits, &mut points, opts);
-    } else {
-        for p in points.iter_mut().filter(|p| p.k.is_finite()) {
-            p.stable = true;
-            p.max_multiplier = f64::NAN;
-        }
+        confirm_stability(sys, orbits, &mut points, opts);
     }
     points
 }
@@ -530,7 +554,7 @@ pub fn branch(sys: &HeldScrew, setup: &FrfSetup) -> Result<Frf> {
         );
         reason = Some(reason.map_or(note.clone(), |r| format!("{r}; {note}")));
     }
-    Ok(Frf {
+    let mut r = Frf {
         points,
         at,
         folds,
@@ -542,7 +566,9 @@ pub fn branch(sys: &HeldScrew, setup: &FrfSetup) -> Result<Frf> {
         breaks: br.restarts.clone(),
         gaps: br.gaps.clone(),
         continuation: true,
-    })
+    };
+    keep_to_range(&mut r, setup.f_lo, setup.f_hi);
+    Ok(r)
 }
 
 #[cfg(test)]

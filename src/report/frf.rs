@@ -41,7 +41,8 @@ fn entry(c: &FrfClearance) -> Value {
             "points": b.points.len(),
             "f_first": b.points.first().map(|p| p.f),
             "f_last": b.points.last().map(|p| p.f),
-            "unstable_points": b.points.iter().filter(|p| !p.stable).count(),
+            "unstable_points": b.points.iter().filter(|p| p.stable == Some(false)).count(),
+            "unknown_stability_points": b.points.iter().filter(|p| p.stable.is_none()).count(),
             "folds": b.folds.iter().map(|f| json!({"f": f.f, "k": f.k})).collect::<Vec<_>>(),
             "coexisting": c.coexisting,
             "continuation": b.continuation,
@@ -127,7 +128,7 @@ pub fn csv(f: &FrfStudy) -> Vec<(String, String)> {
                     n(p.k_elastic),
                     n(p.k_pp),
                     n(p.phase),
-                    p.stable,
+                    p.stable.map_or(String::new(), |s| s.to_string()),
                     n(p.max_multiplier),
                     p.harmonics
                 );
@@ -280,7 +281,11 @@ pub fn section(o: &mut String, f: &FrfStudy) {
                         } else {
                             folds.join("; ")
                         },
-                        b.points.iter().filter(|p| !p.stable).count().to_string(),
+                        b.points
+                            .iter()
+                            .filter(|p| p.stable == Some(false))
+                            .count()
+                            .to_string(),
                     )
                 }
                 Err(why) => (

@@ -8,9 +8,19 @@ use crate::hb::prs::{Frf, FrfPoint};
 /// Dark grey of the legend entries that explain a marker rather than a clearance.
 const KEY: RGBColor = RGBColor(60, 60, 60);
 
+/// The line style of a solution's stability: solid where confirmed stable, dashed where
+/// unstable, dotted where it was not computed (`None`), with its own key.
+fn stability_style(stable: Option<bool>) -> Style {
+    match stable {
+        Some(true) => Style::Line,
+        Some(false) => Style::Dashed,
+        None => Style::Dotted,
+    }
+}
+
 /// The runs of consecutive branch points with the same stability, each with the first point of
 /// the next run so that the drawn pieces join.
-fn stability_runs(points: &[FrfPoint]) -> Vec<(bool, &[FrfPoint])> {
+fn stability_runs(points: &[FrfPoint]) -> Vec<(Option<bool>, &[FrfPoint])> {
     let mut out = Vec::new();
     let mut start = 0;
     for i in 1..=points.len() {
@@ -84,6 +94,7 @@ pub fn stiffness(study: &Study) -> Result<Figure> {
         let mut flagged: Vec<(f64, f64)> = Vec::new();
         let mut stops: Vec<(f64, f64)> = Vec::new();
         let mut folds: Vec<(f64, f64)> = Vec::new();
+        let mut unknown = false;
         for (i, c) in s.curves.iter().enumerate() {
             let color = PALETTE[i];
             p.series.push(Series::new(
@@ -109,7 +120,8 @@ pub fn stiffness(study: &Study) -> Result<Figure> {
                 let pieces = b.pieces();
                 for piece in &pieces {
                     for (stable, run) in stability_runs(piece) {
-                        let style = if stable { Style::Line } else { Style::Dashed };
+                        let style = stability_style(stable);
+                        unknown |= stable.is_none();
                         let line = match run {
                             [q] => stroke(hp(q)),
                             _ => run.iter().map(hp).collect(),
@@ -120,7 +132,8 @@ pub fn stiffness(study: &Study) -> Result<Figure> {
                 // The solutions at given frequencies (on the branch, or of another family that
                 // a time run settles on): short strokes in their stability's style.
                 for q in &b.at {
-                    let style = if q.stable { Style::Line } else { Style::Dashed };
+                    let style = stability_style(q.stable);
+                    unknown |= q.stable.is_none();
                     p.series.push(Series::new("", stroke(hp(q)), color, style));
                 }
                 folds.extend(b.folds.iter().map(|f| {
@@ -165,6 +178,14 @@ pub fn stiffness(study: &Study) -> Result<Figure> {
                 continue;
             }
             p.series.push(Series::new(label, Vec::new(), KEY, style));
+        }
+        if unknown {
+            p.series.push(Series::new(
+                "periodic solution (frf), stability not computed",
+                Vec::new(),
+                KEY,
+                Style::Dotted,
+            ));
         }
         if !folds.is_empty() {
             p.series
@@ -316,8 +337,9 @@ mod tests {
             k_elastic: 1.0,
             k_pp: 1.0,
             phase: 0.0,
-            stable,
+            stable: Some(stable),
             max_multiplier: 0.5,
+            perturbation_growth: None,
             harmonics: 4,
         }
     }
@@ -326,16 +348,16 @@ mod tests {
     fn stability_runs_join_and_cover_every_point() {
         let pts = [pt(1.0, true), pt(2.0, true), pt(3.0, false), pt(4.0, true)];
         let runs = stability_runs(&pts);
-        let fs: Vec<(bool, Vec<f64>)> = runs
+        let fs: Vec<(Option<bool>, Vec<f64>)> = runs
             .iter()
             .map(|(s, r)| (*s, r.iter().map(|q| q.f).collect()))
             .collect();
         assert_eq!(
             fs,
             vec![
-                (true, vec![1.0, 2.0, 3.0]),
-                (false, vec![3.0, 4.0]),
-                (true, vec![4.0])
+                (Some(true), vec![1.0, 2.0, 3.0]),
+                (Some(false), vec![3.0, 4.0]),
+                (Some(true), vec![4.0])
             ]
         );
         assert!(stability_runs(&[]).is_empty());
