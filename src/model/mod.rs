@@ -179,6 +179,9 @@ impl Model {
         let (condensed, condense_error) = if needs_network {
             match crate::network::condense::roller_laws(params, errors) {
                 Ok(l) => (Some(std::sync::Arc::new(l)), None),
+                // The bare message: `statics::solve` raises it as `Error::Statics` again, whose
+                // display adds the "static equilibrium: " prefix once (it was doubled).
+                Err(crate::error::Error::Statics(m)) => (None, Some(m)),
                 Err(e) => (None, Some(e.to_string())),
             }
         } else {

@@ -110,6 +110,26 @@ pub(crate) fn assemble(
     energy
 }
 
+/// A solve that reaches the iteration limit is accepted when its force residual is below this
+/// share of the largest force an element carries (A54).
+pub const STALLED_RELATIVE: f64 = 1e-7;
+
+/// The largest force any element of `net` carries at `u` (N): a spring's k e or a flank's
+/// load.
+fn carried(net: &Network, u: &[f64]) -> f64 {
+    let springs = net
+        .springs
+        .iter()
+        .map(|s| (s.k * (net.x(u, s.b) - net.x(u, s.a) - s.rest)).abs())
+        .fold(0.0f64, f64::max);
+    net.contacts.iter().fold(springs, |m, c| {
+        let a = net.x(u, c.p) - net.x(u, c.q);
+        let (qp, _, _) = c.law.evaluate(a - c.gap);
+        let (qm, _, _) = c.law.evaluate(-a - c.gap);
+        m.max(qp.abs()).max(qm.abs())
+    })
+}
+
 /// The force residual that round-off alone leaves (N): a node force sums stiffness times
 /// displacement differences, each carrying an error of about eps (|x_a| + |x_b|), so the floor
 /// is a few eps times the largest Hessian diagonal times the largest displacement.
@@ -328,10 +348,16 @@ pub fn solve(net: &Network, f: f64, start_u: Option<&[f64]>) -> Result<Solution>
             break;
         }
         if it == 299 {
+            // After the iteration limit the test is relative to the loads the network carries
+            // (its largest element force, A54): a residual of 1e-7 of it moves no reported
+            // figure, while the load scale alone (the external load, or the preload) can be
+            // far below what the preloaded double nut's elements carry.
             let res = g.iter().fold(0.0f64, |a, x| a.max(x.abs()));
-            if res > (1e-9 * scale).max(4.0 * noise_floor(net, &u, &raw)) {
+            let carried = carried(net, &u).max(scale);
+            if res > (STALLED_RELATIVE * carried).max(4.0 * noise_floor(net, &u, &raw)) {
                 return Err(Error::Statics(format!(
-                    "thread network: no convergence (force residual {res:.3e} N)"
+                    "thread network: no convergence (force residual {res:.3e} N, {:.1e} of the largest element force {carried:.3e} N)",
+                    res / carried
                 )));
             }
         }
