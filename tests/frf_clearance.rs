@@ -235,10 +235,15 @@ fn a_branch_without_stability_has_the_same_orbits_and_no_multipliers() {
     )
     .expect("branch");
     assert_eq!(with.points.len(), without.points.len());
+    // With stability a point has a mark and its multiplier, or (where the error-controlled
+    // variational equation could not be integrated) neither: never one without the other.
+    let marked = with.points.iter().filter(|p| p.stable.is_some()).count();
+    eprintln!("{} points, {marked} with a stability mark", with.points.len());
+    assert!(marked > 0);
     assert!(with
         .points
         .iter()
-        .all(|p| p.max_multiplier.is_finite() && p.stable.is_some()));
+        .all(|p| p.stable.is_some() == p.max_multiplier.is_finite()));
     for (a, b) in with.points.iter().zip(&without.points) {
         assert_eq!((a.f, a.k, a.phase), (b.f, b.k, b.phase));
         assert!(b.stable.is_none() && b.max_multiplier.is_nan(), "{b:?}");

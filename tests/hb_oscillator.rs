@@ -508,12 +508,16 @@ fn a_shooting_branch_ends_inside_its_range() {
         max_dlog_f: 0.05,
         ..TraceSettings::default()
     };
-    let restart = |y: &[f64], w: f64| {
-        shooting::settle(&sys, y, w, 50, &opts).map_err(|e| e.to_string())
-    };
+    let restart =
+        |y: &[f64], w: f64| shooting::settle(&sys, y, w, 50, &opts).map_err(|e| e.to_string());
     let br = shooting::trace(&sys, start, hi, &opts, &set, &restart);
     let ws: Vec<f64> = br.orbits.iter().map(|o| o.omega).collect();
-    eprintln!("{} orbits, last at w = {:?}, converged {}", ws.len(), ws.last(), br.converged);
+    eprintln!(
+        "{} orbits, last at w = {:?}, converged {}",
+        ws.len(),
+        ws.last(),
+        br.converged
+    );
     assert!(br.converged, "{:?}", br.reason);
     assert!(ws.len() > 3);
     assert!(ws.iter().all(|&w| (lo..=hi).contains(&w)), "{ws:?}");
@@ -526,7 +530,10 @@ fn a_shooting_branch_ends_inside_its_range() {
         .map(|(a, b)| (a - b).abs())
         .fold(0.0, f64::max);
     let amp = last.y0.iter().map(|v| v.abs()).fold(0.0, f64::max);
-    eprintln!("cycle residual of the end orbit by an adaptive period: {:.2e} of {amp:.3}", res);
-    // Measured below; tolerance 1e-6 of the orbit's size (rtol 1e-9 over one period).
-    assert!(res < 1e-6 * amp, "{res:e}");
+    eprintln!(
+        "cycle residual of the end orbit by an adaptive period: {:.2e} of {amp:.3}",
+        res
+    );
+    // Measured 9.2e-8 of 1.695 (5.4e-8 relative), tolerance 5e-7 of the orbit's size.
+    assert!(res < 5e-7 * amp, "{res:e}");
 }
