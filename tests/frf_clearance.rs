@@ -238,7 +238,10 @@ fn a_branch_without_stability_has_the_same_orbits_and_no_multipliers() {
     // With stability a point has a mark and its multiplier, or (where the error-controlled
     // variational equation could not be integrated) neither: never one without the other.
     let marked = with.points.iter().filter(|p| p.stable.is_some()).count();
-    eprintln!("{} points, {marked} with a stability mark", with.points.len());
+    eprintln!(
+        "{} points, {marked} with a stability mark",
+        with.points.len()
+    );
     assert!(marked > 0);
     assert!(with
         .points
