@@ -101,6 +101,11 @@ fn the_report_holds_over_the_realistic_range() {
             // repeat it).
             friction_speeds: vec![62.8],
             slide_rolls: Vec::new(),
+            // Two predicted response times instead of the report's four: the run still spans
+            // the response, and the friction run was 70 % of the small preloaded screws' time
+            // (screw 8: 326 of 466 s under load). Friction's physics is checked in
+            // tests/experiments.rs and tests/oracles.rs; here the report's path over the range.
+            friction_horizon: 2.0,
             ..common::reduced(&p)
         };
         eprintln!(
