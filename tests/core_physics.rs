@@ -524,9 +524,11 @@ fn kinematics_json_equals_the_papers_formulas() {
                 std::env::temp_dir().join(format!("rollerscrew-kin-{}.toml", std::process::id()));
             std::fs::write(
                 &path,
+                // At a contact angle of 50 deg: the kinematics do not depend on it.
                 format!(
-                    "d_s = {d_s:e}\nd_r = {d_r:e}\nd_n = {:e}\nstarts_screw = {n_s}\n",
-                    d_s + 2.0 * d_r
+                    "d_s = {d_s:e}\nd_r = {d_r:e}\nd_n = {:e}\nstarts_screw = {n_s}\ncontact_angle = {:e}\n",
+                    d_s + 2.0 * d_r,
+                    50f64.to_radians()
                 ),
             )
             .unwrap();

@@ -93,6 +93,10 @@ fn settled_run(sys: &HeldScrew, y: &[f64], f_hz: f64, periods: usize) -> (f64, f
 /// the one nearest the time point in k is compared.
 #[test]
 fn clearance_frf_agrees_with_time_runs() {
+    // TOLERANCES_PLACEHOLDER
+    const TOL_K: f64 = 0.01;
+    const TOL_PHASE: f64 = 0.02;
+    let mut worst = [0.0f64; 4];
     let mut ok = true;
     let mut compared = 0;
     for b in [1e-5, 2e-5, 3e-5] {
@@ -153,13 +157,32 @@ fn clearance_frf_agrees_with_time_runs() {
                 k * 1e-6,
                 phase,
             );
-            let agrees = |kr: f64, pr: f64| {
-                best.is_some_and(|p| ((p.k - kr) / kr).abs() < 0.01 && (p.phase - pr).abs() < 0.02)
+            let near = |p: &&rollerscrew::hb::prs::FrfPoint, kr: f64, pr: f64| {
+                ((p.k - kr) / kr).abs() < TOL_K && (p.phase - pr).abs() < TOL_PHASE
             };
+            let agrees = |kr: f64, pr: f64| best.is_some_and(|p| near(&p, kr, pr));
+            // The nearest is the only orbit within the tolerance: no other could pass for it.
+            let within = at.iter().filter(|p| near(p, t.k, t.phase)).count();
+            assert!(
+                within <= 1,
+                "b = {b:e}, f = {f}: {within} orbits within the tolerance of the time point"
+            );
+            if let Some(p) = best {
+                worst[0] = worst[0].max(((p.k - t.k) / t.k).abs());
+                worst[1] = worst[1].max((p.phase - t.phase).abs());
+                if aperiodic <= 5e-3 {
+                    worst[2] = worst[2].max(((p.k - k) / k).abs());
+                    worst[3] = worst[3].max((p.phase - phase).abs());
+                }
+            }
             ok &= agrees(t.k, t.phase) && (aperiodic > 5e-3 || agrees(k, phase));
             compared += 1;
         }
     }
+    eprintln!(
+        "worst: time point {:.2e} in k, {:.2e} rad; continued run {:.2e} in k, {:.2e} rad",
+        worst[0], worst[1], worst[2], worst[3]
+    );
     assert!(ok, "see the lines above");
     assert!(compared >= 18, "only {compared} points converged");
 }

@@ -628,6 +628,71 @@ fn system_life_is_the_catalogue_life_for_uniform_sharing_and_shorter_when_elasti
     assert!(rel(network::life::system_life(&q, c_a, 1, 1), hand) < 1e-12);
 }
 
+/// Preloaded life against a hand Lundberg-Palmgren sum (docs/model.md A24, A25, A28), rigid
+/// bodies (`uniform`), no errors, P = 2 kN, F = 3 kN (below the lift-off 2^1.5 P):
+/// - interference: every thread's two flanks start at d0 = (q0 / K)^(2/3), q0 = P / (N n);
+///   under F the interface moves by x d0 with (1 + x)^1.5 - (1 - x)^1.5 = F / P (the net of
+///   N n threads), the same x at both interfaces (d0 scales out), so each of the 2 N n contacts
+///   has its more loaded flank at q0 (1 + x)^1.5;
+/// - double nut: each half has n/2 threads per roller and carries P at zero load, q0' = 2 P /
+///   (N n) per contact; a roller's contact approach is q^(2/3) (K_S^(-2/3) + K_N^(-2/3)), so the
+///   halves carry q0' (1 +- x)^1.5 with the same x (N n/2 q0' = P); N n contacts at each.
+/// L = 1e6 C_c^p (sum_i Q_i^(p e))^(-1/e), C_c = C_a / (N n) (2 N n)^(1/(p e)), p = 10/3,
+/// e = 10/9. x is found here by bisection.
+#[test]
+fn preloaded_life_is_the_hand_lundberg_palmgren_sum() {
+    let (pre, f, c_a) = (2000.0, 3000.0, 50_000.0);
+    let (pe, e) = (10.0 / 3.0, 10.0 / 9.0);
+    let base = params(|i| {
+        i.load_sharing = LoadSharing::Uniform;
+        i.sd = 0.0;
+    });
+    let (nr, nt) = (base.rollers() as f64, base.threads() as f64);
+    let c_c = c_a / (nr * nt) * (2.0 * nr * nt).powf(1.0 / (pe * e));
+    let (mut lo, mut hi) = (0.0, 1.0);
+    for _ in 0..200 {
+        let x: f64 = 0.5 * (lo + hi);
+        if (1.0 + x).powf(1.5) - (1.0 - x).powf(1.5) < f / pre {
+            lo = x;
+        } else {
+            hi = x;
+        }
+    }
+    let x = 0.5 * (lo + hi);
+    let life = |sum: f64| 1e6 * c_c.powf(pe) * sum.powf(-1.0 / e);
+    let q0 = pre / (nr * nt);
+    let interference = life(2.0 * nr * nt * (q0 * (1.0 + x).powf(1.5)).powf(pe * e));
+    let q0d = 2.0 * pre / (nr * nt);
+    let double_nut = life(
+        nr * nt
+            * ((q0d * (1.0 + x).powf(1.5)).powf(pe * e) + (q0d * (1.0 - x).powf(1.5)).powf(pe * e)),
+    );
+    // Both below the unpreloaded catalogue life (C_a / F)^p 1e6: the preload costs life.
+    let catalogue = (c_a / f).powf(pe) * 1e6;
+    assert!(interference < catalogue && double_nut < catalogue);
+    for (method, hand, tol) in [
+        // measured 7.4e-15, tolerance 7e-14
+        (PreloadMethod::Interference, interference, 7e-14),
+        // the spacer's interference is fitted to P by regula falsi: measured 1.8e-13,
+        // tolerance 1.8e-12
+        (PreloadMethod::DoubleNut, double_nut, 1.8e-12),
+    ] {
+        let p = params(|i| {
+            i.load_sharing = LoadSharing::Uniform;
+            i.sd = 0.0;
+            i.clearance = 0.0;
+            i.preload = pre;
+            i.preload_method = method;
+        });
+        let l = network::life::life(&p, f, c_a).unwrap();
+        eprintln!(
+            "{method:?}: life {l:.6e} rev, hand {hand:.6e} (rel. {:.1e}), x = {x:.6}",
+            rel(l, hand)
+        );
+        assert!(rel(l, hand) <= tol, "{method:?}: {l:e} vs {hand:e}");
+    }
+}
+
 #[test]
 fn interference_lift_off_is_the_hertz_value_with_rigid_bodies() {
     let p = params(|i| {

@@ -34,6 +34,9 @@ const N_S: f64 = 5.0; // starts of the screw
 const THREADS: f64 = 20.0; // n, engaged threads per roller
 const ROLLERS: f64 = 5.0; // N
 const ALPHA_DEG: f64 = 45.0; // contact angle (A2)
+/// The contact angles every angle-dependent oracle runs at: the default, and two others at
+/// which sin != cos and tan != cot, so that a swap of the two in the crate cannot hide.
+const ANGLES_DEG: [f64; 3] = [ALPHA_DEG, 35.0, 50.0];
 const E_MOD: f64 = 210e9; // steel (A5)
 const NU: f64 = 0.3;
 const RHO: f64 = 7850.0;
@@ -68,8 +71,8 @@ fn helix(d: f64) -> f64 {
 ///   Sum = 1/R_x + 1/R_y, alpha_r = R_y / R_x, E' = E / (1 - nu^2) (two equal bodies);
 ///   kappa = alpha_r^(2/pi), E_ell = 1 + q / alpha_r, K_ell = pi/2 + q ln(alpha_r);
 ///   k = K_ell [ 9 Sum / (2 E_ell (pi kappa E')^2) ]^(1/3).
-fn hamrock_brewe_k(r_body: f64, concave: bool) -> f64 {
-    let alpha = ALPHA_DEG.to_radians();
+fn hamrock_brewe_k(r_body: f64, concave: bool, alpha_deg: f64) -> f64 {
+    let alpha = alpha_deg.to_radians();
     let r_r = D_R / 2.0;
     let roller = alpha.cos() / r_r;
     let body = if concave { -1.0 } else { 1.0 } * alpha.cos() / r_body;
@@ -89,8 +92,8 @@ fn hamrock_brewe_k(r_body: f64, concave: bool) -> f64 {
 /// Axial Hertz constant of one flank: F_a = K delta_a^(3/2) with
 /// K = k^(-3/2) (sin(alpha) cos(lambda))^(5/2) (MODEL.md s.2; docs/hertz.md s.6: the normal
 /// approach is delta_a sin a cos l, and the axial share of the normal load is sin a cos l).
-fn axial_k(k: f64, lambda: f64) -> f64 {
-    let alpha = ALPHA_DEG.to_radians();
+fn axial_k(k: f64, lambda: f64, alpha_deg: f64) -> f64 {
+    let alpha = alpha_deg.to_radians();
     k.powf(-1.5) * (alpha.sin() * lambda.cos()).powf(2.5)
 }
 
@@ -111,11 +114,77 @@ struct Hand {
     c_n: f64,
     c1: f64,
     c2: f64,
+    /// Tooth compliances of one screw-roller and one roller-nut contact (m/N).
+    tooth_s: f64,
+    tooth_n: f64,
+    /// Load-carrying sections of screw, nut ring and roller core (m^2).
+    area_s: f64,
+    area_n: f64,
+    area_r: f64,
+}
+
+/// Composite Simpson on [0, h] with m (even) intervals.
+fn simpson(f: impl Fn(f64) -> f64, h: f64, m: usize) -> f64 {
+    let dx = h / m as f64;
+    let mut s = f(0.0) + f(h);
+    for j in 1..m {
+        s += if j % 2 == 1 { 4.0 } else { 2.0 } * f(j as f64 * dx);
+    }
+    s * dx / 3.0
+}
+
+/// Depth of the PRS tooth from the pitch line to its root (A21, A22): the flank's normal makes
+/// the contact angle alpha with the radial plane, so in the axial section the flank runs at
+/// alpha to the radial direction's normal: going one unit deeper widens each side of the
+/// tooth by cot(alpha). The tooth is p/2 thick at the pitch line and 0.9 p at the root:
+/// 0.4 p = 2 h cot(alpha).
+fn tooth_depth(alpha_deg: f64) -> f64 {
+    let a = alpha_deg.to_radians();
+    let cot = a.cos() / a.sin();
+    (0.9 - 0.5) * PITCH / (2.0 * cot)
+}
+
+/// Axial compliance (m/N) of one PRS tooth whose load spreads over the width `w` (m), restated
+/// from the module documentation of `contact::tooth` (Yamamoto's four terms): the bending and
+/// shear integrals of the tapered cantilever t(y) = p/2 + 2 y cot(alpha) are computed here by
+/// quadrature, not by their closed forms.
+fn tooth_compliance(alpha_deg: f64, w: f64) -> f64 {
+    let a = alpha_deg.to_radians();
+    let h = tooth_depth(alpha_deg);
+    let (t0, tr) = (0.5 * PITCH, 0.9 * PITCH);
+    let t = |y: f64| t0 + 2.0 * y * a.cos() / a.sin();
+    let e1 = E_MOD / (1.0 - NU * NU);
+    let g = E_MOD / (2.0 * (1.0 + NU));
+    let bending = 12.0 / e1 * simpson(|y| y * y / t(y).powi(3), h, 4000);
+    let shear = 1.2 / g * simpson(|y| 1.0 / t(y), h, 4000);
+    let root_incl = 12.0 * h * h / (PI * e1 * tr * tr);
+    let r = PITCH / tr;
+    let root_shear = 2.0 / (PI * e1)
+        * (r * ((PITCH + tr / 2.0) / (PITCH - tr / 2.0)).ln() + 0.5 * (4.0 * r * r - 1.0).ln());
+    (bending + shear + root_incl + root_shear) / w
 }
 
 fn hand() -> Hand {
-    let k_s = axial_k(hamrock_brewe_k(D_S / 2.0, false), helix(D_S));
-    let k_n = axial_k(hamrock_brewe_k(D_N / 2.0, true), helix(D_N));
+    hand_at(ALPHA_DEG)
+}
+
+fn hand_at(alpha_deg: f64) -> Hand {
+    let k_s = axial_k(
+        hamrock_brewe_k(D_S / 2.0, false, alpha_deg),
+        helix(D_S),
+        alpha_deg,
+    );
+    let k_n = axial_k(
+        hamrock_brewe_k(D_N / 2.0, true, alpha_deg),
+        helix(D_N),
+        alpha_deg,
+    );
+    // Teeth (A22): a screw tooth's load spreads over pi d_S / N, a nut tooth's over pi d_N / N,
+    // a roller tooth's over half the roller's circumference; the two teeth of a contact in
+    // series. Sections: screw and roller at their root diameters d - 2 h, the nut ring between
+    // its root diameter d_N + 2 h and its outer diameter.
+    let roller_tooth = tooth_compliance(alpha_deg, PI * D_R / 2.0);
+    let depth = tooth_depth(alpha_deg);
     // G = E / (2 (1 + nu)) (isotropic elasticity).
     let g = E_MOD / (2.0 * (1.0 + NU));
     // K1 = pi G d^4 / (32 l) (solid circular shaft in torsion), K2 = pi d^2 E / (4 l) (bar).
@@ -157,15 +226,31 @@ fn hand() -> Hand {
         // c1, c2: 5 % of critical on (K1, J_eq) and (K2, m_S) (A8): c = 2 zeta sqrt(k m).
         c1: 2.0 * ZETA * (k1 * j_eq).sqrt(),
         c2: 2.0 * ZETA * (k2 * m_s).sqrt(),
+        tooth_s: tooth_compliance(alpha_deg, PI * D_S / ROLLERS) + roller_tooth,
+        tooth_n: tooth_compliance(alpha_deg, PI * D_N / ROLLERS) + roller_tooth,
+        area_s: PI / 4.0 * (D_S - 2.0 * depth).powi(2),
+        area_n: PI / 4.0 * (D_NUT_OUT.powi(2) - (D_N + 2.0 * depth).powi(2)),
+        area_r: PI / 4.0 * (D_R - 2.0 * depth).powi(2),
     }
 }
 
-fn close(what: &str, got: f64, want: f64, rel: f64) {
+/// The default set at contact angle `alpha_deg`.
+fn at_angle(alpha_deg: f64) -> Inputs {
+    Inputs {
+        contact_angle: alpha_deg.to_radians(),
+        ..Inputs::default()
+    }
+}
+
+/// Asserts |got / want - 1| <= rel and returns that relative error.
+fn close(what: &str, got: f64, want: f64, rel: f64) -> f64 {
     let e = (got / want - 1.0).abs();
+    eprintln!("{what}: rel. error {e:.2e} (tolerance {rel:.0e})");
     assert!(
         e <= rel,
         "{what}: got {got:.12e}, expected {want:.12e} (rel. error {e:.2e} > {rel:.0e})"
     );
+    e
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -246,84 +331,130 @@ const IT5: f64 = 0.44e-6;
 
 #[test]
 fn resolved_constants_equal_the_hand_formulas() {
+    // Published figures of the default set (docs/hertz.md s.7 k, docs/model.md A4 and A6),
+    // sanity for the hand formulas themselves.
     let h = hand();
-    let p = Params::default_set();
-    // Formulas that the code evaluates in the same closed form: rounding only (1e-12).
-    let exact = 1e-12;
-    close("G", p.shear_modulus_pa, h.g, exact);
-    close("K1", p.k1, h.k1, exact);
-    close("K2", p.k2_eff, h.k2, exact);
-    close("m_R", p.m_roller, h.m_r, exact);
-    close("m_N", p.m_nut_total, h.m_n, exact);
-    close("m_S", p.m_screw, h.m_s, exact);
-    close("I1", p.inputs.inertia_screw.unwrap(), h.i1, exact);
-    close("J_R", p.inputs.inertia_roller.unwrap(), h.j_r, exact);
-    close("J_eq", p.j_eq, h.j_eq, exact);
-    close("c1", p.c1, h.c1, exact);
-    close("c2", p.c2, h.c2, exact);
-    // Hamrock-Brewe re-implemented from its published closed form: the only difference is the
-    // order of floating-point operations in powf/ln chains (1e-9).
-    close("K_S", p.k_screw, h.k_s, 1e-9);
-    close("K_N", p.k_nut, h.k_n, 1e-9);
-    close("c_S", p.c_screw, h.c_s, 1e-9);
-    close("c_N", p.c_nut, h.c_n, 1e-9);
-    // Sanity against the published figures (docs/hertz.md s.7 k, docs/model.md A4 and A6).
+    // The figures are rounded to their printed digits: measured 1.7e-5, 3.5e-6, 1.1e-4,
+    // 8.8e-5, 1.9e-3; tolerances 1e-4, 3.5e-5, 1e-3, 8e-4, 2e-3.
     close(
         "k_S figure",
-        hamrock_brewe_k(D_S / 2.0, false),
+        hamrock_brewe_k(D_S / 2.0, false, ALPHA_DEG),
         2.2254e-7,
         1e-4,
     );
     close(
         "k_N figure",
-        hamrock_brewe_k(D_N / 2.0, true),
+        hamrock_brewe_k(D_N / 2.0, true, ALPHA_DEG),
         2.0396e-7,
-        1e-4,
+        3.5e-5,
     );
     close("K_S figure", h.k_s, 3.876e9, 1e-3);
-    close("K_N figure", h.k_n, 4.510e9, 1e-3);
+    close("K_N figure", h.k_n, 4.510e9, 8e-4);
     close("m_S figure", h.m_s, 0.234, 2e-3);
-    eprintln!(
-        "hand: K_S {:.6e} K_N {:.6e} K1 {:.6e} K2 {:.6e} m_R {:.6e} m_N {:.6e} m_S {:.6e} J_eq {:.6e} c_S {:.4e} c_N {:.4e}",
-        h.k_s, h.k_n, h.k1, h.k2, h.m_r, h.m_n, h.m_s, h.j_eq, h.c_s, h.c_n
-    );
-    eprintln!(
-        "rel. errors: K_S {:.1e} K_N {:.1e} J_eq {:.1e}",
-        (p.k_screw / h.k_s - 1.0).abs(),
-        (p.k_nut / h.k_n - 1.0).abs(),
-        (p.j_eq / h.j_eq - 1.0).abs()
+    // The angle moves the Hertz constants, the teeth and the sections the way the hand formulas
+    // say: the oracles below are not insensitive to it.
+    let (h35, h50) = (hand_at(35.0), hand_at(50.0));
+    assert!(h35.k_s < h.k_s && h.k_s < h50.k_s, "K_S rises with alpha");
+    assert!(
+        h35.area_s > h.area_s && h.area_s > h50.area_s,
+        "deeper teeth"
     );
 
-    // The same through `params --json` (CONTRACT keys; printed with full precision).
-    let v = run_json(&["params", "--json"]);
-    for (key, want, tol) in [
-        ("k_contact_screw", h.k_s, 1e-9),
-        ("k_contact_nut", h.k_n, 1e-9),
-        ("k_torsion", h.k1, exact),
-        ("k_compression", h.k2, exact),
-        ("mass_nut", h.m_n, exact),
-        ("mass_roller", h.m_r, exact),
-        ("inertia_screw_eq", h.j_eq, exact),
-        ("lead", lead(), exact),
-        ("helix_angle", helix(D_S), exact),
-        ("d_s", D_S, 0.0),
-        ("d_r", D_R, 0.0),
-        ("d_n", D_N, 0.0),
-        ("pitch", PITCH, 0.0),
-        ("screw_length", L_SCREW, 0.0),
-        ("contact_angle", ALPHA_DEG.to_radians(), exact),
-    ] {
-        close(&format!("params --json {key}"), num(&v, key), want, tol);
+    let mut worst = [0.0f64; 3];
+    for alpha in ANGLES_DEG {
+        let h = hand_at(alpha);
+        let p = if alpha == ALPHA_DEG {
+            Params::default_set()
+        } else {
+            Params::resolve(at_angle(alpha)).unwrap()
+        };
+        let w = |what: &str| format!("{what} at {alpha} deg");
+        // Formulas that the code evaluates in the same closed form: rounding only.
+        // measured <= 1.1e-16 (most 0), tolerance 1e-15
+        let exact = 1e-15;
+        for (what, got, want) in [
+            ("G", p.shear_modulus_pa, h.g),
+            ("K1", p.k1, h.k1),
+            ("K2", p.k2_eff, h.k2),
+            ("m_R", p.m_roller, h.m_r),
+            ("m_N", p.m_nut_total, h.m_n),
+            ("m_S", p.m_screw, h.m_s),
+            ("I1", p.inputs.inertia_screw.unwrap(), h.i1),
+            ("J_R", p.inputs.inertia_roller.unwrap(), h.j_r),
+            ("J_eq", p.j_eq, h.j_eq),
+            ("c1", p.c1, h.c1),
+            ("c2", p.c2, h.c2),
+            ("A_S", p.area_screw_m2, h.area_s),
+            ("A_N", p.area_nut_m2, h.area_n),
+            ("A_R", p.area_roller_m2, h.area_r),
+        ] {
+            worst[0] = worst[0].max(close(&w(what), got, want, exact));
+        }
+        // Hamrock-Brewe re-implemented from its published closed form: the only difference is
+        // the order of floating-point operations in powf/ln chains.
+        // measured <= 1.6e-15, tolerance 4e-15
+        let hb = 4e-15;
+        for (what, got, want) in [
+            ("K_S", p.k_screw, h.k_s),
+            ("K_N", p.k_nut, h.k_n),
+            ("c_S", p.c_screw, h.c_s),
+            ("c_N", p.c_nut, h.c_n),
+        ] {
+            worst[1] = worst[1].max(close(&w(what), got, want, hb));
+        }
+        // Teeth: the integrals by Simpson (4000 intervals) against the crate's closed forms.
+        // measured <= 4.4e-16, tolerance 4e-15
+        let teeth = 4e-15;
+        for (what, got, want) in [
+            ("tooth S", p.tooth_screw, h.tooth_s),
+            ("tooth N", p.tooth_nut, h.tooth_n),
+        ] {
+            worst[2] = worst[2].max(close(&w(what), got, want, teeth));
+        }
+        eprintln!(
+            "{alpha} deg hand: K_S {:.6e} K_N {:.6e} c_S {:.4e} c_N {:.4e} tooth S {:.4e} N {:.4e} A_S {:.4e}",
+            h.k_s, h.k_n, h.c_s, h.c_n, h.tooth_s, h.tooth_n, h.area_s
+        );
+
+        // The same through `params --json` (CONTRACT keys; printed with full precision).
+        let cfg = config(
+            &format!("params-{alpha}"),
+            &format!("contact_angle = {:e}\n", alpha.to_radians()),
+        );
+        let v = run_json(&["params", "--config", cfg.to_str().unwrap(), "--json"]);
+        for (key, want, tol) in [
+            ("k_contact_screw", h.k_s, hb),
+            ("k_contact_nut", h.k_n, hb),
+            ("k_torsion", h.k1, exact),
+            ("k_compression", h.k2, exact),
+            ("mass_nut", h.m_n, exact),
+            ("mass_roller", h.m_r, exact),
+            ("inertia_screw_eq", h.j_eq, exact),
+            ("lead", lead(), exact),
+            ("helix_angle", helix(D_S), exact),
+            ("d_s", D_S, 0.0),
+            ("d_r", D_R, 0.0),
+            ("d_n", D_N, 0.0),
+            ("pitch", PITCH, 0.0),
+            ("screw_length", L_SCREW, 0.0),
+            ("contact_angle", alpha.to_radians(), exact),
+        ] {
+            close(&w(&format!("params --json {key}")), num(&v, key), want, tol);
+        }
+        for (key, want) in [
+            ("starts_screw", 5),
+            ("threads_per_roller", 20),
+            ("rollers", 5),
+        ] {
+            assert_eq!(v[key].as_u64(), Some(want), "{key}");
+        }
+        // Paper baseline: b = 0.02 mm, no preload, IT5, seed 1, s = 0.3.
+        check_echo(&v, 0.02e-3, 0.0, IT5, 1, 0.3);
     }
-    for (key, want) in [
-        ("starts_screw", 5),
-        ("threads_per_roller", 20),
-        ("rollers", 5),
-    ] {
-        assert_eq!(v[key].as_u64(), Some(want), "{key}");
-    }
-    // Paper baseline: b = 0.02 mm, no preload, IT5, seed 1, s = 0.3.
-    check_echo(&v, 0.02e-3, 0.0, IT5, 1, 0.3);
+    eprintln!(
+        "worst rel. errors: closed forms {:.1e}, Hertz {:.1e}, teeth {:.1e}",
+        worst[0], worst[1], worst[2]
+    );
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -420,8 +551,9 @@ fn model_frequencies(p: &Params, mean: f64) -> (Vec<f64>, usize) {
 /// The hand chains and the hand Hertz energy of these oracles are the paper's rigid-body model
 /// (every thread alike), so they run `uniform` load sharing; the elastic network's own oracles
 /// are in tests/network.rs.
-fn undamped_frictionless(edit: impl FnOnce(&mut Inputs)) -> Params {
+fn undamped_frictionless(alpha_deg: f64, edit: impl FnOnce(&mut Inputs)) -> Params {
     let mut i = Inputs {
+        contact_angle: alpha_deg.to_radians(),
         load_sharing: rollerscrew::params::LoadSharing::Uniform,
         sd: 0.0,
         friction: false,
@@ -453,7 +585,15 @@ fn compare_modes(what: &str, model: &[f64], hand: &[f64], tol: f64) -> f64 {
 
 #[test]
 fn modes_equal_the_hand_written_chain() {
-    let h = hand();
+    for alpha in ANGLES_DEG {
+        modes_at(alpha);
+    }
+}
+
+/// The modes of the hand chains at contact angle `alpha_deg` (the Hertz constants K_S, K_N of
+/// the hand formulas at that angle).
+fn modes_at(alpha_deg: f64) {
+    let h = hand_at(alpha_deg);
     let nn = ROLLERS * THREADS;
 
     // (a) Preload 2 kN, mean load 3 kN: both flanks of every thread stay loaded (lift-off of the
@@ -466,22 +606,23 @@ fn modes_equal_the_hand_written_chain() {
         thread_tangent(h.k_n, e0n, mean / nn),
     );
     // Elastic torsion: the exact 3 + N DOF chain.
-    let p = undamped_frictionless(|i| {
+    let p = undamped_frictionless(alpha_deg, |i| {
         i.clearance = 0.0;
         i.preload = pre;
     });
     let (f_model, zeros) = model_frequencies(&p, mean);
+    // measured <= 8.4e-9 (35, 45, 50 deg: 1.8e-10, 8.4e-9, 4.5e-9), tolerance 8e-8
     compare_modes(
-        "preloaded, elastic torsion",
+        &format!("preloaded, elastic torsion at {alpha_deg} deg"),
         &f_model,
         &chain_frequencies(&h, Some(h.k1), ks, kn),
-        1e-4,
+        8e-8,
     );
     assert_eq!(zeros, ROLLERS as usize + 1, "bristles + motor angle");
     // Rigid torsion (K1 = 1e9 N m/rad, the largest the set accepts; 2.6e5 x K1): the 2 + N DOF axial chain; the torsion mode leaves
     // the band and the rest converge to the chain without the a coordinate.
     let k1_rigid = 1e9;
-    let p = undamped_frictionless(|i| {
+    let p = undamped_frictionless(alpha_deg, |i| {
         i.clearance = 0.0;
         i.preload = pre;
         i.k_torsion = Some(k1_rigid);
@@ -494,13 +635,20 @@ fn modes_equal_the_hand_written_chain() {
         *torsion > 10.0 * axial.last().unwrap(),
         "torsion {torsion} Hz"
     );
-    compare_modes("preloaded, rigid torsion", rest, &axial, 1e-4);
+    // K1 = 1e9 is not infinite: measured <= 1.4e-6 (8.0e-7, 1.2e-6, 1.4e-6), tolerance 1e-5
+    compare_modes(
+        &format!("preloaded, rigid torsion at {alpha_deg} deg"),
+        rest,
+        &axial,
+        1e-5,
+    );
     let with_full = chain_frequencies(&h, Some(k1_rigid), ks, kn);
     close(
-        "rigid torsion mode",
+        &format!("rigid torsion mode at {alpha_deg} deg"),
         *torsion,
         *with_full.last().unwrap(),
-        1e-4,
+        // measured <= 5.6e-16, tolerance 5e-15
+        5e-15,
     );
 
     // (b) The paper's clearance b = 0.02 mm, no errors, mean load 16 kN: one flank per thread,
@@ -510,18 +658,20 @@ fn modes_equal_the_hand_written_chain() {
     let ks = 1.5 * h.k_s.powf(2.0 / 3.0) * f.cbrt();
     let kn = 1.5 * h.k_n.powf(2.0 / 3.0) * f.cbrt();
     close(
-        "bisection tangent",
+        &format!("bisection tangent at {alpha_deg} deg"),
         thread_tangent(h.k_s, 0.02e-3, f),
         ks,
-        1e-9,
+        // measured 8.9e-16, tolerance 8e-15
+        8e-15,
     );
-    let p = undamped_frictionless(|_| {});
+    let p = undamped_frictionless(alpha_deg, |_| {});
     let (f_model, _) = model_frequencies(&p, mean);
     compare_modes(
-        "b = 0.02 mm, 16 kN, elastic torsion",
+        &format!("b = 0.02 mm, 16 kN, elastic torsion at {alpha_deg} deg"),
         &f_model,
         &chain_frequencies(&h, Some(h.k1), ks, kn),
-        1e-4,
+        // measured <= 7.3e-9 (4.2e-11, 7.3e-9, 3.9e-9), tolerance 7e-8
+        7e-8,
     );
     // Static stiffness dF/dx of the same set: torsion (through the lead), K2 and the two
     // interfaces (N n threads each) in series:
@@ -529,12 +679,19 @@ fn modes_equal_the_hand_written_chain() {
     let k_series = 1.0 / (lpr().powi(2) / h.k1 + 1.0 / h.k2 + 1.0 / (nn * ks) + 1.0 / (nn * kn));
     let la = operating::analyse(&p, mean, 0.0).unwrap();
     close(
-        "equilibrium static stiffness",
+        &format!("equilibrium static stiffness at {alpha_deg} deg"),
         la.point.static_stiffness,
         k_series,
-        1e-6,
+        // measured <= 3.2e-14, tolerance 3e-13
+        3e-13,
     );
-    close("1/G(0)", la.static_stiffness(), k_series, 1e-4);
+    // measured <= 2.7e-10, tolerance 2.5e-9
+    close(
+        &format!("1/G(0) at {alpha_deg} deg"),
+        la.static_stiffness(),
+        k_series,
+        2.5e-9,
+    );
     eprintln!(
         "static stiffness: hand {k_series:.6e}, solver {:.6e}, 1/G(0) {:.6e}",
         la.point.static_stiffness,
@@ -603,10 +760,51 @@ fn hand_energy(h: &Hand, y: &[f64], e_s: f64, e_n: f64) -> f64 {
 }
 
 #[test]
+fn energy_function_equals_the_hand_energy_at_other_angles() {
+    // The model's energy against the hand energy (the Hertz potentials with K_S, K_N of the
+    // hand formulas at the angle), at rest and displaced, preloaded 2 kN.
+    let pre = 2000.0;
+    let nn = ROLLERS * THREADS;
+    for alpha in &ANGLES_DEG[1..] {
+        let h = hand_at(*alpha);
+        let p = undamped_frictionless(*alpha, |i| {
+            i.clearance = 0.0;
+            i.preload = pre;
+        });
+        let model = Model::new(&p, 0);
+        let eq = statics::solve(&model, 0.0, 0.0).unwrap();
+        let src = Drive {
+            speed: Speed::Held,
+            force: Force::constant(0.0),
+        }
+        .at(0.0);
+        let (e_s, e_n) = (
+            -(pre / (nn * h.k_s)).powf(2.0 / 3.0),
+            -(pre / (nn * h.k_n)).powf(2.0 / 3.0),
+        );
+        let mut y = eq.y.clone();
+        y[state::U_N] += 1e-6;
+        y[state::PHI] += 5e-4;
+        for k in 0..model.rollers {
+            y[state::p_r(k)] += h.m_r * 0.01 * (k as f64 - 1.5);
+        }
+        for (what, s) in [("equilibrium", &eq.y), ("displaced", &y)] {
+            close(
+                &format!("energy at {what}, {alpha} deg"),
+                model.energy(s, &src),
+                hand_energy(&h, s, e_s, e_n),
+                // measured <= 6.7e-16, tolerance 6e-15
+                6e-15,
+            );
+        }
+    }
+}
+
+#[test]
 fn energy_drift_is_small_against_the_vibration_energy() {
     let h = hand();
     let pre = 2000.0;
-    let p = undamped_frictionless(|i| {
+    let p = undamped_frictionless(ALPHA_DEG, |i| {
         i.clearance = 0.0;
         i.preload = pre;
     });
@@ -635,7 +833,8 @@ fn energy_drift_is_small_against_the_vibration_energy() {
             &format!("energy at {what}"),
             model.energy(s, &src),
             hand_energy(&h, s, e_s, e_n),
-            1e-9,
+            // measured <= 5.6e-16, tolerance 5e-15
+            5e-15,
         );
     }
     let e_vib = hand_energy(&h, &y, e_s, e_n) - hand_energy(&h, &eq.y, e_s, e_n);
@@ -661,6 +860,7 @@ fn energy_drift_is_small_against_the_vibration_energy() {
         energies.len() - 1
     );
     assert!(e_vib > 0.0);
+    // measured 1.06e-7, tolerance 1e-6
     assert!(
         drift / e_vib < 1e-6,
         "drift {:.2e} of the vibration energy",
@@ -679,9 +879,9 @@ fn energy_drift_is_small_against_the_vibration_energy() {
 ///   g = sqrt(F_n^2 + floor^2) [mu_c + (mu_s - mu_c) exp(-(v/v_s)^2)];
 ///   T_f = N [F_L s L/(2pi) + mu_r F_n,SR r_S (1-s)(t+2)/(2(t+1)) + mu_r F_n,RN r_N (1-s) t/(2(t+1))]
 ///   (tanh(omega / 1 rad/s) = 1 at these speeds).
-fn hand_friction_torque(load: f64, omega: f64) -> f64 {
+fn hand_friction_torque(load: f64, omega: f64, alpha_deg: f64) -> f64 {
     let (s, mu_c, mu_s, v_s, k2, mu_r, floor) = (0.3, 0.3, 0.5, 1e-3, 0.4, 0.002, 1.0);
-    let a = ALPHA_DEG.to_radians();
+    let a = alpha_deg.to_radians();
     let t = D_S / D_R;
     let fn_sr = load / ROLLERS / (a.sin() * helix(D_S).cos());
     let fn_rn = load / ROLLERS / (a.sin() * helix(D_N).cos());
@@ -698,9 +898,38 @@ fn hand_friction_torque(load: f64, omega: f64) -> f64 {
 
 #[test]
 fn steady_sliding_twist_carries_load_and_friction_torque() {
-    let h = hand();
     let (load, omega) = (16_000.0, 62.8);
-    let t_f = hand_friction_torque(load, omega);
+    // (o) The crate's held and steady-sliding solvers at the other contact angles (the normal
+    // force F / (N sin a cos l) sets the friction torque).
+    for alpha in &ANGLES_DEG[1..] {
+        let h = hand_at(*alpha);
+        let t_f = hand_friction_torque(load, omega, *alpha);
+        let p = Params::resolve(Inputs {
+            clearance: 0.0,
+            sd: 0.0,
+            ..at_angle(*alpha)
+        })
+        .unwrap();
+        let model = Model::new(&p, 0);
+        let eq = statics::solve(&model, load, 0.0).unwrap();
+        close(
+            &format!("held twist at {alpha} deg"),
+            eq.y[state::PHI],
+            lpr() * load / h.k1,
+            // measured 0, tolerance 1e-15 (rounding)
+            1e-15,
+        );
+        let (y, _) = statics::steady_sliding(&model, load, omega).unwrap();
+        close(
+            &format!("sliding twist at {alpha} deg"),
+            y[state::PHI],
+            (lpr() * load + t_f) / h.k1,
+            // measured <= 8.7e-13, tolerance 8e-12
+            8e-12,
+        );
+    }
+    let h = hand();
+    let t_f = hand_friction_torque(load, omega, ALPHA_DEG);
     // In steady sliding the torsion spring carries the load torque L F / (2 pi) and T_f:
     // K1 phi = L F / (2 pi) + T_f; held, only L F / (2 pi).
     let phi_sliding = (lpr() * load + t_f) / h.k1;
@@ -718,9 +947,11 @@ fn steady_sliding_twist_carries_load_and_friction_torque() {
     .unwrap();
     let model = Model::new(&p, 0);
     let eq = statics::solve(&model, load, 0.0).unwrap();
-    close("held twist", eq.y[state::PHI], phi_held, 1e-9);
+    // measured 0, tolerance 1e-15 (rounding)
+    close("held twist", eq.y[state::PHI], phi_held, 1e-15);
     let (y, _) = statics::steady_sliding(&model, load, omega).unwrap();
-    close("sliding twist", y[state::PHI], phi_sliding, 1e-6);
+    // measured 6.5e-13, tolerance 6e-12
+    close("sliding twist", y[state::PHI], phi_sliding, 6e-12);
 
     // (ii) A time run: step of omega under the load from the held equilibrium, with a stiffer
     // bristle (k0 = 1e7 N/m: relaxation g/(k0 v_SR) ~ 5 ms instead of 0.5 s; the steady LuGre
@@ -770,6 +1001,7 @@ fn steady_sliding_twist_carries_load_and_friction_torque() {
         "time run: offset {offset:.4e} m vs hand {dx:.4e} m ({:.2e})",
         offset / dx - 1.0
     );
+    // measured 1.4e-5, tolerance 1e-4
     close("steady deformation offset", offset, dx, 1e-4);
 }
 
@@ -811,7 +1043,8 @@ fn step_rise_time_matches_the_linear_model_integrated_here() {
         "kinematic_velocity",
         num(&v, "kinematic_velocity"),
         kinematic,
-        1e-12,
+        // measured 0, tolerance 1e-15 (rounding)
+        1e-15,
     );
     let rise_nl = num(&v, "rise_time");
 
@@ -857,7 +1090,8 @@ fn step_rise_time_matches_the_linear_model_integrated_here() {
         "rise time: nonlinear (binary) {rise_nl:.6e} s, linear (RK4 here) {rise_lin:.6e} s, rel. {:.2e}",
         rise_nl / rise_lin - 1.0
     );
-    close("rise_time", rise_nl, rise_lin, 1e-3);
+    // measured 5.4e-5, tolerance 5e-4
+    close("rise_time", rise_nl, rise_lin, 5e-4);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -945,14 +1179,14 @@ fn compare_agrees_across_the_first_resonance() {
     // harmonic is second order (k ~ F^(1/3): relative change ~ (F0/Fm)^2 / 9 ~ 1e-5); what is
     // left is the time run's own accuracy: a point counts as converged when successive cycles
     // agree to 1e-3 (StiffnessSetup::tol), and at the resonance the torsion mode (zeta 0.05)
-    // rings down slowly. Bound 3e-3 in magnitude and 3e-3 rad in phase (measured 1.9e-3 and
-    // 2.5e-3 rad at the peak).
-    compare_across_resonance(false, 3e-3, 3e-3);
+    // rings down slowly. measured 1.85e-4 in magnitude and 3.0e-4 rad in phase (worst over
+    // the five frequencies), tolerances 1.8e-3 and 3e-3 rad.
+    compare_across_resonance(false, 1.8e-3, 3e-3);
     // Default friction: the rolling-resistance direction tanh(omega_S / omega_0), omega_0 =
     // 1 rad/s (docs/model.md A10), is linear only while the torsional speed stays below
     // omega_0; near the torsion resonance the 80 N excitation drives it to about omega_0, the
-    // sign saturates and the linear model's viscous slope misstates the damping (measured:
-    // 1.2 % and 0.029 rad). Bound: 2 % and 0.04 rad.
+    // sign saturates and the linear model's viscous slope misstates the damping (measured
+    // 1.25e-2 and 2.8e-2 rad, tolerances 2e-2 and 4e-2 rad).
     compare_across_resonance(true, 0.02, 0.04);
 }
 
@@ -1010,29 +1244,30 @@ fn every_contract_key_of_every_command_with_its_type() {
         run_json(&a)
     };
     echo(&with(&["params"]));
-    // kinematics: t, lead, omega_e, omega_r, v_nut against MODEL.md s.1.
+    // kinematics: t, lead, omega_e, omega_r, v_nut against MODEL.md s.1 (measured <= 2.2e-16,
+    // tolerance 2e-15).
     let v = with(&["kinematics", "--omega", "62.8"]);
     echo(&v);
     let t = D_S / D_R;
-    close("t", num(&v, "t"), t, 1e-12);
-    close("lead", num(&v, "lead"), lead(), 1e-12);
+    close("t", num(&v, "t"), t, 2e-15);
+    close("lead", num(&v, "lead"), lead(), 2e-15);
     close(
         "omega_e",
         num(&v, "omega_e"),
         62.8 * t / (2.0 * (t + 1.0)),
-        1e-12,
+        2e-15,
     );
     close(
         "omega_r",
         num(&v, "omega_r"),
         62.8 * t * (t + 2.0) / (2.0 * (t + 1.0)),
-        1e-12,
+        2e-15,
     );
     close(
         "v_nut",
         num(&v, "v_nut"),
         N_S * PITCH * 62.8 / (2.0 * PI),
-        1e-12,
+        2e-15,
     );
     // step
     let v = with(&[
@@ -1273,9 +1508,9 @@ fn optimum_beats_a_two_variable_nonlinear_grid_and_its_dual_matches_central_diff
         100.0 * (fd / dual - 1.0),
         t0.elapsed().as_secs_f64()
     );
-    // 2 %: the surrogate's slope against the nonlinear model's (measured 0.32 %).
+    // The surrogate's slope against the nonlinear model's: measured 1.8e-3, tolerance 1.5e-2.
     assert!(
-        (fd / dual - 1.0).abs() < 0.02,
+        (fd / dual - 1.0).abs() < 0.015,
         "dual {dual:e} vs nonlinear {fd:e}"
     );
 }
