@@ -81,21 +81,24 @@ fn settled_run(sys: &HeldScrew, y: &[f64], f_hz: f64, periods: usize) -> (f64, f
     (aperiodic, 16_000.0 / x1.norm(), (x1 / f1).arg())
 }
 
-/// Where the time-domain `stiffness` point converges, `frf` agrees with it within 1 % in k and
-/// 0.02 rad in phase (issue 13's acceptance), for b = 0.01, 0.02, 0.03 mm from 10 Hz to 5 kHz
+/// Where the time-domain `stiffness` point converges, `frf` agrees with it within 0.25 % in k and
+/// 0.02 rad in phase (issue 13's acceptance: 1 %), for b = 0.01, 0.02, 0.03 mm from 10 Hz to 5 kHz
 /// (the report's upper frequencies included). Up to 2 kHz every point must converge. As a
 /// second, independent reference the `stiffness` run is continued 40 periods from its end; where
 /// its deformation then repeats from one period to the next within 5e-3 of its half range, its
 /// last period's k and phase (measured here, by the definitions of `stiffness`) must agree with
-/// `frf` too. Where the `stiffness` point reaches its cycle limit (a response that wanders above
+/// `frf` too (1 %, 0.02 rad). Where the `stiffness` point reaches its cycle limit (a response that wanders above
 /// the first axial mode, A39) there is nothing to agree with, and the line says so. Each `frf`
 /// runs from the frequency to 1 % above it with the frequency in `at`; of its solutions there
 /// the one nearest the time point in k is compared.
 #[test]
 fn clearance_frf_agrees_with_time_runs() {
-    // TOLERANCES_PLACEHOLDER
-    const TOL_K: f64 = 0.01;
+    // Against the time point: measured 2.7e-4 in k and 2.8e-3 rad, tolerances 2.5e-3 and
+    // 0.02 rad; against the continued run: measured 1.1e-3 in k and 9.3e-3 rad (the 10 Hz
+    // points at 0.02 and 0.03 mm), tolerances 0.01 and 0.02 rad (issue 13's acceptance).
+    const TOL_K: f64 = 2.5e-3;
     const TOL_PHASE: f64 = 0.02;
+    const TOL_K_RUN: f64 = 0.01;
     let mut worst = [0.0f64; 4];
     let mut ok = true;
     let mut compared = 0;
@@ -157,12 +160,13 @@ fn clearance_frf_agrees_with_time_runs() {
                 k * 1e-6,
                 phase,
             );
-            let near = |p: &&rollerscrew::hb::prs::FrfPoint, kr: f64, pr: f64| {
-                ((p.k - kr) / kr).abs() < TOL_K && (p.phase - pr).abs() < TOL_PHASE
+            let near = |p: &&rollerscrew::hb::prs::FrfPoint, kr: f64, pr: f64, tol_k: f64| {
+                ((p.k - kr) / kr).abs() < tol_k && (p.phase - pr).abs() < TOL_PHASE
             };
-            let agrees = |kr: f64, pr: f64| best.is_some_and(|p| near(&p, kr, pr));
+            let agrees =
+                |kr: f64, pr: f64, tol_k: f64| best.is_some_and(|p| near(&p, kr, pr, tol_k));
             // The nearest is the only orbit within the tolerance: no other could pass for it.
-            let within = at.iter().filter(|p| near(p, t.k, t.phase)).count();
+            let within = at.iter().filter(|p| near(p, t.k, t.phase, TOL_K)).count();
             assert!(
                 within <= 1,
                 "b = {b:e}, f = {f}: {within} orbits within the tolerance of the time point"
@@ -175,7 +179,7 @@ fn clearance_frf_agrees_with_time_runs() {
                     worst[3] = worst[3].max((p.phase - phase).abs());
                 }
             }
-            ok &= agrees(t.k, t.phase) && (aperiodic > 5e-3 || agrees(k, phase));
+            ok &= agrees(t.k, t.phase, TOL_K) && (aperiodic > 5e-3 || agrees(k, phase, TOL_K_RUN));
             compared += 1;
         }
     }

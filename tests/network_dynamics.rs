@@ -2,7 +2,7 @@
 //! gain 1/G(0), its low-frequency response and a time-domain low-frequency stiffness point of
 //! the nonlinear model all equal the thread network's static stiffness (`network::loads`, a
 //! separate computation on the full network: Newton on its potential and the Hessian solve)
-//! within 1 % from 1 to 16 kN, uniform and elastic, for a clearance and both preload methods.
+//! within 0.2 % from 1 to 16 kN, uniform and elastic, for a clearance and both preload methods.
 //! With machining errors the per-roller condensation leaves out the coupling of the rollers
 //! through the shared screw and nut; its error against the full network is measured here.
 
@@ -36,6 +36,13 @@ fn params(sharing: LoadSharing, case: &str, sd: f64) -> Params {
 
 const LOADS: [f64; 5] = [1000.0, 2000.0, 4000.0, 8000.0, 16000.0];
 const CASES: [&str; 3] = ["clearance", "interference", "double_nut"];
+/// 1/G(0) and 1/|G(1 Hz)| against the network: measured 2.3e-4 (most below 1e-5; the largest
+/// next to a lift-off), tolerance 2e-3.
+const TOL_LIN: f64 = 2e-3;
+/// The 20 Hz time-domain point against the network: measured 9.5e-5, tolerance 9e-4.
+const TOL_TIME: f64 = 9e-4;
+/// IT5, condensed against the full network: measured 2.0e-4, tolerance 1.9e-3.
+const TOL_IT5: f64 = 1.9e-3;
 
 #[test]
 fn linearisation_static_gain_and_low_frequency_response_equal_the_network_stiffness() {
@@ -57,7 +64,7 @@ fn linearisation_static_gain_and_low_frequency_response_equal_the_network_stiffn
                     "{sharing:?} {case} {f} N: network {k_net:.6e}, 1/G(0) {k_g0:.6e} ({e0:.2e}), 1/|G(1 Hz)| {k_1hz:.6e} ({e1:.2e})"
                 );
                 assert!(
-                    e0 < 0.01 && e1 < 0.01,
+                    e0 < TOL_LIN && e1 < TOL_LIN,
                     "{sharing:?} {case} {f} N: {e0:.3e} {e1:.3e}"
                 );
                 worst = worst.max(e0).max(e1);
@@ -69,6 +76,7 @@ fn linearisation_static_gain_and_low_frequency_response_equal_the_network_stiffn
 
 #[test]
 fn low_frequency_time_domain_stiffness_equals_the_network_stiffness() {
+    let mut worst: f64 = 0.0;
     for sharing in [LoadSharing::Uniform, LoadSharing::Elastic] {
         for case in CASES {
             let p = params(sharing, case, 0.0);
@@ -87,16 +95,19 @@ fn low_frequency_time_domain_stiffness_equals_the_network_stiffness() {
                 let pt = stiffness::point(&model, 20.0, &setup, &opts).unwrap();
                 let e = (pt.k / k_net - 1.0).abs();
                 eprintln!("{sharing:?} {case} {f} N, 20 Hz: k {:.6e} vs network {k_net:.6e} ({e:.2e}), {} cycles", pt.k, pt.cycles);
-                assert!(e < 0.01, "{sharing:?} {case} {f} N: {e:.3e}");
+                assert!(e < TOL_TIME, "{sharing:?} {case} {f} N: {e:.3e}");
+                worst = worst.max(e);
             }
         }
     }
+    eprintln!("largest relative difference {worst:.3e}");
 }
 
 /// With IT5 errors the condensed model against the full network: the static stiffness within
-/// 1 %, measured and printed (the coupling through the shared screw and nut is what differs).
+/// 0.19 %, measured and printed (the coupling through the shared screw and nut is what differs).
 #[test]
 fn condensation_error_with_machining_errors_is_small() {
+    let mut worst: f64 = 0.0;
     for case in CASES {
         let p = params(LoadSharing::Elastic, case, 0.44e-6);
         let model = Model::new(&p, 0);
@@ -108,7 +119,9 @@ fn condensation_error_with_machining_errors_is_small() {
                 "IT5 {case} {f} N: condensed 1/G(0) {:.6e} vs full network {k_net:.6e}: {e:.2e}",
                 la.static_stiffness()
             );
-            assert!(e < 0.01, "{case} {f} N: {e:.3e}");
+            assert!(e < TOL_IT5, "{case} {f} N: {e:.3e}");
+            worst = worst.max(e);
         }
     }
+    eprintln!("largest relative difference {worst:.3e}");
 }

@@ -528,10 +528,11 @@ fn a_coarser_grade_gives_a_design_at_least_as_conservative() {
 }
 
 #[test]
-fn optimise_json_with_verification_is_fast_and_has_the_contract_keys() {
+fn optimise_json_with_verification_has_the_contract_keys() {
+    // The time is printed, not bounded (no wall-clock bound in a test: the machine is shared;
+    // benches time it).
     let (code, stdout, stderr, secs) = binary(&["optimise", "--json"]);
     assert_eq!(code, 0, "{stderr}");
-    assert!(secs < 60.0, "optimise --json took {secs} s");
     eprintln!("optimise --json (with verification): {secs:.2} s");
     let v: serde_json::Value =
         serde_json::from_str(stdout.trim()).expect("stdout is one JSON object");

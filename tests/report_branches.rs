@@ -2,8 +2,8 @@
 //! study the report traces the continuation branch of periodic orbits (shooting) instead of the
 //! orbits at the study frequencies alone. Checked on the default through the binary:
 //! - every clearance gets a continuation branch that reaches the top of the range;
-//! - the branch's pieces pass the converged time-domain points within the issue's 1 % in k and
-//!   0.02 rad where two consecutive points of a piece bracket their frequency: two independent
+//! - the branch's pieces pass the converged time-domain points within 0.5 % in k (the issue's
+//!   1 %) and 0.02 rad where two consecutive points of a piece bracket their frequency: two independent
 //!   methods, the `stiffness` time run from the static equilibrium and the continuation's
 //!   predictor and corrector on the one-period map;
 //! - the solutions at the study frequencies, the nearest in k, agree with those time points
@@ -50,6 +50,30 @@ fn num(r: &HashMap<String, String>, k: &str) -> f64 {
         .unwrap_or_else(|_| panic!("{k} = {:?} is not a number", r[k]))
 }
 
+/// k of two solutions closer than this share are one orbit (`hb::vibro::SAME_ORBIT_K`).
+const SAME_ORBIT_K: f64 = 1e-4;
+/// Tolerances against the converged time points. The interpolated pieces: measured 9.8e-4 in
+/// k (CI of 1820dc9) and PHASE_PIECES_MEASURED rad, tolerances 5e-3 and 0.02 rad. The solutions
+/// at the study frequencies: measured 1.2e-3 in k and 8.9e-3 rad, tolerances 5e-3 and 0.02 rad
+/// (issue 13's acceptance: 1 %, 0.02 rad).
+const TOL_K: f64 = 5e-3;
+const TOL_PHASE: f64 = 0.02;
+
+/// How many distinct orbits (k apart by more than [`SAME_ORBIT_K`]) of `cands` (k, phase) lie
+/// within the tolerances of the time point (kt, pt).
+fn within(cands: &[(f64, f64)], kt: f64, pt: f64) -> usize {
+    let mut ks: Vec<f64> = Vec::new();
+    for &(k, p) in cands {
+        if (k / kt - 1.0).abs() <= TOL_K
+            && (p - pt).abs() <= TOL_PHASE
+            && !ks.iter().any(|&q| ((q - k) / k).abs() < SAME_ORBIT_K)
+        {
+            ks.push(k);
+        }
+    }
+    ks.len()
+}
+
 #[test]
 fn frf_branches_cover_the_study_and_agree_with_the_time_runs() {
     let root = scratch();
@@ -75,7 +99,7 @@ fn frf_branches_cover_the_study_and_agree_with_the_time_runs() {
     let mut compared = 0;
     let mut with_folds = 0;
     let (mut worst_k, mut worst_phase) = (0.0f64, 0.0f64);
-    let (mut on_branch, mut worst_branch) = (0, 0.0f64);
+    let (mut on_branch, mut worst_branch, mut worst_branch_phase) = (0, 0.0f64, 0.0f64);
     let mut unstable_rows = 0;
     for c in clearances {
         let b = c["clearance"].as_f64().unwrap();
@@ -118,13 +142,12 @@ fn frf_branches_cover_the_study_and_agree_with_the_time_runs() {
         );
         // The branch itself against the converged time points: where two consecutive points of
         // one piece bracket a study frequency, the piece interpolated linearly in ln f (the
-        // nearest in k where several pieces or passes bracket it) within the issue's 1 % in k
-        // and 0.02 rad. Independent of the time runs: the branch points come from the
+        // nearest in k where several pieces or passes bracket it) within TOL_K and TOL_PHASE. Independent of the time runs: the branch points come from the
         // continuation's predictor and corrector, not from a time run at that frequency.
         for t in time.iter().filter(|r| same(r) && r["converged"] == "true") {
             let f = num(t, "f_hz");
             let (kt, pt) = (num(t, "k_n_per_m"), num(t, "phase_rad"));
-            let best = pts
+            let cands: Vec<(f64, f64)> = pts
                 .windows(2)
                 .filter(|w| w[0]["piece"] == w[1]["piece"])
                 .filter_map(|w| {
@@ -136,14 +159,24 @@ fn frf_branches_cover_the_study_and_agree_with_the_time_runs() {
                     let lerp = |k: &str| num(w[0], k) * (1.0 - s) + num(w[1], k) * s;
                     Some((lerp("k_n_per_m"), lerp("phase_rad")))
                 })
+                .collect();
+            // The nearest is the only orbit within the tolerances: no other passes for it.
+            let n_within = within(&cands, kt, pt);
+            assert!(
+                n_within <= 1,
+                "b = {b}, {f} Hz: {n_within} pieces of the branch within the tolerances"
+            );
+            let best = cands
+                .into_iter()
                 .min_by(|a, b| (a.0 - kt).abs().total_cmp(&(b.0 - kt).abs()));
             let Some((kb, pb)) = best else { continue };
             assert!(
-                (kb / kt - 1.0).abs() <= 0.01 && (pb - pt).abs() <= 0.02,
+                (kb / kt - 1.0).abs() <= TOL_K && (pb - pt).abs() <= TOL_PHASE,
                 "b = {b}, {f} Hz: the branch passes k {kb:.6e}, phase {pb:.4}; the time run {kt:.6e}, {pt:.4}"
             );
             on_branch += 1;
             worst_branch = worst_branch.max((kb / kt - 1.0).abs());
+            worst_branch_phase = worst_branch_phase.max((pb - pt).abs());
         }
         // The solutions at the study frequencies (Newton from the bracketing branch points, and
         // the start rule's orbit where it is another) against the converged time points, the
@@ -152,6 +185,16 @@ fn frf_branches_cover_the_study_and_agree_with_the_time_runs() {
         // the periodic response, not an independent one of the branch (that is the one above).
         for t in time.iter().filter(|r| same(r) && r["converged"] == "true") {
             let f = num(t, "f_hz");
+            let here: Vec<(f64, f64)> = at
+                .iter()
+                .filter(|a| (num(a, "f_hz") - f).abs() <= 1e-9 * f)
+                .map(|a| (num(a, "k_n_per_m"), num(a, "phase_rad")))
+                .collect();
+            let n_within = within(&here, num(t, "k_n_per_m"), num(t, "phase_rad"));
+            assert!(
+                n_within <= 1,
+                "b = {b}, {f} Hz: {n_within} solutions within the tolerances of the time point"
+            );
             let near = at
                 .iter()
                 .filter(|a| (num(a, "f_hz") - f).abs() <= 1e-9 * f)
@@ -165,7 +208,7 @@ fn frf_branches_cover_the_study_and_agree_with_the_time_runs() {
             let dk = (num(a, "k_n_per_m") / num(t, "k_n_per_m") - 1.0).abs();
             let dp = (num(a, "phase_rad") - num(t, "phase_rad")).abs();
             assert!(
-                dk <= 0.01 && dp <= 0.02,
+                dk <= TOL_K && dp <= TOL_PHASE,
                 "b = {b}, {f} Hz: branch solution k {} phase {} against the time run's {} / {}",
                 a["k_n_per_m"],
                 a["phase_rad"],
@@ -223,7 +266,7 @@ fn frf_branches_cover_the_study_and_agree_with_the_time_runs() {
         }
     }
     eprintln!(
-        "{compared} converged time points compared with the solutions at their frequencies: worst {worst_k:.2e} in k, {worst_phase:.2e} rad; {on_branch} bracketed by a piece of the branch: worst {worst_branch:.2e} in k"
+        "{compared} converged time points compared with the solutions at their frequencies: worst {worst_k:.2e} in k, {worst_phase:.2e} rad; {on_branch} bracketed by a piece of the branch: worst {worst_branch:.2e} in k, {worst_branch_phase:.2e} rad"
     );
     assert!(
         on_branch >= 30,
