@@ -637,6 +637,7 @@ fn system_life_is_the_catalogue_life_for_uniform_sharing_and_shorter_when_elasti
 /// - double nut: each half has n/2 threads per roller and carries P at zero load, q0' = 2 P /
 ///   (N n) per contact; a roller's contact approach is q^(2/3) (K_S^(-2/3) + K_N^(-2/3)), so the
 ///   halves carry q0' (1 +- x)^1.5 with the same x (N n/2 q0' = P); N n contacts at each.
+///
 /// L = 1e6 C_c^p (sum_i Q_i^(p e))^(-1/e), C_c = C_a / (N n) (2 N n)^(1/(p e)), p = 10/3,
 /// e = 10/9. x is found here by bisection.
 #[test]
