@@ -53,7 +53,7 @@ fn num(r: &HashMap<String, String>, k: &str) -> f64 {
 /// k of two solutions closer than this share are one orbit (`hb::vibro::SAME_ORBIT_K`).
 const SAME_ORBIT_K: f64 = 1e-4;
 /// Tolerances against the converged time points. The interpolated pieces: measured 9.8e-4 in
-/// k (CI of 1820dc9) and PHASE_PIECES_MEASURED rad, tolerances 5e-3 and 0.02 rad. The solutions
+/// k and 4.5e-3 rad, tolerances 5e-3 and 0.02 rad. The solutions
 /// at the study frequencies: measured 1.2e-3 in k and 8.9e-3 rad, tolerances 5e-3 and 0.02 rad
 /// (issue 13's acceptance: 1 %, 0.02 rad).
 const TOL_K: f64 = 5e-3;
