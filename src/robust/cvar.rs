@@ -537,7 +537,7 @@ fn solve_branch(
     let mut k: Vec<f64> = (0..m).map(|j| 1.0 / (alpha[j] + beta[j] * phi_x)).collect();
     let mut c: Vec<f64> = k.iter().map(|v| 1.0 / v).collect();
     k.sort_by(f64::total_cmp);
-    let cvar = cvar_of(&mut c, st.quantile);
+    let cvar = stats::cvar_of(&mut c, st.quantile);
     Ok(RobustBranch {
         branch,
         solved: true,
@@ -603,23 +603,6 @@ pub fn verify(
 /// cannot win; the margin covers the per-draw fits' residuals (below 1e-4, A43).
 pub const PRUNE_MARGIN: f64 = 1e-3;
 
-/// CVaR at level 1 - q of `c` (m/N), Rockafellar-Uryasev: min over t of
-/// t + (1/(qM)) sum_j max(c_j - t, 0), the mean of the worst q M draws. With c sorted
-/// descending that minimum is (1/(qM)) sum_j w_j c_j, w_j = min(1, max(0, qM - j)) (j from 0):
-/// the worst floor(qM) draws in full and the next one with the fractional weight
-/// qM - floor(qM). (Evaluating the sum at the interpolated type-7 quantile instead of the
-/// minimising order statistic overstates it when qM is not an integer.)
-fn cvar_of(c: &mut [f64], q: f64) -> f64 {
-    c.sort_by(|a, b| b.total_cmp(a));
-    let qm = q * c.len() as f64;
-    let sum: f64 = c
-        .iter()
-        .enumerate()
-        .map(|(j, v)| (qm - j as f64).clamp(0.0, 1.0) * v)
-        .sum();
-    sum / qm
-}
-
 /// Bound of a branch: its CVaR compliance with every draw at the stiffest end of its
 /// deterministic interval (the smallest clearance, the largest preload), below which no design
 /// of the branch can go, since every draw's compliance is monotone in the variable there (A43).
@@ -639,7 +622,7 @@ fn best_case(
     let sk = setup.with_design(design_of(problem.branch, x))?;
     let k = band_draws(&sk, setup.params.inputs.seed, 0..st.samples)?;
     let mut c: Vec<f64> = k.iter().map(|k| 1.0 / k).collect();
-    Ok(Some((x, cvar_of(&mut c, st.quantile))))
+    Ok(Some((x, stats::cvar_of(&mut c, st.quantile))))
 }
 
 /// The robust optimum of the assembly `base` (its sd, seed and `[design_limits]`), with the
@@ -1077,40 +1060,6 @@ impl RobustRun {
 mod tests {
     use super::*;
     use crate::optimise::limits_of;
-
-    /// CVaR of hand-worked samples (docs/robust.md s.3: the mean of the worst q fraction,
-    /// Rockafellar-Uryasev's min over t).
-    #[test]
-    fn cvar_of_hand_worked_samples() {
-        // 10 samples, shuffled; sorted they are 1, 2, ..., 9, 20.
-        let c = [7.0, 2.0, 20.0, 4.0, 9.0, 1.0, 6.0, 3.0, 8.0, 5.0];
-        // q = 0.2: qM = 2, the mean of the worst two, (20 + 9) / 2 = 14.5.
-        // measured 0 (exact in binary), tolerance 1e-15 relative
-        let got = cvar_of(&mut c.clone(), 0.2);
-        assert!((got - 14.5).abs() <= 1e-15 * 14.5, "{got}");
-        // q = 0.25: qM = 2.5, the worst two in full and half of the third:
-        // (20 + 9 + 0.5 * 8) / 2.5 = 33 / 2.5 = 13.2.
-        let got = cvar_of(&mut c.clone(), 0.25);
-        assert!((got - 13.2).abs() <= 1e-15 * 13.2, "{got}");
-        // q = 0.05: qM = 0.5 < 1, only the worst draw: 0.5 * 20 / 0.5 = 20.
-        let got = cvar_of(&mut c.clone(), 0.05);
-        assert!((got - 20.0).abs() <= 1e-15 * 20.0, "{got}");
-        // q = 1: the mean, 65 / 10 = 6.5.
-        let got = cvar_of(&mut c.clone(), 1.0);
-        assert!((got - 6.5).abs() <= 1e-15 * 6.5, "{got}");
-        // The same by a second method: Rockafellar-Uryasev's objective minimised over t on
-        // the samples (the minimum of a convex piecewise-linear function sits on a breakpoint).
-        for q in [0.2, 0.25, 0.05, 0.3, 0.45, 1.0] {
-            let m = c.len() as f64;
-            let ru = c
-                .iter()
-                .map(|&t| t + c.iter().map(|&v| (v - t).max(0.0)).sum::<f64>() / (q * m))
-                .fold(f64::INFINITY, f64::min);
-            let got = cvar_of(&mut c.clone(), q);
-            // measured <= 1.3e-16 relative, tolerance 1e-15
-            assert!((got - ru).abs() <= 1e-15 * ru, "q {q}: {got} vs {ru}");
-        }
-    }
 
     /// Feasibility of the limits alone against the full program, on hand-made fits of one
     /// chance constraint h_j(x) = gam_j + del_j x over 100 draws at q = 0.05 (CVaR over the

@@ -147,9 +147,60 @@ impl Summary {
     }
 }
 
+/// CVaR at level 1 - q of the samples `c` (any unit; the robust design passes compliances in m/N, sorted here in place), Rockafellar-Uryasev: min over t of
+/// t + (1/(qM)) sum_j max(c_j - t, 0), the mean of the worst q M draws. With c sorted
+/// descending that minimum is (1/(qM)) sum_j w_j c_j, w_j = min(1, max(0, qM - j)) (j from 0):
+/// the worst floor(qM) draws in full and the next one with the fractional weight
+/// qM - floor(qM). (Evaluating the sum at the interpolated type-7 quantile instead of the
+/// minimising order statistic overstates it when qM is not an integer.)
+pub fn cvar_of(c: &mut [f64], q: f64) -> f64 {
+    c.sort_by(|a, b| b.total_cmp(a));
+    let qm = q * c.len() as f64;
+    let sum: f64 = c
+        .iter()
+        .enumerate()
+        .map(|(j, v)| (qm - j as f64).clamp(0.0, 1.0) * v)
+        .sum();
+    sum / qm
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// CVaR of hand-worked samples (docs/robust.md s.3: the mean of the worst q fraction,
+    /// Rockafellar-Uryasev's min over t).
+    #[test]
+    fn cvar_of_hand_worked_samples() {
+        // 10 samples, shuffled; sorted they are 1, 2, ..., 9, 20.
+        let c = [7.0, 2.0, 20.0, 4.0, 9.0, 1.0, 6.0, 3.0, 8.0, 5.0];
+        // q = 0.2: qM = 2, the mean of the worst two, (20 + 9) / 2 = 14.5.
+        // measured 0 (exact in binary), tolerance 1e-15 relative
+        let got = cvar_of(&mut c.clone(), 0.2);
+        assert!((got - 14.5).abs() <= 1e-15 * 14.5, "{got}");
+        // q = 0.25: qM = 2.5, the worst two in full and half of the third:
+        // (20 + 9 + 0.5 * 8) / 2.5 = 33 / 2.5 = 13.2.
+        let got = cvar_of(&mut c.clone(), 0.25);
+        assert!((got - 13.2).abs() <= 1e-15 * 13.2, "{got}");
+        // q = 0.05: qM = 0.5 < 1, only the worst draw: 0.5 * 20 / 0.5 = 20.
+        let got = cvar_of(&mut c.clone(), 0.05);
+        assert!((got - 20.0).abs() <= 1e-15 * 20.0, "{got}");
+        // q = 1: the mean, 65 / 10 = 6.5.
+        let got = cvar_of(&mut c.clone(), 1.0);
+        assert!((got - 6.5).abs() <= 1e-15 * 6.5, "{got}");
+        // The same by a second method: Rockafellar-Uryasev's objective minimised over t on
+        // the samples (the minimum of a convex piecewise-linear function sits on a breakpoint).
+        for q in [0.2, 0.25, 0.05, 0.3, 0.45, 1.0] {
+            let m = c.len() as f64;
+            let ru = c
+                .iter()
+                .map(|&t| t + c.iter().map(|&v| (v - t).max(0.0)).sum::<f64>() / (q * m))
+                .fold(f64::INFINITY, f64::min);
+            let got = cvar_of(&mut c.clone(), q);
+            // measured <= 1.3e-16 relative, tolerance 1e-15
+            assert!((got - ru).abs() <= 1e-15 * ru, "q {q}: {got} vs {ru}");
+        }
+    }
 
     #[test]
     fn binomial_cdf_matches_direct_sum() {
