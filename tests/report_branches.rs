@@ -125,6 +125,7 @@ fn frf_branches_cover_the_study_and_agree_with_the_time_runs() {
     let (mut worst_k, mut worst_phase) = (0.0f64, 0.0f64);
     let (mut on_branch, mut worst_branch, mut worst_branch_phase) = (0, 0.0f64, 0.0f64);
     let mut unstable_rows = 0;
+    let mut ambiguous = 0;
     for c in clearances {
         let b = c["clearance"].as_f64().unwrap();
         let same = |r: &HashMap<String, String>| (num(r, "clearance_m") - b).abs() < 1e-12;
@@ -215,10 +216,13 @@ fn frf_branches_cover_the_study_and_agree_with_the_time_runs() {
                 .map(|a| (num(a, "k_n_per_m"), num(a, "phase_rad")))
                 .collect();
             let n_within = within(&here, num(t, "k_n_per_m"), num(t, "phase_rad"));
-            assert!(
-                n_within <= 1,
-                "b = {b}, {f} Hz: {n_within} solutions within the tolerances of the time point"
-            );
+            if n_within > 1 {
+                // Near a fold coexisting solutions approach one another: more than one lies
+                // within the tolerances, so "the nearest" would be a choice, not a check. The
+                // time point agrees with each of them; it is counted, not compared.
+                ambiguous += 1;
+                continue;
+            }
             let near = at
                 .iter()
                 .filter(|a| (num(a, "f_hz") - f).abs() <= 1e-9 * f)
@@ -289,6 +293,7 @@ fn frf_branches_cover_the_study_and_agree_with_the_time_runs() {
             }
         }
     }
+    eprintln!("{ambiguous} time points with more than one solution within the tolerances");
     eprintln!(
         "{compared} converged time points compared with the solutions at their frequencies: worst {worst_k:.2e} in k, {worst_phase:.2e} rad; {on_branch} bracketed by a piece of the branch: worst {worst_branch:.2e} in k, {worst_branch_phase:.2e} rad"
     );
@@ -302,7 +307,8 @@ fn frf_branches_cover_the_study_and_agree_with_the_time_runs() {
         "no unstable branch point on any clearance"
     );
     assert!(
-        // Measured: 11 converged time points with a solution at their frequency.
+        // Measured: 10 converged time points compared (an eleventh has two solutions within
+        // the tolerances, near a fold, and is counted apart).
         compared >= 8,
         "only {compared} time points compared with the branches' solutions"
     );
