@@ -9,6 +9,10 @@
 //! installed these tests fail, they never skip. The FMU's shared library comes from
 //! `cargo build --release --lib` (run by `scripts/test`); a missing or stale one fails the tests.
 
+#[path = "common/python.rs"]
+mod python;
+use python::python;
+
 use rollerscrew::experiments::{default_options, step, stiffness};
 use rollerscrew::model::Model;
 use rollerscrew::params::Params;
@@ -27,39 +31,6 @@ fn serial() -> MutexGuard<'static, ()> {
 
 fn root() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR"))
-}
-
-/// The cargo target directory (parent of CARGO_TARGET_TMPDIR).
-fn target_dir() -> PathBuf {
-    Path::new(env!("CARGO_TARGET_TMPDIR"))
-        .parent()
-        .expect("target dir")
-        .to_path_buf()
-}
-
-/// The Python interpreter with FMPy: `ROLLERSCREW_PYTHON` (set by scripts/test), or the
-/// virtual environment under the target directory, installed here when missing.
-fn python() -> &'static Path {
-    static PY: OnceLock<PathBuf> = OnceLock::new();
-    PY.get_or_init(|| {
-        if let Some(p) = std::env::var_os("ROLLERSCREW_PYTHON") {
-            return PathBuf::from(p);
-        }
-        let venv = target_dir().join("fmpy-venv");
-        let out = Command::new("bash")
-            .arg(root().join("scripts/install-fmpy"))
-            .arg(&venv)
-            .output()
-            .expect("bash runs scripts/install-fmpy");
-        assert!(
-            out.status.success(),
-            "FMPy could not be installed (scripts/install-fmpy {}): {}{}",
-            venv.display(),
-            String::from_utf8_lossy(&out.stdout),
-            String::from_utf8_lossy(&out.stderr)
-        );
-        venv.join("bin/python")
-    })
 }
 
 /// The FMU of the embedded default, written once by the binary.

@@ -13,45 +13,20 @@
 //! `fmpy-venv` under the target directory, installed by `scripts/install-fmpy` when missing
 //! (it carries NumPy and SciPy beside FMPy). Without it the test fails, it never skips.
 
+#[path = "common/python.rs"]
+mod python;
+use python::python;
+
 use rollerscrew::contact::errors::MachiningErrors;
 use rollerscrew::contact::hertz;
 use rollerscrew::network;
 use rollerscrew::params::{Inputs, Params};
 use serde_json::{json, Value};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command;
 
 fn root() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR"))
-}
-
-/// The cargo target directory (parent of CARGO_TARGET_TMPDIR).
-fn target_dir() -> PathBuf {
-    Path::new(env!("CARGO_TARGET_TMPDIR"))
-        .parent()
-        .expect("target dir")
-        .to_path_buf()
-}
-
-/// The Python interpreter with NumPy and SciPy (as tests/fmu.rs finds FMPy's).
-fn python() -> PathBuf {
-    if let Some(p) = std::env::var_os("ROLLERSCREW_PYTHON") {
-        return PathBuf::from(p);
-    }
-    let venv = target_dir().join("fmpy-venv");
-    let out = Command::new("bash")
-        .arg(root().join("scripts/install-fmpy"))
-        .arg(&venv)
-        .output()
-        .expect("bash runs scripts/install-fmpy");
-    assert!(
-        out.status.success(),
-        "NumPy/SciPy could not be installed (scripts/install-fmpy {}): {}{}",
-        venv.display(),
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    );
-    venv.join("bin/python")
 }
 
 /// One case: a config, its loads, its catalogue rating.
