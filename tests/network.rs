@@ -9,6 +9,10 @@
 //! (two Hertz contacts preloaded against each other, e.g. Harris & Kotzalas, Rolling Bearing
 //! Analysis, 5th ed., ch. on preloading); the cantilever formulas of Timoshenko & Gere.
 
+#[path = "common/quadrature.rs"]
+mod quadrature;
+use quadrature::simpson;
+
 use rollerscrew::contact::errors::MachiningErrors;
 use rollerscrew::contact::tooth;
 use rollerscrew::model::Model;
@@ -471,16 +475,6 @@ fn rigid_double_nut_is_2_to_the_2_3_less_stiff_than_interference_at_zero_load() 
 }
 
 // ---------------------------------------------------------------- tooth compliance
-
-/// Composite Simpson on [0, h].
-fn simpson(f: impl Fn(f64) -> f64, h: f64, m: usize) -> f64 {
-    let dx = h / m as f64;
-    let mut s = f(0.0) + f(h);
-    for j in 1..m {
-        s += if j % 2 == 1 { 4.0 } else { 2.0 } * f(j as f64 * dx);
-    }
-    s * dx / 3.0
-}
 
 #[test]
 fn tooth_integrals_by_quadrature_match_the_closed_form() {

@@ -7,6 +7,10 @@
 //! crate is used (the equilibrium solver, the Jacobian, the integrator, the binary) it is the
 //! thing under test, and the oracle is a second, independent method.
 
+#[path = "common/quadrature.rs"]
+mod quadrature;
+use quadrature::simpson;
+
 #[path = "common/default_report.rs"]
 mod default_report;
 #[path = "common/limits.rs"]
@@ -123,16 +127,6 @@ struct Hand {
     area_s: f64,
     area_n: f64,
     area_r: f64,
-}
-
-/// Composite Simpson on [0, h] with m (even) intervals.
-fn simpson(f: impl Fn(f64) -> f64, h: f64, m: usize) -> f64 {
-    let dx = h / m as f64;
-    let mut s = f(0.0) + f(h);
-    for j in 1..m {
-        s += if j % 2 == 1 { 4.0 } else { 2.0 } * f(j as f64 * dx);
-    }
-    s * dx / 3.0
 }
 
 /// Depth of the PRS tooth from the pitch line to its root (A21, A22): the flank's normal makes

@@ -1,6 +1,10 @@
 //! Regression tests of faults found in review: unsorted frequency lists, preloaded friction,
 //! config-only preload, headline numbers from converged points only, a closed stdout pipe.
 
+#[path = "common/page_settings.rs"]
+mod page_settings;
+use page_settings::page_settings;
+
 use rollerscrew::experiments::{default_options, friction, stiffness};
 use rollerscrew::model::Model;
 use rollerscrew::params::{Inputs, Params};
@@ -177,17 +181,7 @@ fn a_report_without_friction_runs_and_says_so() {
     // settings: the check is on what the page says, not on the numbers (issue 25 item 8).
     let inputs = Inputs::from_toml("friction = false\n").expect("config parses");
     let p = Params::resolve(inputs).expect("resolves");
-    let s = rollerscrew::review::Settings {
-        stiffness_freqs: (10.0, 1000.0, 3),
-        linear_points: 10,
-        bode_freqs: (10.0, 1e4, 20),
-        error_draws: 20,
-        optimiser_verify: false,
-        robust_draws: 0,
-        frf_max_points: 0,
-        hysteresis_sweeps: false,
-        ..rollerscrew::review::Settings::for_params(&p)
-    };
+    let s = page_settings(&p);
     let pb = indicatif::ProgressBar::hidden();
     let t0 = std::time::Instant::now();
     let study = rollerscrew::review::run(&p, &s, &pb).expect("campaign");

@@ -4,24 +4,18 @@
 //! them in its design summary. The failures are injected into a finished study, so every
 //! rendering path without data is exercised.
 
+#[path = "common/page_settings.rs"]
+mod page_settings;
+use page_settings::page_settings;
+
 use rollerscrew::params::{Inputs, Params};
-use rollerscrew::review::{self, Settings, Warning};
+use rollerscrew::review::{self, Warning};
 
 #[test]
 fn missing_studies_leave_a_whole_report_with_warnings() {
     let p = Params::resolve(Inputs::default()).expect("default");
-    let s = Settings {
-        stiffness_freqs: (10.0, 1000.0, 3),
-        linear_points: 10,
-        bode_freqs: (10.0, 1e4, 20),
-        error_draws: 20,
-        optimiser_verify: false,
-        robust_draws: 0,
-        // Left out: the page and the figure then say the branches were not run.
-        frf_max_points: 0,
-        hysteresis_sweeps: false,
-        ..Settings::for_params(&p)
-    };
+    // Left out (page_settings): the branches, so the page and the figure say they were not run.
+    let s = page_settings(&p);
     let pb = indicatif::ProgressBar::hidden();
     let t0 = std::time::Instant::now();
     let mut study = review::run(&p, &s, &pb).expect("campaign");
