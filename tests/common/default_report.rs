@@ -1,5 +1,5 @@
 //! The default report, produced once per build of the binary and shared by every test that only
-//! reads it (issue 25 item 8: the suite ran the same 30-second report in five test binaries).
+//! reads it (issue 25 item 8: the suite ran the same default report seven times in three test binaries).
 //!
 //! Included with `#[path = "common/default_report.rs"] mod default_report;` so that a test binary
 //! does not compile the rest of `common`. The report is written by the binary under test
