@@ -1,4 +1,4 @@
-//! Diagnostic for docs/hb.md (A36): the preloaded branch of tests/hb_prs.rs (2 kN preload,
+//! Diagnostic for docs/hb.md (A36): the preloaded branch of tests/suite/hb_prs.rs (2 kN preload,
 //! 16 kN zero mean, H = 4, from LO Hz to 5 kHz) at several residual sample counts N_r, with k
 //! and phase of the solutions at the test's frequencies 150, 1000, 2830 and 4000 Hz (a missing
 //! one: Newton did not converge there).

@@ -1,7 +1,7 @@
 //! The generated tables of `docs/results.md`, built from a report
 //! directory (`summary.json` and the CSVs beside it, as `rollerscrew report` writes them).
 //!
-//! Shared by `examples/doc_tables.rs` (which rewrites the pages) and `tests/docs_tables.rs`
+//! Shared by `examples/doc_tables.rs` (which rewrites the pages) and `tests/suite/docs_tables.rs`
 //! (which fails when the committed pages drift from the committed `reports/`). Every generated
 //! block sits between `<!-- BEGIN GENERATED: name -->` and `<!-- END GENERATED: name -->`; the
 //! text outside the markers is left alone. A missing marker, summary key, CSV file or column is an

@@ -209,5 +209,8 @@ pub fn optimise_robust(
     target: Option<f64>,
 ) -> Result<Out> {
     let r = cvar::robust_design(p, settings, target)?;
+    for f in r.failed_draws() {
+        eprintln!("rollerscrew: warning: left out of the robust statistics: {f}");
+    }
     Ok((r.to_json(), r.summary()))
 }

@@ -1,7 +1,7 @@
 //! Floquet stability of a periodic solution: the eigenvalues (multipliers) of the monodromy
 //! matrix Phi(T), the solution of the variational equation Phi' = J(t) Phi over one period.
 //!
-//! Two ways, measured against each other in tests/hb_oscillator.rs and tests/hb_prs.rs:
+//! Two ways, measured against each other in tests/suite/hb_oscillator.rs and tests/suite/hb_prs.rs:
 //! - [`product`]: the exponential midpoint rule on the AFT grid, Phi = prod_j exp(J(tau_j) dt)
 //!   with dt = T / N, from the sample Jacobians that the last Newton step computed anyway (so
 //!   it costs N small matrix exponentials). Second order in dt where J is smooth, first order

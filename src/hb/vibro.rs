@@ -271,7 +271,7 @@ fn confirm_stability(sys: &HeldScrew, orbits: &[Orbit], points: &mut [FrfPoint],
 /// units), and its stability (no neutral modes: across the play none of the multipliers belongs
 /// to a zero mode, docs/hb.md); `None` where the integration fails or the monodromy or its
 /// largest multiplier is not finite. Generic, so that it is checked against systems with a known
-/// monodromy (tests/hb_oscillator.rs).
+/// monodromy (tests/suite/hb_oscillator.rs).
 pub fn confirmed_stability<S: super::Periodic + ?Sized>(
     sys: &S,
     y0: &[f64],

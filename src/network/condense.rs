@@ -12,7 +12,7 @@
 //! they reproduce the network's statics and static stiffness exactly at every tabulated load
 //! when the rollers are alike (no machining errors: the rollers couple only through the shared
 //! screw and nut, which carry N times one roller's load); with errors the per-roller
-//! condensation leaves the coupling out, an error measured in tests/network_dynamics.rs.
+//! condensation leaves the coupling out, an error measured in tests/suite/network_dynamics.rs.
 
 use super::solve;
 use super::Network;

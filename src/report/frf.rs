@@ -374,7 +374,7 @@ pub fn section(o: &mut String, f: &FrfStudy) {
          Across a clearance the shot orbits resolve the impacts as the time runs do; {}</p>",
         if f.shooting_branches {
             "the branches' pieces pass the converged time points within 0.1 % in k where a piece brackets \
-             their frequency (tests/report_branches.rs, docs/hb.md)."
+             their frequency (tests/suite/report_branches.rs, docs/hb.md)."
         } else {
             "the orbits agree with the converged time points at their frequencies within 0.12 % in k and \
              0.009 rad (docs/hb.md)."

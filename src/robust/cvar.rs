@@ -22,13 +22,14 @@
 //!    the q-quantile of the band stiffness with its order-statistics interval, and the
 //!    fraction of draws that meet each limit.
 
-use super::{band_draws, draws, limit_draws, stats, RobustStudy, Setup};
+use super::failed::{enough_draws, note_failures, FailedDraw};
+use super::{stats, try_band_draws, try_draws, try_limit_draws, RobustStudy, Setup};
 use crate::error::{Error, Result};
 use crate::optimise::conic::{BranchProblem, Constraint};
 use crate::optimise::limits::BranchChoice;
 use crate::optimise::surrogate::{self, Surrogates};
 use crate::optimise::{self as opt, Branch, Design};
-use crate::params::{Params, PreloadMethod, ALL_GRADES};
+use crate::params::Params;
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
     DefaultSettings, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus, SupportedConeT,
@@ -141,6 +142,9 @@ pub struct RobustBranch {
     pub status: String,
     /// Largest relative residual of the per-draw compliance fits over the grid.
     pub max_fit_error: f64,
+    /// Draws left out because a solve of theirs failed at one of the grid designs (each at the
+    /// first design where it failed): the program ran on the others.
+    pub failed_draws: Vec<FailedDraw>,
 }
 
 /// The fresh Monte Carlo of an optimum.
@@ -164,6 +168,8 @@ pub struct Verification {
     pub limits_hold: bool,
     /// The fresh Monte Carlo's metric summaries.
     pub study: RobustStudy,
+    /// Fresh draws left out because a solve of theirs failed (`samples` counts the others).
+    pub failed_draws: Vec<FailedDraw>,
 }
 
 /// The robust optimum at one grade.
@@ -250,6 +256,7 @@ fn unsolved(branch: Branch, solved: bool) -> RobustBranch {
         duals: BTreeMap::new(),
         status: if solved { "infeasible" } else { "not solved" }.into(),
         max_fit_error: 0.0,
+        failed_draws: Vec::new(),
     }
 }
 
@@ -455,22 +462,108 @@ fn solve_branch(
     // Phase 1: the limits' metrics of every draw at every grid design (static solves), their
     // affine fits, and the program without its objective. The chance constraints involve
     // only these, so when they admit no design the band runs (nonlinear periodic responses,
-    // nearly all of a draw's cost) are not needed to know it.
-    let mut per_grid = Vec::with_capacity(grid.len());
+    // nearly all of a draw's cost) are not needed to know it. A draw whose solve fails at any
+    // grid design is left out at every design (its fits need all of them) and reported
+    // (docs/robust.md, "Failed draws").
+    let mut failed: Vec<FailedDraw> = Vec::new();
+    let all: Vec<u64> = (0..m as u64).collect();
+    let mut raw = Vec::with_capacity(grid.len());
     for &x in &grid {
         let sk = setup.with_design(design_of(branch, x))?;
-        per_grid.push((limit_draws(&sk, seed, 0..m)?, sk));
+        raw.push((try_limit_draws(&sk, seed, &all)?, sk));
     }
-    let mut gam = vec![vec![0.0; m]; cs.len()];
-    let mut del = vec![vec![0.0; m]; cs.len()];
-    for j in 0..m {
-        for (ci, ch) in cs.iter().enumerate() {
-            let h: Vec<f64> = per_grid.iter().map(|(d, sk)| ch.h(sk, &d[j])).collect();
-            let (g, dd) = fit_affine(&grid, &h);
-            gam[ci][j] = g;
-            del[ci][j] = dd;
+    for (d, _) in &raw {
+        note_failures(d, &mut failed);
+    }
+    let mut keep: Vec<usize> = (0..m)
+        .filter(|&j| !failed.iter().any(|f| f.draw == j as u64))
+        .collect();
+    enough_draws(st, keep.len(), &failed)?;
+    let mut per_grid: Vec<(Vec<super::DrawMetrics>, Setup)> = raw
+        .into_iter()
+        .map(|(d, sk)| {
+            let kept = keep
+                .iter()
+                .map(|&j| d[j].clone().expect("a kept draw solved"))
+                .collect();
+            (kept, sk)
+        })
+        .collect();
+    let fits = |per_grid: &[(Vec<super::DrawMetrics>, Setup)]| {
+        let mk = per_grid.first().map_or(0, |(d, _)| d.len());
+        let mut gam = vec![vec![0.0; mk]; cs.len()];
+        let mut del = vec![vec![0.0; mk]; cs.len()];
+        for j in 0..mk {
+            for (ci, ch) in cs.iter().enumerate() {
+                let h: Vec<f64> = per_grid.iter().map(|(d, sk)| ch.h(sk, &d[j])).collect();
+                let (g, dd) = fit_affine(&grid, &h);
+                gam[ci][j] = g;
+                del[ci][j] = dd;
+            }
+        }
+        (gam, del)
+    };
+    let (mut gam, mut del) = fits(&per_grid);
+    let infeasible = |status: String, failed: &[FailedDraw]| {
+        let mut r = unsolved(branch, true);
+        r.interval = Some([lo, hi]);
+        r.grid = grid.clone();
+        r.status = status;
+        r.failed_draws = failed.to_vec();
+        r
+    };
+    {
+        let limits = Limits {
+            branch,
+            rows: &rows,
+            lo,
+            hi,
+            chances: &cs,
+            gam: &gam,
+            del: &del,
+        };
+        if let ProgramStatus::Infeasible(status) = program(s, &limits, st, None)? {
+            return Ok(infeasible(
+                format!("{status} (the limits alone, before the band runs)"),
+                &failed,
+            ));
         }
     }
+    // Phase 2: the band stiffness of every kept draw at every grid design, and the full
+    // program; a draw whose band run fails is left out too (and the limits' fits refitted).
+    let js: Vec<u64> = keep.iter().map(|&j| j as u64).collect();
+    let mut bands = Vec::with_capacity(per_grid.len());
+    for (_, sk) in &per_grid {
+        bands.push(try_band_draws(sk, seed, &js)?);
+    }
+    let before = failed.len();
+    for b in &bands {
+        note_failures(b, &mut failed);
+    }
+    let ok: Vec<bool> = (0..keep.len())
+        .map(|i| bands.iter().all(|b| b[i].is_ok()))
+        .collect();
+    for ((d, _), b) in per_grid.iter_mut().zip(&bands) {
+        let mut i = 0;
+        d.retain_mut(|dm| {
+            let keep_it = ok[i];
+            if keep_it {
+                dm.band_stiffness = *b[i].as_ref().expect("a kept draw's band");
+            }
+            i += 1;
+            keep_it
+        });
+    }
+    if failed.len() > before {
+        let mut i = 0;
+        keep.retain(|_| {
+            i += 1;
+            ok[i - 1]
+        });
+        enough_draws(st, keep.len(), &failed)?;
+        (gam, del) = fits(&per_grid);
+    }
+    let m = keep.len();
     let limits = Limits {
         branch,
         rows: &rows,
@@ -480,24 +573,6 @@ fn solve_branch(
         gam: &gam,
         del: &del,
     };
-    let infeasible = |status: String| {
-        let mut r = unsolved(branch, true);
-        r.interval = Some([lo, hi]);
-        r.grid = grid.clone();
-        r.status = status;
-        r
-    };
-    if let ProgramStatus::Infeasible(status) = program(s, &limits, st, None)? {
-        return Ok(infeasible(format!(
-            "{status} (the limits alone, before the band runs)"
-        )));
-    }
-    // Phase 2: the band stiffness of every draw at every grid design, and the full program.
-    for (d, sk) in per_grid.iter_mut() {
-        for (dm, k) in d.iter_mut().zip(band_draws(sk, seed, 0..m)?) {
-            dm.band_stiffness = k;
-        }
-    }
     let phis: Vec<f64> = grid.iter().map(|&x| shape(branch, s, x).0).collect();
     // Per-draw fits of the compliance.
     let mut alpha = vec![0.0; m];
@@ -520,7 +595,7 @@ fn solve_branch(
         beta[j] = b;
     }
     let (x, named, status) = match program(s, &limits, st, Some((&alpha, &beta)))? {
-        ProgramStatus::Infeasible(status) => return Ok(infeasible(status)),
+        ProgramStatus::Infeasible(status) => return Ok(infeasible(status, &failed)),
         ProgramStatus::Solved { x, rows, status } => (x, rows, status),
     };
     let mut active = Vec::new();
@@ -551,6 +626,7 @@ fn solve_branch(
         duals,
         status,
         max_fit_error,
+        failed_draws: failed,
     })
 }
 
@@ -564,13 +640,19 @@ pub fn verify(
 ) -> Result<Verification> {
     let sd = setup.with_design(design)?;
     let seed = setup.params.inputs.seed.wrapping_add(VERIFY_SEED_OFFSET);
-    let d = draws(&sd, seed, 0..st.samples)?;
+    let all: Vec<u64> = (0..st.samples as u64).collect();
+    let tried = try_draws(&sd, seed, &all)?;
+    let mut failed = Vec::new();
+    note_failures(&tried, &mut failed);
+    let d: Vec<super::DrawMetrics> = tried.into_iter().filter_map(|r| r.ok()).collect();
+    enough_draws(st, d.len(), &failed)?;
+    let samples = d.len();
     let mut k: Vec<f64> = d.iter().map(|m| m.band_stiffness).collect();
     k.sort_by(f64::total_cmp);
     let confidence = stats::quantile_interval(&k, st.quantile).ok_or_else(|| {
         Error::bad(
             "--samples",
-            format!("{} draws cannot bound the quantile", st.samples),
+            format!("{samples} draws cannot bound the quantile"),
         )
     })?;
     let branch = if design.preload > 0.0 {
@@ -578,23 +660,24 @@ pub fn verify(
     } else {
         Branch::Clearance
     };
-    let (_, u) = stats::quantile_ranks(st.samples, st.quantile).unwrap_or((1, st.samples));
+    let (_, u) = stats::quantile_ranks(samples, st.quantile).unwrap_or((1, samples));
     let mut limits_met = BTreeMap::new();
     let mut hold = true;
     for ch in chances(branch, setup) {
         let bad = d.iter().filter(|m| ch.h(&sd, m) > 0.0).count();
-        limits_met.insert(ch.name().to_string(), 1.0 - bad as f64 / st.samples as f64);
+        limits_met.insert(ch.name().to_string(), 1.0 - bad as f64 / samples as f64);
         hold &= bad < u;
     }
     Ok(Verification {
         seed,
-        samples: st.samples,
+        samples,
         quantile_stiffness: stats::quantile(&k, st.quantile),
         confidence,
         claim_met: claim <= confidence[1],
         limits_met,
         limits_hold: hold,
         study: super::summarise(&sd, seed, d)?,
+        failed_draws: failed,
     })
 }
 
@@ -620,8 +703,15 @@ fn best_case(
         Branch::Preloaded => hi,
     };
     let sk = setup.with_design(design_of(problem.branch, x))?;
-    let k = band_draws(&sk, setup.params.inputs.seed, 0..st.samples)?;
-    let mut c: Vec<f64> = k.iter().map(|k| 1.0 / k).collect();
+    // A draw whose band run fails is left out of the bound (the solved branch reports the
+    // failures of its own draws).
+    let all: Vec<u64> = (0..st.samples as u64).collect();
+    let k = try_band_draws(&sk, setup.params.inputs.seed, &all)?;
+    let mut c: Vec<f64> = k
+        .iter()
+        .filter_map(|r| r.as_ref().ok())
+        .map(|k| 1.0 / k)
+        .collect();
     Ok(Some((x, stats::cvar_of(&mut c, st.quantile))))
 }
 
@@ -731,330 +821,7 @@ pub fn optimise_with(
     })
 }
 
-/// One grade's row of the grade table.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct GradeRow {
-    /// Grade name (IT5 ... IT9).
-    pub grade: String,
-    /// Its S_d (m).
-    pub sd: f64,
-    /// The robust optimum's clearance (m), none when no design meets the limits.
-    pub clearance: Option<f64>,
-    /// The robust optimum's preload (N).
-    pub preload: Option<f64>,
-    /// The verified q-quantile band stiffness (N/m).
-    pub quantile_stiffness: Option<f64>,
-    /// Its 95 % interval (N/m).
-    pub confidence: Option<[f64; 2]>,
-    /// Why no design meets the limits, when none does.
-    pub reason: Option<String>,
-}
-
-/// The grade table and the coarsest grade meeting a target.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct GradeTable {
-    /// The target q-quantile band stiffness (N/m).
-    pub target: f64,
-    /// Coarsest grade whose robust optimum meets it.
-    pub grade: Option<String>,
-    /// Every grade, finest first.
-    pub rows: Vec<GradeRow>,
-    /// The grades' optima (finest first; none where infeasible).
-    #[serde(skip)]
-    pub optima: Vec<Option<RobustOptimum>>,
-    /// Frequencies at which the design band was sampled (`[design_limits] band_points` of the
-    /// run).
-    #[serde(skip)]
-    pub band_points: u32,
-}
-
-/// The robust optimum at every grade IT5 ... IT9 of the assembly `base` and the coarsest grade
-/// whose verified q-quantile stiffness reaches `target` (N/m). `None` for the grade when no
-/// grade does (the caller names the best reachable value: [`GradeTable::best`]).
-pub fn grades(base: &Params, st: &RobustSettings, target: f64) -> Result<GradeTable> {
-    let mut rows = Vec::new();
-    let mut optima = Vec::new();
-    for (g, (name, sd)) in ALL_GRADES.into_iter().enumerate() {
-        let mut inp = base.inputs.clone();
-        inp.sd = sd;
-        let p = Params::resolve(inp)?;
-        match optimise_with(&p, st, g == 0) {
-            Ok(o) => {
-                let d = o.best.design.expect("feasible");
-                rows.push(GradeRow {
-                    grade: name.into(),
-                    sd,
-                    clearance: Some(d.clearance),
-                    preload: Some(d.preload),
-                    quantile_stiffness: Some(o.verification.quantile_stiffness),
-                    confidence: Some(o.verification.confidence),
-                    reason: None,
-                });
-                optima.push(Some(o));
-            }
-            Err(e @ Error::BadInput { .. }) if e.to_string().starts_with("design_limits") => {
-                rows.push(GradeRow {
-                    grade: name.into(),
-                    sd,
-                    clearance: None,
-                    preload: None,
-                    quantile_stiffness: None,
-                    confidence: None,
-                    reason: Some(e.to_string()),
-                });
-                optima.push(None);
-            }
-            Err(e) => return Err(e),
-        }
-    }
-    let grade = rows
-        .iter()
-        .rev()
-        .find(|r| r.quantile_stiffness.is_some_and(|k| k >= target))
-        .map(|r| r.grade.clone());
-    Ok(GradeTable {
-        target,
-        grade,
-        rows,
-        optima,
-        band_points: crate::optimise::limits_of(base).band_points,
-    })
-}
-
-impl GradeTable {
-    /// The best reachable q-quantile stiffness (N/m) and its grade.
-    pub fn best(&self) -> Option<(f64, &str)> {
-        self.rows
-            .iter()
-            .filter_map(|r| r.quantile_stiffness.map(|k| (k, r.grade.as_str())))
-            .max_by(|a, b| a.0.total_cmp(&b.0))
-    }
-}
-
-/// What `optimise --robust` computes: the robust optimum at the configured grade and, with a
-/// target, the grade table.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct RobustRun {
-    /// The robust optimum at the assembly's own S_d.
-    pub optimum: RobustOptimum,
-    /// The grade table (with a target).
-    pub grades: Option<GradeTable>,
-    /// The preload method of `optimum`.
-    pub preload_method: PreloadMethod,
-    /// Without a target: the robust optimum of each preload method (interference, double nut);
-    /// the one with the higher verified quantile stiffness is `optimum`. With a target the grade
-    /// table runs the configured method only.
-    pub methods: Vec<MethodRow>,
-}
-
-/// One preload method's robust optimum.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct MethodRow {
-    /// The preload method.
-    pub preload_method: PreloadMethod,
-    /// The winning branch.
-    pub branch: Branch,
-    /// Its clearance (m).
-    pub clearance: f64,
-    /// Its preload (N).
-    pub preload: f64,
-    /// Verified q-quantile band stiffness (N/m).
-    pub quantile_stiffness: f64,
-    /// Its 95 % interval (N/m).
-    pub confidence: [f64; 2],
-}
-
-impl MethodRow {
-    fn of(m: PreloadMethod, o: &RobustOptimum) -> MethodRow {
-        let d = o.best.design.unwrap_or(o.nominal);
-        MethodRow {
-            preload_method: m,
-            branch: o.best.branch,
-            clearance: d.clearance,
-            preload: d.preload,
-            quantile_stiffness: o.verification.quantile_stiffness,
-            confidence: o.verification.confidence,
-        }
-    }
-}
-
-/// The `optimise --robust` entry point: the robust optimum of `base`, and with a `target`
-/// q-quantile stiffness (N/m) the coarsest grade meeting it. A target that no grade meets is
-/// bad input naming the best reachable value.
-pub fn robust_design(base: &Params, st: &RobustSettings, target: Option<f64>) -> Result<RobustRun> {
-    stats::check_claim(st.quantile, st.samples)?;
-    let Some(k) = target else {
-        // Each preload method (as `optimise::methods`); the higher verified quantile wins, the
-        // interference one on a tie (fewer parts).
-        let mut runs = Vec::new();
-        for m in [PreloadMethod::Interference, PreloadMethod::DoubleNut] {
-            let mut inp = base.inputs.clone();
-            inp.preload_method = m;
-            runs.push((m, optimise(&Params::resolve(inp)?, st)?));
-        }
-        let q = |o: &RobustOptimum| o.verification.quantile_stiffness;
-        let pick = usize::from(q(&runs[1].1) > q(&runs[0].1));
-        let methods = runs.iter().map(|(m, o)| MethodRow::of(*m, o)).collect();
-        let (preload_method, optimum) = runs.swap_remove(pick);
-        return Ok(RobustRun {
-            optimum,
-            grades: None,
-            preload_method,
-            methods,
-        });
-    };
-    if !(k.is_finite() && k > 0.0) {
-        return Err(Error::bad(
-            "--target-stiffness",
-            format!("{k} N/m must be a positive stiffness"),
-        ));
-    }
-    let table = grades(base, st, k)?;
-    if table.grade.is_none() {
-        let best = table
-            .best()
-            .map(|(v, g)| format!("the best reachable is {v:.4e} N/m ({g})"))
-            .unwrap_or_else(|| "no grade has a feasible design".into());
-        return Err(Error::bad(
-            "--target-stiffness",
-            format!(
-                "{k:.4e} N/m at the {} quantile is met by no grade IT5-IT9: {best}",
-                st.quantile
-            ),
-        ));
-    }
-    let own = ALL_GRADES
-        .iter()
-        .position(|(_, sd)| *sd == base.inputs.sd)
-        .and_then(|i| table.optima[i].clone());
-    let optimum = match own {
-        Some(o) => o,
-        None => optimise(base, st)?,
-    };
-    Ok(RobustRun {
-        optimum,
-        grades: Some(table),
-        preload_method: base.inputs.preload_method,
-        methods: Vec::new(),
-    })
-}
-
-impl RobustRun {
-    /// The `optimise --robust --json` object: `optimise`'s keys for the robust optimum, plus
-    /// `quantile`, `quantile_stiffness`, `confidence`, and with a target `grade` and `grades`.
-    pub fn to_json(&self) -> serde_json::Map<String, serde_json::Value> {
-        use serde_json::json;
-        let o = &self.optimum;
-        let b = &o.best;
-        let d = b.design.expect("a robust optimum has a design");
-        let v = &o.verification;
-        let mut m = serde_json::Map::new();
-        m.insert("clearance".into(), json!(d.clearance));
-        m.insert("preload".into(), json!(d.preload));
-        m.insert("branch".into(), json!(b.branch));
-        m.insert("stiffness".into(), json!(b.claimed_quantile_stiffness));
-        m.insert("active_constraints".into(), json!(b.active_constraints));
-        m.insert("duals".into(), json!(b.duals));
-        m.insert("verified_stiffness".into(), json!(v.quantile_stiffness));
-        m.insert("quantile".into(), json!(o.settings.quantile));
-        m.insert("samples".into(), json!(o.settings.samples));
-        m.insert("quantile_stiffness".into(), json!(v.quantile_stiffness));
-        m.insert(
-            "claimed_quantile_stiffness".into(),
-            json!(b.claimed_quantile_stiffness),
-        );
-        m.insert("confidence".into(), json!(v.confidence));
-        m.insert("claim_met".into(), json!(v.claim_met));
-        m.insert("limits_met".into(), json!(v.limits_met));
-        m.insert("limits_hold".into(), json!(v.limits_hold));
-        m.insert("cvar_compliance".into(), json!(b.cvar_compliance));
-        m.insert(
-            "nominal".into(),
-            json!({
-                "clearance": o.nominal.clearance,
-                "preload": o.nominal.preload,
-                "stiffness": o.nominal_stiffness,
-                "quantile_stiffness": o.nominal_quantile_stiffness,
-            }),
-        );
-        m.insert("other_branch".into(), json!(o.other));
-        m.insert("robust_branch".into(), json!(b));
-        m.insert(
-            "verification".into(),
-            json!({
-                "seed": v.seed,
-                "samples": v.samples,
-                "quantile_stiffness": v.quantile_stiffness,
-                "confidence": v.confidence,
-                "claim_met": v.claim_met,
-                "limits_met": v.limits_met,
-                "limits_hold": v.limits_hold,
-                "metrics": v.study.to_json(),
-            }),
-        );
-        m.insert("preload_method".into(), json!(self.preload_method.name()));
-        if !self.methods.is_empty() {
-            m.insert("methods".into(), json!(self.methods));
-        }
-        if let Some(t) = &self.grades {
-            m.insert("target_stiffness".into(), json!(t.target));
-            m.insert("grade".into(), json!(t.grade));
-            m.insert("grades".into(), json!(t.rows));
-        }
-        m.insert("seconds".into(), json!(o.seconds));
-        m
-    }
-
-    /// A short human summary.
-    pub fn summary(&self) -> String {
-        let o = &self.optimum;
-        let d = o.best.design.expect("a robust optimum has a design");
-        let v = &o.verification;
-        let mut s = format!(
-            "robust optimum (q = {}, {} draws): {} branch, b = {:.3} um, P = {:.1} N\n  q-quantile band stiffness {:.2} N/um claimed, {:.2} N/um verified, 95 % interval [{:.2}, {:.2}] N/um\n  nominal optimum b = {:.3} um, P = {:.1} N: its q-quantile {:.2} N/um\n",
-            o.settings.quantile,
-            o.settings.samples,
-            o.best.branch.name(),
-            d.clearance * 1e6,
-            d.preload,
-            o.best.claimed_quantile_stiffness.unwrap_or(f64::NAN) * 1e-6,
-            v.quantile_stiffness * 1e-6,
-            v.confidence[0] * 1e-6,
-            v.confidence[1] * 1e-6,
-            o.nominal.clearance * 1e6,
-            o.nominal.preload,
-            o.nominal_quantile_stiffness.unwrap_or(f64::NAN) * 1e-6
-        );
-        for r in &self.methods {
-            s += &format!(
-                "  {}: {} branch, b = {:.3} um, P = {:.1} N, q-quantile {:.2} N/um\n",
-                r.preload_method.name(),
-                r.branch.name(),
-                r.clearance * 1e6,
-                r.preload,
-                r.quantile_stiffness * 1e-6
-            );
-        }
-        if let Some(t) = &self.grades {
-            s += &format!("grades (target {:.2} N/um):\n", t.target * 1e-6);
-            for r in &t.rows {
-                s += &format!(
-                    "  {}: b = {:.3} um, P = {:.1} N, q-quantile {:.2} N/um\n",
-                    r.grade,
-                    r.clearance.unwrap_or(f64::NAN) * 1e6,
-                    r.preload.unwrap_or(f64::NAN),
-                    r.quantile_stiffness.unwrap_or(f64::NAN) * 1e-6
-                );
-            }
-            s += &format!(
-                "coarsest grade meeting it: {}\n",
-                t.grade.as_deref().unwrap_or("none")
-            );
-        }
-        s += &format!("time {:.1} s", o.seconds);
-        s
-    }
-}
+pub use super::grades::{grades, robust_design, GradeRow, GradeTable, MethodRow, RobustRun};
 
 #[cfg(test)]
 mod tests {

@@ -7,6 +7,8 @@
 //! never on how the draws are split over shards or threads (docs/model.md A40).
 
 pub mod cvar;
+pub mod failed;
+pub mod grades;
 pub mod shard;
 pub mod stats;
 
@@ -18,6 +20,7 @@ use crate::optimise::limits::{self, DesignLimits};
 use crate::optimise::surrogate::{self, DesignLoad};
 use crate::optimise::{limits_of, Design};
 use crate::params::Params;
+pub use failed::{is_draw_failure, FailedDraw};
 use serde::Serialize;
 use serde_json::{json, Map, Value};
 use stats::Summary;
@@ -197,6 +200,61 @@ pub fn limit_draws(setup: &Setup, seed: u64, draws: Range<usize>) -> Result<Vec<
 /// The band stiffness (N/m) of the draws `draws` alone, in order (in parallel, as [`draws`]).
 pub fn band_draws(setup: &Setup, seed: u64, draws: Range<usize>) -> Result<Vec<f64>> {
     par_draws(draws, |j| band_on(setup, &model_of(setup, seed, j).1))
+}
+
+/// Draws `js` of `setup` by `f` in parallel, in order: each its value or, when its own solve
+/// failed ([`is_draw_failure`]), the [`FailedDraw`]; any other error stops the run.
+fn par_try<T: Send>(
+    setup: &Setup,
+    seed: u64,
+    js: &[u64],
+    f: impl Fn(u64) -> Result<T> + Sync + Send,
+) -> Result<Vec<std::result::Result<T, FailedDraw>>> {
+    use rayon::prelude::*;
+    js.par_iter()
+        .map(|&j| match f(j) {
+            Ok(v) => Ok(Ok(v)),
+            Err(e) if is_draw_failure(&e) => Ok(Err(FailedDraw {
+                draw: j,
+                seed,
+                design: setup.design(),
+                reason: e.to_string(),
+            })),
+            Err(e) => Err(e),
+        })
+        .collect()
+}
+
+/// [`limit_draws`] of the draws `js`, a draw whose solve fails returned as its [`FailedDraw`].
+pub fn try_limit_draws(
+    setup: &Setup,
+    seed: u64,
+    js: &[u64],
+) -> Result<Vec<std::result::Result<DrawMetrics, FailedDraw>>> {
+    par_try(setup, seed, js, |j| {
+        let (errors, model) = model_of(setup, seed, j);
+        limits_on(setup, &errors, &model)
+    })
+}
+
+/// [`draws`] of the draws `js`, a draw whose solve fails returned as its [`FailedDraw`].
+pub fn try_draws(
+    setup: &Setup,
+    seed: u64,
+    js: &[u64],
+) -> Result<Vec<std::result::Result<DrawMetrics, FailedDraw>>> {
+    par_try(setup, seed, js, |j| draw(setup, seed, j))
+}
+
+/// [`band_draws`] of the draws `js`, a draw whose solve fails returned as its [`FailedDraw`].
+pub fn try_band_draws(
+    setup: &Setup,
+    seed: u64,
+    js: &[u64],
+) -> Result<Vec<std::result::Result<f64, FailedDraw>>> {
+    par_try(setup, seed, js, |j| {
+        band_on(setup, &model_of(setup, seed, j).1)
+    })
 }
 
 fn par_draws<T: Send>(

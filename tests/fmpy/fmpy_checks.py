@@ -1,4 +1,4 @@
-"""FMPy checks of the rollerscrew FMU, driven by tests/fmu.rs.
+"""FMPy checks of the rollerscrew FMU, driven by tests/suite/fmu.rs.
 
 Usage: python fmpy_checks.py CHECK FMU ARGS_JSON
 Prints one JSON object on stdout; the Rust test derives the expected values and asserts.

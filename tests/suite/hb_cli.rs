@@ -1,5 +1,5 @@
 //! Bad input of `frf` and `stiffness --sweep` (CONTRACT.md, "Common rules"), in the style of
-//! tests/cli_bad_input.rs: exit status 2, nothing on stdout, one stderr line naming the flag.
+//! tests/suite/cli_bad_input.rs: exit status 2, nothing on stdout, one stderr line naming the flag.
 //! Plus a positive check that `stiffness --sweep` lists its points in sweep order.
 
 use std::process::Command;

@@ -9,8 +9,7 @@
 //! - the sliding speed v_SR = s L omega / (2 pi) of the report's friction runs is the paper's;
 //! - `bristle_scaling = "fixed"` keeps the given constants.
 
-#[path = "common/configs.rs"]
-mod configs;
+use crate::common::configs;
 
 use configs::{inputs, CONFIGS};
 use rollerscrew::model::Model;

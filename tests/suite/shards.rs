@@ -58,7 +58,15 @@ fn sharded(dir: &Path, tag: &str, args: &[&str], n: usize, threads: &str) -> Vec
     ok(&m, threads)
 }
 
-const ROBUST: &[&str] = &["robust", "--samples", "100", "--json"];
+/// The default assembly with a one-point design band (tests/fixtures/one_band_point.toml): the
+/// robust runs below check that shards and threads give the same bytes, which does not need
+/// the band's five points (a third of the cost).
+const CHEAP: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/tests/fixtures/one_band_point.toml"
+);
+
+const ROBUST: &[&str] = &["--config", CHEAP, "robust", "--samples", "100", "--json"];
 
 #[test]
 fn robust_is_identical_over_threads_and_shards() {
@@ -89,7 +97,16 @@ fn robust_is_identical_over_threads_and_shards() {
     std::fs::remove_file(&csv).unwrap();
     // A part on stdout (no --part) merges as well.
     let p0 = ok(
-        &["robust", "--samples", "100", "--shard", "0/1", "--json"],
+        &[
+            "--config",
+            CHEAP,
+            "robust",
+            "--samples",
+            "100",
+            "--shard",
+            "0/1",
+            "--json",
+        ],
         "2",
     );
     let f = dir.join("stdout-part.json");

@@ -1,8 +1,7 @@
 //! Regression tests of faults found in review: unsorted frequency lists, preloaded friction,
 //! config-only preload, headline numbers from converged points only, a closed stdout pipe.
 
-#[path = "common/page_settings.rs"]
-mod page_settings;
+use crate::common::page_settings;
 use page_settings::page_settings;
 
 use rollerscrew::experiments::{default_options, friction, stiffness};

@@ -3,8 +3,8 @@
 //! summary.json key, every figure and data file that index.html references, the whole-directory
 //! swap, and a 3-roller config changing the bond-graph drawing.
 
-#[path = "common/default_report.rs"]
-mod default_report;
+use crate::common::default_report;
+use crate::common::page_settings;
 
 use serde_json::Value;
 use std::path::{Path, PathBuf};
@@ -24,15 +24,6 @@ fn report(out: &Path, config: Option<&Path>) -> std::process::Output {
     }
     cmd.arg("report").arg("--out").arg(out).arg("--quiet");
     cmd.output().expect("the binary runs")
-}
-
-fn run_ok(out: &Path, config: Option<&Path>) {
-    let o = report(out, config);
-    assert!(
-        o.status.success(),
-        "report failed: {}",
-        String::from_utf8_lossy(&o.stderr)
-    );
 }
 
 /// Values of `attr="..."` in `html`.
@@ -237,13 +228,24 @@ fn three_rollers_change_the_bond_graph_and_bad_output_leaves_nothing() {
     let root = scratch("rollers");
     let five = default_report::path();
     let three = root.join("three");
-    let cfg = root.join("three.toml");
-    // Only the roller count changes: the geometry (diameters, starts) stays consistent.
-    std::fs::write(&cfg, "rollers = 3\n").unwrap();
+    // Only the roller count changes: the geometry (diameters, starts) stays consistent. The
+    // 3-roller report runs in process on the page settings (issue 25 item 8: the drawing and
+    // the tables are checked here, not the numbers, which the default report's tests check).
+    let p = rollerscrew::params::Params::resolve(rollerscrew::params::Inputs {
+        rollers: 3,
+        ..Default::default()
+    })
+    .expect("3 rollers resolve");
     // A previous report with a stale file: the run replaces the directory whole.
     std::fs::create_dir(&three).unwrap();
     std::fs::write(three.join("stale.txt"), "old").unwrap();
-    run_ok(&three, Some(&cfg));
+    rollerscrew::report::generate(
+        &p,
+        &page_settings::page_settings(&p),
+        &three,
+        &indicatif::ProgressBar::hidden(),
+    )
+    .expect("3-roller report");
     assert!(
         !three.join("stale.txt").exists(),
         "the old report is replaced whole"
@@ -251,7 +253,7 @@ fn three_rollers_change_the_bond_graph_and_bad_output_leaves_nothing() {
     let leftovers: Vec<_> = std::fs::read_dir(&root)
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .filter(|n| n != "three" && n != "three.toml")
+        .filter(|n| n != "three")
         .collect();
     assert!(
         leftovers.is_empty(),

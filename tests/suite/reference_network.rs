@@ -13,8 +13,7 @@
 //! `fmpy-venv` under the target directory, installed by `scripts/install-fmpy` when missing
 //! (it carries NumPy and SciPy beside FMPy). Without it the test fails, it never skips.
 
-#[path = "common/python.rs"]
-mod python;
+use crate::common::python;
 use python::python;
 
 use rollerscrew::contact::errors::MachiningErrors;

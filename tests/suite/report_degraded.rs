@@ -4,8 +4,7 @@
 //! them in its design summary. The failures are injected into a finished study, so every
 //! rendering path without data is exercised.
 
-#[path = "common/page_settings.rs"]
-mod page_settings;
+use crate::common::page_settings;
 use page_settings::page_settings;
 
 use rollerscrew::params::{Inputs, Params};

@@ -100,7 +100,7 @@ proptest! {
 }
 
 /// Fuzzing of the config parser over raw bytes. CI runs 512 cases; a long run is
-/// `ROLLERSCREW_FUZZ_CASES=3000000 cargo test --release --test proptest_configs fuzz_` (see
+/// `ROLLERSCREW_FUZZ_CASES=3000000 cargo test --release --test suite proptest_configs::fuzz_` (see
 /// docs/performance.md for the recorded 10-minute run).
 #[test]
 fn fuzz_config_parser_over_raw_bytes() {

@@ -7,14 +7,11 @@
 //! crate is used (the equilibrium solver, the Jacobian, the integrator, the binary) it is the
 //! thing under test, and the oracle is a second, independent method.
 
-#[path = "common/quadrature.rs"]
-mod quadrature;
+use crate::common::quadrature;
 use quadrature::simpson;
 
-#[path = "common/default_report.rs"]
-mod default_report;
-#[path = "common/limits.rs"]
-mod limits;
+use crate::common::default_report;
+use crate::common::limits;
 
 use nalgebra::{DMatrix, DVector, SymmetricEigen};
 use rollerscrew::linear::{operating, IN_OMEGA};
@@ -546,7 +543,7 @@ fn model_frequencies(p: &Params, mean: f64) -> (Vec<f64>, usize) {
 
 /// The hand chains and the hand Hertz energy of these oracles are the paper's rigid-body model
 /// (every thread alike), so they run `uniform` load sharing; the elastic network's own oracles
-/// are in tests/network.rs.
+/// are in tests/suite/network.rs.
 fn undamped_frictionless(alpha_deg: f64, edit: impl FnOnce(&mut Inputs)) -> Params {
     let mut i = Inputs {
         contact_angle: alpha_deg.to_radians(),

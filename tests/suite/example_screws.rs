@@ -8,7 +8,7 @@
 //!   static one within 1 %;
 //! - the machining-error penetration ratios (Table 3) are never below 1.
 
-mod common;
+use crate::common;
 
 use common::configs::CONFIGS;
 use rollerscrew::params::Params;

@@ -2,7 +2,7 @@
 //! `reports/` (issue 11 item 7): fails when a page drifts from the report it is generated from.
 //! Fix with `cargo run --release --example doc_tables` (after regenerating `reports/` if needed).
 
-#[path = "../examples/doc_tables/lib.rs"]
+#[path = "../../examples/doc_tables/lib.rs"]
 mod doc_tables;
 
 use std::path::Path;

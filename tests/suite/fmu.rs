@@ -9,8 +9,7 @@
 //! installed these tests fail, they never skip. The FMU's shared library comes from
 //! `cargo build --release --lib` (run by `scripts/test`); a missing or stale one fails the tests.
 
-#[path = "common/python.rs"]
-mod python;
+use crate::common::python;
 use python::python;
 
 use rollerscrew::experiments::{default_options, step, stiffness};

@@ -9,8 +9,7 @@
 //! (two Hertz contacts preloaded against each other, e.g. Harris & Kotzalas, Rolling Bearing
 //! Analysis, 5th ed., ch. on preloading); the cantilever formulas of Timoshenko & Gere.
 
-#[path = "common/quadrature.rs"]
-mod quadrature;
+use crate::common::quadrature;
 use quadrature::simpson;
 
 use rollerscrew::contact::errors::MachiningErrors;

@@ -1,6 +1,5 @@
 //! Report settings for tests that check what a report's page and files say, not its numbers:
-//! every section runs, at the smallest sizes that still draw each figure. Included with
-//! `#[path = "common/page_settings.rs"] mod page_settings;`.
+//! every section runs, at the smallest sizes that still draw each figure.
 
 use rollerscrew::params::Params;
 use rollerscrew::review::Settings;

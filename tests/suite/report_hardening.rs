@@ -2,8 +2,8 @@
 //! intact; the same seed gives byte-identical CSV and JSON across runs and thread counts; the
 //! page renders in headless chromium with every image loaded and every table present.
 
-#[path = "common/default_report.rs"]
-mod default_report;
+use crate::common::default_report;
+use crate::common::page_settings;
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -22,11 +22,6 @@ fn report_cmd(out: &Path, threads: usize) -> Command {
     cmd.arg("report").arg("--out").arg(out).arg("--quiet");
     cmd.env("RAYON_NUM_THREADS", threads.to_string());
     cmd
-}
-
-fn run_report(out: &Path, threads: usize) {
-    let o = report_cmd(out, threads).output().expect("run");
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
 }
 
 /// Every file of `dir` with its exact bytes.
@@ -99,11 +94,44 @@ fn interrupted_report_leaves_the_previous_report_intact_and_runs_are_determinist
             "report changed by a run killed after {delay_ms} ms"
         );
     }
-    // Determinism: a run with 1 thread over the old report gives the bytes of the shared
-    // report's run with 2 threads (another process, another thread count).
-    assert_eq!(default_report::THREADS, 2);
-    run_report(&out, 1);
-    assert_eq!(snapshot(&out), before, "1 and 2 threads differ");
+    // Determinism: the campaign run in a one-thread pool over the old report gives the bytes of
+    // the same campaign run in a two-thread pool into another directory. Reduced sizes that
+    // still run every parallel section (stiffness points, harmonic-balance branches, error and
+    // robust draws, tornado, optimiser): issue 25 item 8, the one-thread default report was
+    // 156 s of the suite.
+    // A 3-roller, 12-thread screw: the robust section's 100 draws (the fewest its quantile
+    // claims accept) cost a third of the default screw's.
+    let p = rollerscrew::params::Params::resolve(rollerscrew::params::Inputs {
+        rollers: 3,
+        threads_per_roller: 12,
+        ..Default::default()
+    })
+    .expect("small screw");
+    let settings = rollerscrew::review::Settings {
+        robust_draws: 100,
+        robust_band_points: 1,
+        frf_max_points: 4,
+        ..page_settings::page_settings(&p)
+    };
+    let pb = indicatif::ProgressBar::hidden();
+    let in_pool = |threads: usize, dir: &Path| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .expect("thread pool")
+            .install(|| rollerscrew::report::generate(&p, &settings, dir, &pb))
+            .expect("reduced report")
+    };
+    let two = root.join("two");
+    in_pool(2, &two);
+    let s1 = in_pool(1, &out);
+    assert!(
+        s1["robust"].is_object() && s1["frf"].is_object(),
+        "the reduced campaign runs the robust and frequency-domain sections: {s1}"
+    );
+    assert_eq!(snapshot(&out), snapshot(&two), "1 and 2 threads differ");
+    assert_ne!(snapshot(&out), before, "the old report was replaced");
+    let _ = std::fs::remove_dir_all(&two);
     // The killed runs' staging directories are cleaned up by the next run.
     let litter: Vec<String> = std::fs::read_dir(&root)
         .unwrap()

@@ -1,5 +1,4 @@
-//! Quadrature of the tests' hand oracles (written here, not taken from the crate). Included with
-//! `#[path = "common/quadrature.rs"] mod quadrature;`.
+//! Quadrature of the tests' hand oracles (written here, not taken from the crate).
 
 /// Composite Simpson on [0, h] with m (even) intervals.
 pub fn simpson(f: impl Fn(f64) -> f64, h: f64, m: usize) -> f64 {

@@ -1,8 +1,15 @@
-//! Shared by the example-screw and realistic-range tests (issue 11): the whole report of one
-//! screw on reduced settings, and the physical invariants its results must obey.
+//! Shared by the tests of the suite: the example configs, the shared default report, the
+//! design limits, the page-only report settings, the Python reference runner and the Simpson
+//! rule (one module each), and here, for the example-screw and realistic-range tests (issue 11),
+//! the whole report of one screw on reduced settings and the physical invariants its results
+//! must obey.
 
-#[allow(dead_code)]
 pub mod configs;
+pub mod default_report;
+pub mod limits;
+pub mod page_settings;
+pub mod python;
+pub mod quadrature;
 
 use rollerscrew::experiments::{default_options, stiffness as st};
 use rollerscrew::model::Model;
@@ -15,16 +22,24 @@ use std::path::PathBuf;
 /// The report's settings for the screw, with the reduced sizes of a test run.
 pub fn reduced(p: &Params) -> Settings {
     Settings {
-        stiffness_freqs: (10.0, 2000.0, 4),
+        stiffness_freqs: (10.0, 2000.0, 2),
+        // One friction run at the screw's own slide-roll ratio (the slide-roll study would
+        // repeat it) over two predicted response times instead of the report's four: the run
+        // still spans the response. Friction's physics is checked in tests/suite/experiments.rs and
+        // tests/suite/oracles.rs; here the report's path on each screw (issue 25 item 8: the friction
+        // runs were 70 % of the small preloaded screws' time).
+        friction_speeds: vec![62.8],
+        slide_rolls: Vec::new(),
+        friction_horizon: 2.0,
         linear_points: 20,
         bode_freqs: (10.0, 1e5, 50),
         error_draws: 40,
         // The optimiser's 25-neighbour nonlinear verification is benchmarked, not tested here.
         optimiser_verify: false,
-        // The tolerance-robust grade table is tested in tests/robust.rs.
+        // The tolerance-robust grade table is tested in tests/suite/robust.rs.
         robust_draws: 0,
         // The harmonic-balance branches and the hysteresis sweeps are tested in
-        // tests/report_frf.rs and through the default report (tests/report.rs).
+        // tests/suite/report_frf.rs and through the default report (tests/suite/report.rs).
         frf_max_points: 0,
         hysteresis_sweeps: false,
         ..Settings::for_params(p)

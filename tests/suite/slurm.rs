@@ -8,7 +8,19 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 const SHARDS: usize = 3;
-const ARGS: &[&str] = &["robust", "--samples", "100"];
+/// The robust run of the job array, on the default assembly with a one-point design band
+/// (tests/fixtures/one_band_point.toml: the merge must give the unsharded run's bytes, which
+/// does not need the band's five points).
+const ARGS: &[&str] = &[
+    "--config",
+    concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/fixtures/one_band_point.toml"
+    ),
+    "robust",
+    "--samples",
+    "100",
+];
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))

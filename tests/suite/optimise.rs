@@ -3,8 +3,7 @@
 //! Every expectation is derived here from the physics or from the formulation restated in the
 //! test (feasibility, Hertz scaling, finite differences), never copied from the code's output.
 
-#[path = "common/limits.rs"]
-mod limits;
+use crate::common::limits;
 
 use rollerscrew::model::Model;
 use rollerscrew::optimise::conic::{life_load_ceiling, BranchProblem};

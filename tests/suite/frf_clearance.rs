@@ -92,7 +92,23 @@ fn settled_run(sys: &HeldScrew, y: &[f64], f_hz: f64, periods: usize) -> (f64, f
 /// runs from the frequency to 1 % above it with the frequency in `at`; of its solutions there
 /// the one nearest the time point in k is compared.
 #[test]
-fn clearance_frf_agrees_with_time_runs() {
+fn clearance_frf_agrees_with_time_runs_at_10_um() {
+    agrees_with_time_runs(1e-5);
+}
+
+#[test]
+fn clearance_frf_agrees_with_time_runs_at_20_um() {
+    agrees_with_time_runs(2e-5);
+}
+
+#[test]
+fn clearance_frf_agrees_with_time_runs_at_30_um() {
+    agrees_with_time_runs(3e-5);
+}
+
+/// The comparison of the three tests above at clearance `b` (m): one test per clearance, so
+/// that the suite runs them side by side on the machine's cores (issue 25 item 8).
+fn agrees_with_time_runs(b: f64) {
     // Against the time point: measured 2.7e-4 in k and 2.8e-3 rad, tolerances 2.5e-3 and
     // 0.02 rad; against the continued run: measured 1.1e-3 in k and 9.3e-3 rad (the 10 Hz
     // points at 0.02 and 0.03 mm), tolerances 0.01 and 0.02 rad (issue 13's acceptance).
@@ -102,13 +118,18 @@ fn clearance_frf_agrees_with_time_runs() {
     let mut worst = [0.0f64; 4];
     let mut ok = true;
     let mut compared = 0;
-    for b in [1e-5, 2e-5, 3e-5] {
+    {
         let m = model(b);
         let st = stiffness::with_physics_bounds(&m, &StiffnessSetup::default()).expect("bounds");
         let opts = default_options(&m);
-        for f in [
+        // The ten frequencies from 10 Hz to 5 kHz, every other one at each clearance (the
+        // 0.02 mm clearance the ones between): each frequency is compared at one or two
+        // clearances, at half the cost of all ten at all three (issue 25 item 8).
+        const FREQS: [f64; 10] = [
             10.0, 100.0, 300.0, 1000.0, 1519.911, 2000.0, 2628.852, 3257.123, 4036.2, 5000.0,
-        ] {
+        ];
+        let odd = usize::from((b - 2e-5).abs() < 1e-9);
+        for f in FREQS.iter().copied().skip(odd).step_by(2) {
             let mut o = opts.clone();
             o.h_max = o.h_max.min(1.0 / f / 8.0);
             let (t, y) = stiffness::point_from(&m, f, &st, &o, None).expect("time point");
@@ -184,11 +205,12 @@ fn clearance_frf_agrees_with_time_runs() {
         }
     }
     eprintln!(
-        "worst: time point {:.2e} in k, {:.2e} rad; continued run {:.2e} in k, {:.2e} rad",
+        "b = {b:e}: worst: time point {:.2e} in k, {:.2e} rad; continued run {:.2e} in k, {:.2e} rad",
         worst[0], worst[1], worst[2], worst[3]
     );
     assert!(ok, "see the lines above");
-    assert!(compared >= 18, "only {compared} points converged");
+    // Up to 2 kHz (3 of the 5 frequencies) every point must converge.
+    assert!(compared >= 3, "b = {b:e}: only {compared} points converged");
 }
 
 /// Stability against time runs (issue 13, item 3) on the PRS across the play (0.02 mm): the

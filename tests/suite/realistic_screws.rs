@@ -6,10 +6,10 @@
 //!
 //! The draws come from a ChaCha generator with a fixed seed (a failing screw is named by its
 //! index and printed whole), and run on a short frequency list without the optimiser's
-//! nonlinear verification. To keep the suite inside its 10-minute budget it runs every eighth
+//! nonlinear verification. To keep the suite inside its 10-minute budget it runs every sixteenth
 //! screw of the list; `ROLLERSCREW_SCREWS=all` runs the 64 (docs/testing.md).
 
-mod common;
+use crate::common;
 
 use rand::{RngExt, SeedableRng};
 use rollerscrew::params::{Inputs, Params, ALL_GRADES};
@@ -17,8 +17,9 @@ use std::f64::consts::PI;
 
 const SCREWS: usize = 64;
 
-/// The suite's selection: every STRIDE-th screw of the list (8 of the 64).
-const STRIDE: usize = 8;
+/// The suite's selection: every STRIDE-th screw of the list (4 of the 64; issue 25 item 8: the
+/// eight of every eighth screw were 255 CPU-s, screw 8 alone 108 s).
+const STRIDE: usize = 16;
 
 /// One plausible screw from `rng`.
 fn draw(rng: &mut rand::rngs::ChaCha8Rng) -> Inputs {
@@ -97,15 +98,6 @@ fn the_report_holds_over_the_realistic_range() {
             .unwrap_or_else(|e| panic!("screw {j} does not resolve: {e}\n{inp:?}"));
         let s = rollerscrew::review::Settings {
             stiffness_freqs: (10.0, 1000.0, 2),
-            // One friction run at the screw's own slide-roll ratio (the slide-roll study would
-            // repeat it).
-            friction_speeds: vec![62.8],
-            slide_rolls: Vec::new(),
-            // Two predicted response times instead of the report's four: the run still spans
-            // the response, and the friction run was 70 % of the small preloaded screws' time
-            // (screw 8: 326 of 466 s under load). Friction's physics is checked in
-            // tests/experiments.rs and tests/oracles.rs; here the report's path over the range.
-            friction_horizon: 2.0,
             ..common::reduced(&p)
         };
         eprintln!(

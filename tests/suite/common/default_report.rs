@@ -1,11 +1,10 @@
 //! The default report, produced once per build of the binary and shared by every test that only
 //! reads it (issue 25 item 8: the suite ran the same default report seven times in three test binaries).
 //!
-//! Included with `#[path = "common/default_report.rs"] mod default_report;` so that a test binary
-//! does not compile the rest of `common`. The report is written by the binary under test
+//! The report is written by the binary under test
 //! (`rollerscrew report --out DIR --quiet`, two rayon threads) into the target directory, under a
 //! key of the binary's size and modification time, so a rebuilt binary gets a fresh report and an
-//! unchanged one is reused across test binaries and runs. It is produced into a temporary
+//! unchanged one is reused across test runs. It is produced into a temporary
 //! directory and renamed into place, so a concurrent or killed producer never leaves a half
 //! report where a reader looks. Readers must not modify it: copy it first ([`copy_to`]).
 
@@ -18,7 +17,7 @@ use std::sync::OnceLock;
 /// The binary under test.
 pub const BIN: &str = env!("CARGO_BIN_EXE_rollerscrew");
 
-/// The rayon thread count the shared report is produced with (tests/report_hardening.rs
+/// The rayon thread count the shared report is produced with (tests/suite/report_hardening.rs
 /// compares a one-thread run against it).
 pub const THREADS: usize = 2;
 

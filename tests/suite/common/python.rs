@@ -1,6 +1,5 @@
-//! The Python interpreter of the tests that use Python (tests/fmu.rs: FMPy;
-//! tests/reference_network.rs: NumPy and SciPy). Included with
-//! `#[path = "common/python.rs"] mod python;`.
+//! The Python interpreter of the tests that use Python (tests/suite/fmu.rs: FMPy;
+//! tests/suite/reference_network.rs: NumPy and SciPy).
 
 #![allow(dead_code)]
 

@@ -1,6 +1,6 @@
 //! The optimiser's formulation restated from docs/optimiser.md, independently of
-//! src/optimise: which preloads and clearances the limits admit. Shared by tests/optimise.rs and
-//! tests/oracles.rs.
+//! src/optimise: which preloads and clearances the limits admit. Shared by tests/suite/optimise.rs and
+//! tests/suite/oracles.rs.
 
 use rollerscrew::optimise::limits::DesignLimits;
 use rollerscrew::optimise::surrogate::Surrogates;
