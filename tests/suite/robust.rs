@@ -172,3 +172,40 @@ fn robust_optimum_beats_no_grid_design_and_grades_do_not_improve() {
     );
     assert!(v.limits_hold, "{:?}", v.limits_met);
 }
+
+/// Issue 25 item 9: `optimise --robust` on the 24 mm double nut of
+/// `examples/configs/double_nut_24mm.toml` (3 kN preload, 8 kN reversing load) died on one
+/// draw's thread-network solve. At the robust optimum's design (the 4 kN preload ceiling,
+/// 0.1 C_a) every one of the verification's 100 draws (the seed offset of `cvar::verify`)
+/// solves its statics, thread network, life and lift-off, and none is left out; the metrics
+/// are physical: a preloaded pair keeps its stiffness at zero mean load, the unloaded half
+/// lifts off only above the preload (x1 - x2 = F / P with both halves compressed), and the
+/// most loaded thread carries at least its share of the 8 kN peak.
+#[test]
+fn double_nut_24mm_draws_all_solve_at_the_robust_optimum() {
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/examples/configs/double_nut_24mm.toml"
+    ))
+    .expect("config");
+    let p = Params::resolve(Inputs::from_toml(&text).expect("config")).expect("params");
+    let s = Setup::new(&p)
+        .unwrap()
+        .with_design(Design::preloaded(4000.0))
+        .unwrap();
+    let js: Vec<u64> = (0..100).collect();
+    let seed = p.inputs.seed.wrapping_add(cvar::VERIFY_SEED_OFFSET);
+    let d = robust::try_limit_draws(&s, seed, &js).expect("no input error");
+    let failed: Vec<String> = d
+        .iter()
+        .filter_map(|r| r.as_ref().err().map(ToString::to_string))
+        .collect();
+    assert!(failed.is_empty(), "failed draws: {failed:?}");
+    let threads = f64::from(p.inputs.rollers * p.inputs.threads_per_roller);
+    for m in d.iter().map(|r| r.as_ref().unwrap()) {
+        assert!(m.static_stiffness > 0.0, "{m:?}");
+        assert!(m.lift_off > 4000.0, "{m:?}");
+        assert!(m.max_thread_load >= 8000.0 / threads, "{m:?}");
+        assert!(m.life.is_finite() && m.life > 0.0, "{m:?}");
+    }
+}
