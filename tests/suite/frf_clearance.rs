@@ -81,13 +81,13 @@ fn settled_run(sys: &HeldScrew, y: &[f64], f_hz: f64, periods: usize) -> (f64, f
     (aperiodic, 16_000.0 / x1.norm(), (x1 / f1).arg())
 }
 
-/// Where the time-domain `stiffness` point converges, `frf` agrees with it within 0.25 % in k and
-/// 0.02 rad in phase (issue 13's acceptance: 1 %), for b = 0.01, 0.02, 0.03 mm from 10 Hz to 5 kHz
+/// Where the time-domain `stiffness` point converges, `frf` agrees with it within 0.2 % in k and
+/// 6e-3 rad in phase (issue 13's acceptance: 1 %, 0.02 rad), for b = 0.01, 0.02, 0.03 mm from 10 Hz to 5 kHz
 /// (the report's upper frequencies included). Up to 2 kHz every point must converge. As a
 /// second, independent reference the `stiffness` run is continued 40 periods from its end; where
 /// its deformation then repeats from one period to the next within 5e-3 of its half range, its
 /// last period's k and phase (measured here, by the definitions of `stiffness`) must agree with
-/// `frf` too (1 %, 0.02 rad). Where the `stiffness` point reaches its cycle limit (a response that wanders above
+/// `frf` too (0.13 %, 0.02 rad). Where the `stiffness` point reaches its cycle limit (a response that wanders above
 /// the first axial mode, A39) there is nothing to agree with, and the line says so. Each `frf`
 /// runs from the frequency to 1 % above it with the frequency in `at`; of its solutions there
 /// the one nearest the time point in k is compared.
@@ -109,27 +109,33 @@ fn clearance_frf_agrees_with_time_runs_at_30_um() {
 /// The comparison of the three tests above at clearance `b` (m): one test per clearance, so
 /// that the suite runs them side by side on the machine's cores (issue 25 item 8).
 fn agrees_with_time_runs(b: f64) {
-    // Against the time point: measured 2.7e-4 in k and 2.8e-3 rad, tolerances 2.5e-3 and
-    // 0.02 rad; against the continued run: measured 1.1e-3 in k and 9.3e-3 rad (the 10 Hz
-    // points at 0.02 and 0.03 mm), tolerances 0.01 and 0.02 rad (issue 13's acceptance).
-    const TOL_K: f64 = 2.5e-3;
-    const TOL_PHASE: f64 = 0.02;
-    const TOL_K_RUN: f64 = 0.01;
+    // Against the time point: measured 2.15e-4 in k and 6.9e-4 rad (worst of the ten
+    // comparisons, 2026-12-23), tolerances 2e-3 and 6e-3 rad; against the continued run:
+    // measured 1.3e-4 in k and 4.7e-3 rad (10 Hz at 0.01 mm), tolerances 1.3e-3 and 0.02 rad
+    // (issue 13's acceptance: 1 %, 0.02 rad).
+    const TOL_K: f64 = 2e-3;
+    const TOL_PHASE: f64 = 6e-3;
+    const TOL_K_RUN: f64 = 1.3e-3;
+    const TOL_PHASE_RUN: f64 = 0.02;
     let mut worst = [0.0f64; 4];
     let mut ok = true;
     let mut compared = 0;
+    let low;
     {
         let m = model(b);
         let st = stiffness::with_physics_bounds(&m, &StiffnessSetup::default()).expect("bounds");
         let opts = default_options(&m);
-        // The ten frequencies from 10 Hz to 5 kHz, every other one at each clearance (the
-        // 0.02 mm clearance the ones between): each frequency is compared at one or two
-        // clearances, at half the cost of all ten at all three (issue 25 item 8).
+        // The ten frequencies from 10 Hz to 5 kHz, every third one at each clearance (0.01 mm
+        // from the first, 0.02 mm from the second, 0.03 mm from the third): each frequency is
+        // compared at one clearance, a third of the cost of all ten at all three (issue 25
+        // item 8).
         const FREQS: [f64; 10] = [
             10.0, 100.0, 300.0, 1000.0, 1519.911, 2000.0, 2628.852, 3257.123, 4036.2, 5000.0,
         ];
-        let odd = usize::from((b - 2e-5).abs() < 1e-9);
-        for f in FREQS.iter().copied().skip(odd).step_by(2) {
+        let first = ((b / 1e-5).round() as usize).clamp(1, 3) - 1;
+        let freqs: Vec<f64> = FREQS.iter().copied().skip(first).step_by(3).collect();
+        low = freqs.iter().filter(|&&f| f <= 2000.0).count();
+        for f in freqs {
             let mut o = opts.clone();
             o.h_max = o.h_max.min(1.0 / f / 8.0);
             let (t, y) = stiffness::point_from(&m, f, &st, &o, None).expect("time point");
@@ -181,13 +187,19 @@ fn agrees_with_time_runs(b: f64) {
                 k * 1e-6,
                 phase,
             );
-            let near = |p: &&rollerscrew::hb::prs::FrfPoint, kr: f64, pr: f64, tol_k: f64| {
-                ((p.k - kr) / kr).abs() < tol_k && (p.phase - pr).abs() < TOL_PHASE
+            let near = |p: &&rollerscrew::hb::prs::FrfPoint,
+                        kr: f64,
+                        pr: f64,
+                        (tol_k, tol_phase): (f64, f64)| {
+                ((p.k - kr) / kr).abs() < tol_k && (p.phase - pr).abs() < tol_phase
             };
             let agrees =
-                |kr: f64, pr: f64, tol_k: f64| best.is_some_and(|p| near(&p, kr, pr, tol_k));
+                |kr: f64, pr: f64, tol: (f64, f64)| best.is_some_and(|p| near(&p, kr, pr, tol));
             // The nearest is the only orbit within the tolerance: no other could pass for it.
-            let within = at.iter().filter(|p| near(p, t.k, t.phase, TOL_K)).count();
+            let within = at
+                .iter()
+                .filter(|p| near(p, t.k, t.phase, (TOL_K, TOL_PHASE)))
+                .count();
             assert!(
                 within <= 1,
                 "b = {b:e}, f = {f}: {within} orbits within the tolerance of the time point"
@@ -200,7 +212,8 @@ fn agrees_with_time_runs(b: f64) {
                     worst[3] = worst[3].max((p.phase - phase).abs());
                 }
             }
-            ok &= agrees(t.k, t.phase, TOL_K) && (aperiodic > 5e-3 || agrees(k, phase, TOL_K_RUN));
+            ok &= agrees(t.k, t.phase, (TOL_K, TOL_PHASE))
+                && (aperiodic > 5e-3 || agrees(k, phase, (TOL_K_RUN, TOL_PHASE_RUN)));
             compared += 1;
         }
     }
@@ -209,8 +222,11 @@ fn agrees_with_time_runs(b: f64) {
         worst[0], worst[1], worst[2], worst[3]
     );
     assert!(ok, "see the lines above");
-    // Up to 2 kHz (3 of the 5 frequencies) every point must converge.
-    assert!(compared >= 3, "b = {b:e}: only {compared} points converged");
+    // Up to 2 kHz every point must converge.
+    assert!(
+        compared >= low,
+        "b = {b:e}: only {compared} points converged"
+    );
 }
 
 /// Stability against time runs (issue 13, item 3) on the PRS across the play (0.02 mm): the

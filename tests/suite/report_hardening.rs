@@ -96,20 +96,15 @@ fn interrupted_report_leaves_the_previous_report_intact_and_runs_are_determinist
     }
     // Determinism: the campaign run in a one-thread pool over the old report gives the bytes of
     // the same campaign run in a two-thread pool into another directory. Reduced sizes that
-    // still run every parallel section (stiffness points, harmonic-balance branches, error and
-    // robust draws, tornado, optimiser): issue 25 item 8, the one-thread default report was
-    // 156 s of the suite.
-    // A 3-roller, 12-thread screw: the robust section's 100 draws (the fewest its quantile
-    // claims accept) cost a third of the default screw's.
-    let p = rollerscrew::params::Params::resolve(rollerscrew::params::Inputs {
-        rollers: 3,
-        threads_per_roller: 12,
-        ..Default::default()
-    })
-    .expect("small screw");
+    // still run the parallel sections (stiffness points, four harmonic-balance points per
+    // clearance, error draws, tornado, optimiser): issue 25 item 8, the one-thread default
+    // report was 156 s of the suite. The robust draws are left out here: their order and
+    // thread independence is checked through `robust` with 1 and 2 threads and 1, 2 and 7
+    // shards (tests/suite/shards.rs): every robust draw is a function of (seed, stream) alone,
+    // collected in stream order (robust/mod.rs), in the command and in the grade table alike.
+    let p = rollerscrew::params::Params::resolve(rollerscrew::params::Inputs::default())
+        .expect("default");
     let settings = rollerscrew::review::Settings {
-        robust_draws: 100,
-        robust_band_points: 1,
         frf_max_points: 4,
         ..page_settings::page_settings(&p)
     };
@@ -126,8 +121,10 @@ fn interrupted_report_leaves_the_previous_report_intact_and_runs_are_determinist
     in_pool(2, &two);
     let s1 = in_pool(1, &out);
     assert!(
-        s1["robust"].is_object() && s1["frf"].is_object(),
-        "the reduced campaign runs the robust and frequency-domain sections: {s1}"
+        s1["frf"]["clearances"]
+            .as_array()
+            .is_some_and(|c| !c.is_empty()),
+        "the reduced campaign runs the frequency-domain section: {s1}"
     );
     assert_eq!(snapshot(&out), snapshot(&two), "1 and 2 threads differ");
     assert_ne!(snapshot(&out), before, "the old report was replaced");
