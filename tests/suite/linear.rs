@@ -48,7 +48,8 @@ fn jacobian_and_eigenvalues_of_a_two_dof_chain() {
     im.sort_by(f64::total_cmp);
     assert_eq!(im.len(), 2);
     for (a, b) in im.iter().zip(&w) {
-        assert!((a - b).abs() <= 1e-9 * b, "{a} vs {b}");
+        // measured 1.8e-11 (2026-12-24), tolerance 1.8e-10
+        assert!((a - b).abs() <= 1.8e-10 * b, "{a} vs {b}");
     }
     assert!(ev.iter().all(|l| l.re.abs() <= 1e-9 * w[1]));
 }
@@ -159,8 +160,9 @@ fn static_gain_with_zero_modes_projected_equals_equilibrium_stiffness() {
         let k_eq = statics::static_stiffness(&model, &eq).unwrap();
         let lin = jacobian::linearise(&model, &eq.y, 0.0, [mean, 0.0]);
         let g0 = transfer::static_gain(&lin, OUT_DEFORMATION, IN_FORCE).unwrap();
+        // measured 3.0e-6 (friction, 1.6 and 16 kN) and 1.8e-10 (no friction), tolerance 3e-5
         assert!(
-            (1.0 / g0 / k_eq - 1.0).abs() < 5e-3,
+            (1.0 / g0 / k_eq - 1.0).abs() < 3e-5,
             "{} vs {k_eq}",
             1.0 / g0
         );
@@ -190,8 +192,9 @@ fn linear_and_nonlinear_agree_for_small_amplitude() {
     let pts = stiffness::sweep(&model, &freqs, &setup, &default_options(&model), None).unwrap();
     for q in &pts {
         let k_lin = 1.0 / transfer::frequency_response(&lin, OUT_DEFORMATION, IN_FORCE, q.f).norm();
+        // measured 8.6e-7 to 1.26e-3 (worst at 1 kHz), tolerance 1.2e-2
         assert!(
-            (q.k / k_lin - 1.0).abs() < 0.02,
+            (q.k / k_lin - 1.0).abs() < 1.2e-2,
             "{} Hz: {} vs {}",
             q.f,
             q.k,
