@@ -24,15 +24,15 @@ fn main() {
         clearance: 1e-5 * k as f64,
         preload: 0.0,
     }));
+    let js: Vec<u64> = (0..100).collect();
     let mut failed = 0;
     for d in designs {
         let sd = setup.with_design(d).expect("design");
         for s in [seed, seed.wrapping_add(robust::cvar::VERIFY_SEED_OFFSET)] {
-            for j in 0..100 {
-                if let Err(e) = robust::limit_draws(&sd, s, j..j + 1) {
-                    failed += 1;
-                    println!("design {d:?} seed {s} draw {j}: {e}");
-                }
+            let draws = robust::try_limit_draws(&sd, s, &js).expect("no input error");
+            for f in draws.iter().filter_map(|r| r.as_ref().err()) {
+                failed += 1;
+                println!("{f}");
             }
         }
     }

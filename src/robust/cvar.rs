@@ -22,7 +22,7 @@
 //!    the q-quantile of the band stiffness with its order-statistics interval, and the
 //!    fraction of draws that meet each limit.
 
-use super::failed::{enough_draws, note_failures, FailedDraw};
+use super::failed::{enough_draws, note_failures, solved_everywhere, FailedDraw};
 use super::{stats, try_band_draws, try_draws, try_limit_draws, RobustStudy, Setup};
 use crate::error::{Error, Result};
 use crate::optimise::conic::{BranchProblem, Constraint};
@@ -468,34 +468,35 @@ fn solve_branch(
     let mut failed: Vec<FailedDraw> = Vec::new();
     let all: Vec<u64> = (0..m as u64).collect();
     let mut raw = Vec::with_capacity(grid.len());
+    let mut designs = Vec::with_capacity(grid.len());
     for &x in &grid {
         let sk = setup.with_design(design_of(branch, x))?;
-        raw.push((try_limit_draws(&sk, seed, &all)?, sk));
+        raw.push(try_limit_draws(&sk, seed, &all)?);
+        designs.push(sk);
     }
-    for (d, _) in &raw {
-        note_failures(d, &mut failed);
-    }
-    let mut keep: Vec<usize> = (0..m)
-        .filter(|&j| !failed.iter().any(|f| f.draw == j as u64))
-        .collect();
+    note_failures(&raw, &mut failed);
+    let keep = solved_everywhere(&raw);
     enough_draws(st, keep.len(), &failed)?;
-    let mut per_grid: Vec<(Vec<super::DrawMetrics>, Setup)> = raw
-        .into_iter()
-        .map(|(d, sk)| {
-            let kept = keep
-                .iter()
-                .map(|&j| d[j].clone().expect("a kept draw solved"))
-                .collect();
-            (kept, sk)
+    // The kept draws' metrics at each grid design (rows in the order of `grid`).
+    let mut per_grid: Vec<Vec<super::DrawMetrics>> = raw
+        .iter()
+        .map(|d| {
+            keep.iter()
+                .map(|&j| *d[j].as_ref().expect("kept"))
+                .collect()
         })
         .collect();
-    let fits = |per_grid: &[(Vec<super::DrawMetrics>, Setup)]| {
-        let mk = per_grid.first().map_or(0, |(d, _)| d.len());
+    let fits = |per_grid: &[Vec<super::DrawMetrics>]| {
+        let mk = per_grid.first().map_or(0, Vec::len);
         let mut gam = vec![vec![0.0; mk]; cs.len()];
         let mut del = vec![vec![0.0; mk]; cs.len()];
         for j in 0..mk {
             for (ci, ch) in cs.iter().enumerate() {
-                let h: Vec<f64> = per_grid.iter().map(|(d, sk)| ch.h(sk, &d[j])).collect();
+                let h: Vec<f64> = per_grid
+                    .iter()
+                    .zip(&designs)
+                    .map(|(d, sk)| ch.h(sk, &d[j]))
+                    .collect();
                 let (g, dd) = fit_affine(&grid, &h);
                 gam[ci][j] = g;
                 del[ci][j] = dd;
@@ -503,68 +504,8 @@ fn solve_branch(
         }
         (gam, del)
     };
-    let (mut gam, mut del) = fits(&per_grid);
-    let infeasible = |status: String, failed: &[FailedDraw]| {
-        let mut r = unsolved(branch, true);
-        r.interval = Some([lo, hi]);
-        r.grid = grid.clone();
-        r.status = status;
-        r.failed_draws = failed.to_vec();
-        r
-    };
-    {
-        let limits = Limits {
-            branch,
-            rows: &rows,
-            lo,
-            hi,
-            chances: &cs,
-            gam: &gam,
-            del: &del,
-        };
-        if let ProgramStatus::Infeasible(status) = program(s, &limits, st, None)? {
-            return Ok(infeasible(
-                format!("{status} (the limits alone, before the band runs)"),
-                &failed,
-            ));
-        }
-    }
-    // Phase 2: the band stiffness of every kept draw at every grid design, and the full
-    // program; a draw whose band run fails is left out too (and the limits' fits refitted).
-    let js: Vec<u64> = keep.iter().map(|&j| j as u64).collect();
-    let mut bands = Vec::with_capacity(per_grid.len());
-    for (_, sk) in &per_grid {
-        bands.push(try_band_draws(sk, seed, &js)?);
-    }
-    let before = failed.len();
-    for b in &bands {
-        note_failures(b, &mut failed);
-    }
-    let ok: Vec<bool> = (0..keep.len())
-        .map(|i| bands.iter().all(|b| b[i].is_ok()))
-        .collect();
-    for ((d, _), b) in per_grid.iter_mut().zip(&bands) {
-        let mut i = 0;
-        d.retain_mut(|dm| {
-            let keep_it = ok[i];
-            if keep_it {
-                dm.band_stiffness = *b[i].as_ref().expect("a kept draw's band");
-            }
-            i += 1;
-            keep_it
-        });
-    }
-    if failed.len() > before {
-        let mut i = 0;
-        keep.retain(|_| {
-            i += 1;
-            ok[i - 1]
-        });
-        enough_draws(st, keep.len(), &failed)?;
-        (gam, del) = fits(&per_grid);
-    }
-    let m = keep.len();
-    let limits = Limits {
+    let (gam, del) = fits(&per_grid);
+    let mut limits = Limits {
         branch,
         rows: &rows,
         lo,
@@ -573,16 +514,55 @@ fn solve_branch(
         gam: &gam,
         del: &del,
     };
+    let infeasible = |status: String, failed: &[FailedDraw]| {
+        let mut r = unsolved(branch, true);
+        r.interval = Some([lo, hi]);
+        r.grid = grid.clone();
+        r.status = status;
+        r.failed_draws = failed.to_vec();
+        r
+    };
+    if let ProgramStatus::Infeasible(status) = program(s, &limits, st, None)? {
+        return Ok(infeasible(
+            format!("{status} (the limits alone, before the band runs)"),
+            &failed,
+        ));
+    }
+    // Phase 2: the band stiffness of every kept draw at every grid design, and the full
+    // program; a draw whose band run fails is left out too, and the limits are refitted on
+    // the draws left (the same fits when none failed).
+    let js: Vec<u64> = keep.iter().map(|&j| j as u64).collect();
+    let mut bands = Vec::with_capacity(designs.len());
+    for sk in &designs {
+        bands.push(try_band_draws(sk, seed, &js)?);
+    }
+    note_failures(&bands, &mut failed);
+    let keep_band = solved_everywhere(&bands);
+    enough_draws(st, keep_band.len(), &failed)?;
+    per_grid = per_grid
+        .iter()
+        .zip(&bands)
+        .map(|(d, b)| {
+            keep_band
+                .iter()
+                .map(|&i| super::DrawMetrics {
+                    band_stiffness: *b[i].as_ref().expect("kept"),
+                    ..d[i]
+                })
+                .collect()
+        })
+        .collect();
+    let m = keep_band.len();
+    let (gam, del) = fits(&per_grid);
+    limits.gam = &gam;
+    limits.del = &del;
     let phis: Vec<f64> = grid.iter().map(|&x| shape(branch, s, x).0).collect();
     // Per-draw fits of the compliance.
     let mut alpha = vec![0.0; m];
     let mut beta = vec![0.0; m];
     let mut max_fit_error: f64 = 0.0;
     for j in 0..m {
-        let c: Vec<f64> = per_grid
-            .iter()
-            .map(|(d, _)| 1.0 / d[j].band_stiffness)
-            .collect();
+        let c: Vec<f64> = per_grid.iter().map(|d| 1.0 / d[j].band_stiffness).collect();
         let (mut a, mut b) = fit_affine(&phis, &c);
         if b < 0.0 {
             b = 0.0;
@@ -643,7 +623,7 @@ pub fn verify(
     let all: Vec<u64> = (0..st.samples as u64).collect();
     let tried = try_draws(&sd, seed, &all)?;
     let mut failed = Vec::new();
-    note_failures(&tried, &mut failed);
+    note_failures(std::slice::from_ref(&tried), &mut failed);
     let d: Vec<super::DrawMetrics> = tried.into_iter().filter_map(|r| r.ok()).collect();
     enough_draws(st, d.len(), &failed)?;
     let samples = d.len();

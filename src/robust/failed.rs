@@ -43,16 +43,26 @@ pub fn is_draw_failure(e: &Error) -> bool {
     matches!(e, Error::Solver(_) | Error::Statics(_))
 }
 
-/// Adds the failures among `results` to `failed` (a draw once: its first failure).
+/// Adds the failures among `rows` (one row of draw results per design) to `failed`, each draw
+/// once (its first failure).
 pub fn note_failures<T>(
-    results: &[std::result::Result<T, FailedDraw>],
+    rows: &[Vec<std::result::Result<T, FailedDraw>>],
     failed: &mut Vec<FailedDraw>,
 ) {
-    for f in results.iter().filter_map(|r| r.as_ref().err()) {
+    for f in rows.iter().flatten().filter_map(|r| r.as_ref().err()) {
         if !failed.iter().any(|g| g.draw == f.draw && g.seed == f.seed) {
             failed.push(f.clone());
         }
     }
+}
+
+/// The positions of the draws that solved in every row of `rows` (one row per design, the
+/// same draws in the same order in each).
+pub fn solved_everywhere<T>(rows: &[Vec<std::result::Result<T, FailedDraw>>]) -> Vec<usize> {
+    let n = rows.first().map_or(0, Vec::len);
+    (0..n)
+        .filter(|&i| rows.iter().all(|r| r[i].is_ok()))
+        .collect()
 }
 
 /// Whether the `kept` draws that solved still support the q-quantile claim
@@ -62,13 +72,20 @@ pub fn enough_draws(st: &RobustSettings, kept: usize, failed: &[FailedDraw]) -> 
         return Ok(());
     }
     stats::check_claim(st.quantile, kept).map_err(|e| {
+        let why = match e {
+            Error::BadInput { reason, .. } => reason,
+            other => other.to_string(),
+        };
         let list: Vec<String> = failed.iter().map(ToString::to_string).collect();
-        Error::Statics(format!(
-            "{} of {} robust draws failed their solves ({}), and the {kept} left are too few: {e} (more --samples leaves room for failed draws)",
-            failed.len(),
-            kept + failed.len(),
-            list.join("; ")
-        ))
+        Error::bad(
+            "--samples",
+            format!(
+                "{} of {} robust draws failed their solves ({}), and the {kept} left are too few: {why} (more --samples leave room for failed draws)",
+                failed.len(),
+                kept + failed.len(),
+                list.join("; ")
+            ),
+        )
     })
 }
 
@@ -89,14 +106,24 @@ mod tests {
                 "static equilibrium: thread network: no convergence (force residual 7.178e-5 N)"
                     .into(),
         };
+        // Draw 37 fails at two designs of three (positions 1 of each row).
+        let rows = vec![
+            vec![Ok(1.0), Err(f.clone()), Ok(3.0)],
+            vec![Ok(1.0), Err(f.clone()), Ok(3.0)],
+            vec![Ok(1.0), Ok(2.0), Ok(3.0)],
+        ];
         let mut failed = Vec::new();
-        note_failures(&[Ok(1.0), Err(f.clone()), Err(f.clone())], &mut failed);
+        note_failures(&rows, &mut failed);
         assert_eq!(failed, vec![f.clone()]);
+        assert_eq!(solved_everywhere(&rows), vec![0, 2]);
         let st = RobustSettings::default();
         assert_eq!((st.quantile, st.samples), (0.05, 100));
         let e = enough_draws(&st, 99, &failed).unwrap_err().to_string();
         assert!(
-            e.contains("draw 37 of seed 1") && e.contains("7.178e-5") && e.contains("1 of 100"),
+            e.starts_with("--samples: ")
+                && e.contains("draw 37 of seed 1")
+                && e.contains("7.178e-5")
+                && e.contains("1 of 100"),
             "{e}"
         );
         let more = RobustSettings { samples: 200, ..st };

@@ -188,20 +188,6 @@ pub fn draws(setup: &Setup, seed: u64, draws: Range<usize>) -> Result<Vec<DrawMe
     par_draws(draws, |j| draw(setup, seed, j))
 }
 
-/// The metrics of the draws `draws` that the limits need, the band stiffness left `NaN`, in
-/// order (in parallel, as [`draws`]).
-pub fn limit_draws(setup: &Setup, seed: u64, draws: Range<usize>) -> Result<Vec<DrawMetrics>> {
-    par_draws(draws, |j| {
-        let (errors, model) = model_of(setup, seed, j);
-        limits_on(setup, &errors, &model)
-    })
-}
-
-/// The band stiffness (N/m) of the draws `draws` alone, in order (in parallel, as [`draws`]).
-pub fn band_draws(setup: &Setup, seed: u64, draws: Range<usize>) -> Result<Vec<f64>> {
-    par_draws(draws, |j| band_on(setup, &model_of(setup, seed, j).1))
-}
-
 /// Draws `js` of `setup` by `f` in parallel, in order: each its value or, when its own solve
 /// failed ([`is_draw_failure`]), the [`FailedDraw`]; any other error stops the run.
 fn par_try<T: Send>(
@@ -225,7 +211,9 @@ fn par_try<T: Send>(
         .collect()
 }
 
-/// [`limit_draws`] of the draws `js`, a draw whose solve fails returned as its [`FailedDraw`].
+/// The metrics of the draws `js` that the limits need (a few static solves each), the band
+/// stiffness left `NaN`, in order and in parallel; a draw whose solve fails is returned as its
+/// [`FailedDraw`].
 pub fn try_limit_draws(
     setup: &Setup,
     seed: u64,
@@ -237,7 +225,8 @@ pub fn try_limit_draws(
     })
 }
 
-/// [`draws`] of the draws `js`, a draw whose solve fails returned as its [`FailedDraw`].
+/// [`draws`] of the draws `js` (any order of streams), a draw whose solve fails returned as its
+/// [`FailedDraw`].
 pub fn try_draws(
     setup: &Setup,
     seed: u64,
@@ -246,7 +235,8 @@ pub fn try_draws(
     par_try(setup, seed, js, |j| draw(setup, seed, j))
 }
 
-/// [`band_draws`] of the draws `js`, a draw whose solve fails returned as its [`FailedDraw`].
+/// The band stiffness (N/m) of the draws `js` alone, in order and in parallel; a draw whose
+/// solve fails is returned as its [`FailedDraw`].
 pub fn try_band_draws(
     setup: &Setup,
     seed: u64,

@@ -58,13 +58,8 @@ fn sharded(dir: &Path, tag: &str, args: &[&str], n: usize, threads: &str) -> Vec
     ok(&m, threads)
 }
 
-/// The default assembly with a one-point design band (tests/fixtures/one_band_point.toml): the
-/// robust runs below check that shards and threads give the same bytes, which does not need
-/// the band's five points (a third of the cost).
-const CHEAP: &str = concat!(
-    env!("CARGO_MANIFEST_DIR"),
-    "/tests/fixtures/one_band_point.toml"
-);
+/// The robust runs below check that shards and threads give the same bytes: the one-point band.
+const CHEAP: &str = crate::common::ONE_BAND_POINT;
 
 const ROBUST: &[&str] = &["--config", CHEAP, "robust", "--samples", "100", "--json"];
 

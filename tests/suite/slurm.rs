@@ -13,10 +13,7 @@ const SHARDS: usize = 3;
 /// does not need the band's five points).
 const ARGS: &[&str] = &[
     "--config",
-    concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/tests/fixtures/one_band_point.toml"
-    ),
+    crate::common::ONE_BAND_POINT,
     "robust",
     "--samples",
     "100",

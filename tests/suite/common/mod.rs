@@ -19,6 +19,14 @@ use rollerscrew::statics;
 use std::f64::consts::PI;
 use std::path::PathBuf;
 
+/// The default assembly with a one-point design band (tests/fixtures/one_band_point.toml), for
+/// robust runs whose check is that parts, shards and threads give the same bytes, not the
+/// band's numbers: a draw then costs one dynamic-stiffness point instead of five.
+pub const ONE_BAND_POINT: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/tests/fixtures/one_band_point.toml"
+);
+
 /// The report's settings for the screw, with the reduced sizes of a test run.
 pub fn reduced(p: &Params) -> Settings {
     Settings {
