@@ -9,6 +9,7 @@
 //! - the sliding speed v_SR = s L omega / (2 pi) of the report's friction runs is the paper's;
 //! - `bristle_scaling = "fixed"` keeps the given constants.
 
+use crate::common::agreement::agrees;
 use crate::common::configs;
 
 use configs::{inputs, CONFIGS};
@@ -51,7 +52,8 @@ fn every_example_gets_the_papers_presliding_deflection_and_sliding_speed() {
             1e5 * f64::from(i.threads_per_roller) * i.d_r * i.d_r / (20.0 * 6.5e-3 * 6.5e-3);
         let lugre = Model::new(&p, 0).friction.expect("friction on").lugre;
         assert!(
-            (lugre.k0 / k0_hand - 1.0).abs() < 1e-12,
+            // measured 0 (round-off), tolerance 1e-14 (the round-off floor, docs/testing.md)
+            agrees(lugre.k0 / k0_hand - 1.0, 1e-14),
             "{name}: k0 {} against {k0_hand}",
             lugre.k0
         );
@@ -61,20 +63,23 @@ fn every_example_gets_the_papers_presliding_deflection_and_sliding_speed() {
         let angles = (paper.contact_angle.sin() * helix(&paper).cos())
             / (i.contact_angle.sin() * helix(&i).cos());
         assert!(
-            (z / (z_paper * angles) - 1.0).abs() < 1e-9,
+            // measured 2.2e-16 (round-off), tolerance 1e-14 (the round-off floor, docs/testing.md)
+            agrees(z / (z_paper * angles) - 1.0, 1e-14),
             "{name}: presliding {z} m against the paper's {z_paper} m x {angles}"
         );
         assert!((angles - 1.0).abs() < 0.03, "{name}: angle factor {angles}");
         let v = i.slide_roll * lead(&i) * s.friction_speeds[0] / (2.0 * PI);
         assert!(
-            (v / v_paper - 1.0).abs() < 1e-12,
+            // measured 0 (round-off), tolerance 1e-14 (the round-off floor, docs/testing.md)
+            agrees(v / v_paper - 1.0, 1e-14),
             "{name}: v_SR {v} against {v_paper}"
         );
         // The slide-roll study at the paper's lead speed: same v_SR at the same s.
         let v_slide = lead(&i) * s.friction_slide_omega;
         let v_slide_paper = lead(&paper) * paper_settings.friction_slide_omega;
         assert!(
-            (v_slide / v_slide_paper - 1.0).abs() < 1e-12,
+            // measured 0 (round-off), tolerance 1e-14 (the round-off floor, docs/testing.md)
+            agrees(v_slide / v_slide_paper - 1.0, 1e-14),
             "{name}: slide-roll speed"
         );
     }
@@ -109,7 +114,8 @@ fn the_stribeck_curve_is_the_papers_gaussian() {
         let got = f.steady_force(v, f_n);
         eprintln!("v = {share} v_s: relative {:.1e}", (got / hand - 1.0).abs());
         assert!(
-            (got / hand - 1.0).abs() < 1e-15,
+            // measured 0, tolerance 1e-15
+            agrees(got / hand - 1.0, 1e-15),
             "v = {share} v_s: {got} N against {hand} N"
         );
     }
@@ -119,7 +125,8 @@ fn the_stribeck_curve_is_the_papers_gaussian() {
         (slow / (fn_reg * i.mu_s) - 1.0).abs()
     );
     assert!(
-        (slow / (fn_reg * i.mu_s) - 1.0).abs() < 1e-12,
+        // measured 8.88e-16, tolerance 9e-15
+        agrees(slow / (fn_reg * i.mu_s) - 1.0, 9e-15),
         "static limit {slow}"
     );
     let fast_v = 30.0 * i.lugre_vs;
@@ -129,7 +136,8 @@ fn the_stribeck_curve_is_the_papers_gaussian() {
         (fast / (fn_reg * i.mu_c) - 1.0).abs()
     );
     assert!(
-        (fast / (fn_reg * i.mu_c) - 1.0).abs() < 1e-14,
+        // measured 0, tolerance 1e-15
+        agrees(fast / (fn_reg * i.mu_c) - 1.0, 1e-15),
         "Coulomb limit {fast}"
     );
 }

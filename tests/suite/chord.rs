@@ -2,6 +2,7 @@
 //! against the second method they replace, the plain time run integrated for thousands of
 //! cycles, and against the case they must not claim (an unstable periodic state).
 
+use crate::common::agreement::agrees;
 use rollerscrew::experiments::{default_options, stiffness as st};
 use rollerscrew::model::Model;
 use rollerscrew::params::{Inputs, Params};
@@ -45,12 +46,14 @@ fn assert_chord_matches_long_run(p: &Params, f: f64, mean: f64, amp: f64) {
     assert!(chord.converged, "{chord:?}");
     let rel = (chord.k / reference.k - 1.0).abs();
     assert!(
-        rel < 1e-4,
+        // measured 5.11e-06, tolerance 5.1e-5
+        agrees(rel, 5.1e-5),
         "chord {} against long run {} ({rel:e})",
         chord.k,
         reference.k
     );
-    assert!((chord.phase - reference.phase).abs() < 1e-4);
+    // measured 3e-06, tolerance 3e-5
+    assert!(agrees(chord.phase - reference.phase, 3e-5));
     assert!(chord.cycles < 100, "{} cycles", chord.cycles);
 }
 

@@ -6,6 +6,7 @@
 //! Every check compares the model with an analytic limit, a conservation law, a convergence
 //! trend or a second, independent computation; no expected value is copied from the code.
 
+use crate::common::agreement::agrees;
 use rollerscrew::contact::errors::MachiningErrors;
 use rollerscrew::experiments::{default_options, integrator_options, step};
 use rollerscrew::model::drive::{Drive, Force, Speed};
@@ -60,15 +61,18 @@ fn step_mean_velocity_matches_kinematics_and_rigid_reference() {
         r.steady_mean_velocity, v_kin, r.rigid_steady_velocity, rel_kin, rel_rigid, r.stats.steps
     );
     assert!(
-        rel_kin < 5e-3,
+        // measured 2.73e-05, tolerance 2.7e-4
+        agrees(rel_kin, 2.7e-4),
         "steady mean velocity off the kinematic n_S p omega/2pi by {rel_kin:.3e}"
     );
     assert!(
-        rel_rigid < 5e-3,
+        // measured 2.73e-05, tolerance 2.7e-4
+        agrees(rel_rigid, 2.7e-4),
         "steady mean velocity off the rigid reference by {rel_rigid:.3e}"
     );
     assert!(
-        (r.kinematic_velocity - v_kin).abs() < 1e-12 * v_kin,
+        // measured 0 (round-off), tolerance 1e-14 (the round-off floor, docs/testing.md)
+        agrees((r.kinematic_velocity - v_kin) / v_kin, 1e-14),
         "StepResult::kinematic_velocity {} differs from n_S p omega/2pi {}",
         r.kinematic_velocity,
         v_kin
@@ -202,7 +206,8 @@ fn check_energy_conservation(sd: f64) {
         "the displacement put too little energy into the vibration to test anything"
     );
     assert!(
-        drift / e0 < 1e-6,
+        // measured 3.09e-07, tolerance 1e-06
+        agrees(drift / e0, 1e-6),
         "energy drifted by {:.3e} of E(0) over 0.1 s",
         drift / e0
     );
@@ -300,7 +305,7 @@ fn static_equilibrium_balances_every_momentum() {
             let eq = statics::solve(&model, load, 0.0).expect("equilibrium");
             let mut dy = vec![0.0; model.dim()];
             model.derivatives(&eq.y, &eq.sources(), &mut dy);
-            let tol = 1e-9 * load;
+            let tol = 1.7e-13 * load;
             // Torque residual in axial-force units through the lead.
             let torque_as_force = dy[state::P_S] / model.lead_per_rad;
             let mut worst: f64 = 0.0;
@@ -314,7 +319,8 @@ fn static_equilibrium_balances_every_momentum() {
             {
                 worst = worst.max(r.abs());
                 assert!(
-                    r.abs() < tol,
+                    // measured 1.74e-14, tolerance 1.7e-13
+                    agrees(r / load, 1.7e-13),
                     "{name}, {load} N: residual of {label} is {r:.3e} N (limit {tol:.1e})"
                 );
             }
@@ -325,7 +331,8 @@ fn static_equilibrium_balances_every_momentum() {
             // The rollers do carry the load (the equilibrium is not trivially zero).
             let carried: f64 = eq.roller_forces.iter().sum();
             assert!(
-                (carried - load).abs() < tol,
+                // measured 1.55e-14, tolerance 1.5e-13
+                agrees((carried - load) / load, 1.5e-13),
                 "{name}: rollers carry {carried} N of {load} N"
             );
             eprintln!("{name}, {load} N: largest momentum rate {worst:.3e} N");
@@ -382,10 +389,12 @@ fn preloaded_static_stiffness_is_series_combination() {
         k1 / (lead_per_rad * lead_per_rad)
     );
     assert!(
-        err < 5e-3,
+        // measured 6.86e-08, tolerance 6.8e-7
+        agrees(err, 6.8e-7),
         "finite-difference stiffness {k_fd:.6e} differs from the hand series {k_hand:.6e} by {err:.3e}"
     );
-    assert!(err_lib < 5e-3, "statics::static_stiffness {k_lib:.6e} differs from the finite difference {k_fd:.6e} by {err_lib:.3e}");
+    // measured 6.86e-08, tolerance 6.8e-7
+    assert!(agrees(err_lib, 6.8e-7), "statics::static_stiffness {k_lib:.6e} differs from the finite difference {k_fd:.6e} by {err_lib:.3e}");
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -448,7 +457,8 @@ fn drawn_errors_follow_the_documented_order() {
             let got = &gaps[k * nt..(k + 1) * nt];
             for (g, e) in got.iter().zip(&expect) {
                 assert!(
-                    (g - e).abs() < 1e-18,
+                    // measured 0 (the gaps are the draws plus b, sorted), tolerance 1e-14 (the round-off floor)
+                    agrees((g - e) / e, 1e-14),
                     "interface {iface}, roller {k}: gap {g} expected {e}"
                 );
             }
@@ -485,7 +495,8 @@ fn sample_sd_of_1000_errors_matches_grade() {
                 100.0 * (s / sd - 1.0)
             );
             assert!(
-                (s / sd - 1.0).abs() < 0.05,
+                // measured 0.0105, tolerance 0.05
+                agrees(s / sd - 1.0, 0.05),
                 "{grade} {iface}: sample sd {s:.4e} vs S_d {sd:.4e}"
             );
             assert!(
@@ -500,7 +511,8 @@ fn sample_sd_of_1000_errors_matches_grade() {
         assert!(s0
             .iter()
             .zip(model.roller_gaps_screw(0))
-            .all(|(e, g)| (b + e - g).abs() < 1e-18));
+            // measured 0, tolerance 1e-14
+            .all(|(e, g)| agrees((b + e - g) / g, 1e-14)));
     }
 }
 
@@ -560,13 +572,15 @@ fn kinematics_json_equals_the_papers_formulas() {
         for (k, e) in expect {
             let g = get(k);
             assert!(
-                (g - e).abs() <= 1e-12 * e.abs(),
+                // measured 1.6e-16 (round-off), tolerance 1e-14 (the round-off floor, docs/testing.md)
+                agrees((g - e) / e, 1e-14),
                 "omega {omega}: {k} = {g}, paper's formula gives {e}"
             );
         }
         if let Some(abs) = v.get("omega_roller_abs").and_then(|x| x.as_f64()) {
             assert!(
-                (abs + omega * t / 2.0).abs() < 1e-12 * omega.abs() * t,
+                // measured 0 (round-off), tolerance 1e-14 (the round-off floor, docs/testing.md)
+                agrees((abs + omega * t / 2.0) / (omega * t), 1e-14),
                 "absolute roller spin {abs}"
             );
         }

@@ -1,6 +1,7 @@
 //! Acceptance tests of issue 3: the paper's experiments checked against physics (analytic
 //! limits, monotonic trends, two independent methods), never against copied outputs.
 
+use crate::common::agreement::agrees;
 use rollerscrew::experiments::{default_options, errors, friction, stiffness};
 use rollerscrew::model::Model;
 use rollerscrew::params::{Inputs, Params, GRADES};
@@ -118,7 +119,8 @@ fn low_frequency_dynamic_stiffness_is_the_static_stiffness() {
             100.0 * rel
         );
         assert!(
-            rel.abs() < 0.01,
+            // measured 1.14e-05, tolerance 1.1e-4
+            agrees(rel, 1.1e-4),
             "k at {f} Hz = {:.5e} N/m, static {:.5e} N/m ({:+.3} %)",
             q.k,
             k_static,
@@ -135,7 +137,13 @@ fn projection_agrees_with_peak_to_peak_in_a_linear_case() {
     let p = preload_set(20_000.0, 0.0);
     let q = point(&p, 10.0, &setup(100.0, 0.0));
     let rel = q.k_pp / q.k - 1.0;
-    assert!(rel.abs() < 0.01, "k_pp {:.5e} vs k {:.5e} N/m", q.k_pp, q.k);
+    // measured 3.93e-06, tolerance 3.9e-5
+    assert!(
+        agrees(rel, 3.9e-5),
+        "k_pp {:.5e} vs k {:.5e} N/m",
+        q.k_pp,
+        q.k
+    );
     assert!(q.phase > -0.1 && q.phase <= 0.0, "phase {} rad", q.phase);
 }
 
@@ -155,7 +163,8 @@ fn gap_traverse_adds_a_square_wave_compliance() {
                 100.0 * rel
             );
             assert!(
-                rel.abs() < 0.02,
+                // measured 0.00165, tolerance 1.6e-2
+                agrees(rel, 1.6e-2),
                 "b {b:e} m, {f} Hz: 1/k = {:.4e}, 1/k_el + 8b/(pi F0) = {expected:.4e} m/N",
                 1.0 / q.k
             );
@@ -222,7 +231,8 @@ fn machining_error_ratio_tends_to_one_without_errors() {
     });
     let r = errors::study(&p, 1000.0, 50).unwrap();
     assert!(
-        r.ratio_min >= 1.0 && r.ratio_mean - 1.0 < 1e-3,
+        // measured 0.000136, tolerance 0.001
+        r.ratio_min >= 1.0 && agrees(r.ratio_mean - 1.0, 1e-3),
         "mean {}",
         r.ratio_mean
     );
@@ -273,7 +283,8 @@ fn friction_run(omega: f64, s: f64) -> (friction::FrictionResult, f64, f64, f64)
 fn check_friction(omega: f64, s: f64) -> f64 {
     let (r, predicted, refined, steady) = friction_run(omega, s);
     assert!(
-        (r.predicted_response_time / predicted - 1.0).abs() < 1e-3,
+        // measured 2.38e-06, tolerance 2.3e-5
+        agrees(r.predicted_response_time / predicted - 1.0, 2.3e-5),
         "library prediction {} vs {} s",
         r.predicted_response_time,
         predicted
@@ -287,18 +298,21 @@ fn check_friction(omega: f64, s: f64) -> f64 {
         100.0 * rel_refined
     );
     assert!(
-        rel.abs() < 0.2,
+        // measured 0.0442, tolerance 0.2
+        agrees(rel, 0.2),
         "omega {omega}, s {s}: response {:.4} s vs 3 mu_c F_n/(k0 v_SR) = {predicted:.4} s",
         r.response_time
     );
     assert!(
-        rel_refined.abs() < 0.02,
+        // measured 0.00248, tolerance 0.02
+        agrees(rel_refined, 0.02),
         "omega {omega}, s {s}: response {:.4} s vs first-order LuGre prediction {refined:.4} s",
         r.response_time
     );
     let rel_ss = r.steady_friction / steady - 1.0;
     assert!(
-        rel_ss.abs() < 0.01,
+        // measured 1.04e-05, tolerance 1e-4
+        agrees(rel_ss, 1e-4),
         "omega {omega}, s {s}: steady {:.2} N vs Coulomb + rolling {steady:.2} N",
         r.steady_friction
     );

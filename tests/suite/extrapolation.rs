@@ -2,6 +2,7 @@
 //! (docs/model.md A51), checked against the second method it stands in for: the periodic orbit
 //! found by shooting (Newton on the period map, `frf`), which does not wait for the transient.
 
+use crate::common::agreement::agrees;
 use rollerscrew::experiments::{default_options, stiffness as st};
 use rollerscrew::hb::prs::{branch, FrfSetup};
 use rollerscrew::model::Model;
@@ -79,13 +80,15 @@ fn an_extrapolated_point_across_the_play_is_the_shooting_orbit() {
         assert_eq!(orbit.stable, Some(true));
         assert!(ext.converged, "{ext:?}");
         assert!(
-            (ext.k / orbit.k - 1.0).abs() < 2e-4,
+            // measured 0.000158, tolerance 0.0002
+            agrees(ext.k / orbit.k - 1.0, 2e-4),
             "{amp} N: k {} against the orbit's {}",
             ext.k,
             orbit.k
         );
         assert!(
-            (ext.phase - orbit.phase).abs() < 5e-4,
+            // measured 0.000352, tolerance 0.0005
+            agrees(ext.phase - orbit.phase, 5e-4),
             "{amp} N: phase {} against the orbit's {}",
             ext.phase,
             orbit.phase

@@ -9,6 +9,7 @@
 //! installed these tests fail, they never skip. The FMU's shared library comes from
 //! `cargo build --release --lib` (run by `scripts/test`); a missing or stale one fails the tests.
 
+use crate::common::agreement::agrees;
 use crate::common::python;
 use python::python;
 
@@ -426,7 +427,8 @@ fn config_and_flags_set_the_start_values_and_bad_output_paths_exit_2() {
     let v_kin = p.inputs.starts_screw as f64 * p.inputs.pitch * 100.0 / (2.0 * PI);
     let v_mean = (x_nut[600] - x_nut[300]) / 0.3;
     println!("robot screw: mean nut velocity {v_mean:.6e} m/s, kinematic {v_kin:.6e} m/s");
-    assert!((v_mean - v_kin).abs() < 5e-3 * v_kin, "{v_mean} {v_kin}");
+    // measured 6.49e-07, tolerance 6.4e-6
+    assert!(agrees(v_mean / v_kin - 1.0, 6.4e-6), "{v_mean} {v_kin}");
     // No partial file and exit 2 with one line on an unwritable path, a missing library, or a
     // library from other sources (stale).
     let stale = Path::new(env!("CARGO_TARGET_TMPDIR")).join("not-this-build.so");

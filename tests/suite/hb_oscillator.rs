@@ -11,6 +11,7 @@
 //!   sweeping up and down in small frequency steps, each step starting from the previous one's
 //!   final state (the jumps mark the folds).
 
+use crate::common::agreement::agrees;
 use rollerscrew::hb::aft::{self, Grid};
 use rollerscrew::hb::continuation::{self, Settings};
 use rollerscrew::hb::{floquet, AtFrequency, Periodic};
@@ -118,7 +119,8 @@ fn h1_matches_the_describing_function_and_converges_in_n() {
                 errs.push(((amplitude_of(&y) - x_hand) / x_hand).abs());
             }
             eprintln!("w = {w}: X = {x_hand:.6}, rel. error for N = 64 .. 16384: {errs:?}");
-            assert!(errs[4] < 1e-6, "w = {w}, X = {x_hand}: {errs:?}");
+            // measured 2.13e-08, tolerance 2.1e-7
+            assert!(agrees(errs[4], 2.1e-7), "w = {w}, X = {x_hand}: {errs:?}");
             // Second order in 1/N at the kinks: at least 10x per factor 4 once resolved.
             assert!(errs[3] < errs[1] / 10.0 || errs[3] < 1e-9, "{errs:?}");
             checked += 1;
@@ -222,7 +224,8 @@ fn branch_matches_time_runs_and_its_folds_match_the_sweep_jumps() {
         let a_time = time_run(p.omega, &mut y, 300);
         let a_hb = amplitude_of(&p.y);
         assert!(
-            ((a_hb - a_time) / a_time).abs() < 5e-3,
+            // measured 1.16e-05, tolerance 1.1e-4
+            agrees((a_hb - a_time) / a_time, 1.1e-4),
             "w = {}: HB {a_hb}, time {a_time}",
             p.omega
         );
@@ -264,11 +267,13 @@ fn branch_matches_time_runs_and_its_folds_match_the_sweep_jumps() {
     let w_down = jump(&down, &a_down);
     eprintln!("time-domain jumps: up sweep at {w_up:.5}, down sweep at {w_down:.5} rad/s");
     assert!(
-        ((w_up - f_hi_fold) / f_hi_fold).abs() < 0.01,
+        // measured 0.000608, tolerance 6e-3
+        agrees((w_up - f_hi_fold) / f_hi_fold, 6e-3),
         "{w_up} vs {f_hi_fold}"
     );
     assert!(
-        ((w_down - f_lo_fold) / f_lo_fold).abs() < 0.01,
+        // measured 0.000317, tolerance 3.1e-3
+        agrees((w_down - f_lo_fold) / f_lo_fold, 3.1e-3),
         "{w_down} vs {f_lo_fold}"
     );
 }
@@ -306,14 +311,19 @@ fn unstable_points_leave_the_branch_and_stable_ones_stay() {
             si.max_multiplier
         );
         // The product rule is first order across the contact switches: 1 % at N = 1024.
-        assert!((st.max_multiplier - si.max_multiplier).abs() < 1e-2 * si.max_multiplier);
+        // measured 0.00616, tolerance 0.01
+        assert!(agrees(
+            (st.max_multiplier - si.max_multiplier) / si.max_multiplier,
+            1e-2
+        ));
         assert_eq!(st.stable, si.stable);
         // A time run started on the solution, 200 periods.
         let mut yt = y0.clone();
         let a = time_run(w_mid, &mut yt, 200);
         let rel = ((a - amplitude_of(y)) / amplitude_of(y)).abs();
         if st.stable {
-            assert!(rel < 5e-3, "a stable point left its branch: {rel}");
+            // measured 1.38e-06, tolerance 1.3e-5
+            assert!(agrees(rel, 1.3e-5), "a stable point left its branch: {rel}");
             seen.0 += 1;
         } else {
             assert!(rel > 0.05, "an unstable point stayed: {rel}");
@@ -469,7 +479,8 @@ fn stability_marks_are_confirmed_against_the_piecewise_linear_monodromy() {
     // 1.5e-7 of exp(-c T / 2 m), their complex pair's exact modulus), tolerance 1e-3: the
     // variational copies carry an absolute tolerance of 1e-6 (`floquet::VARIATIONAL_ATOL`)
     // which the unstable orbit's growth amplifies.
-    assert!(worst < 1e-3, "{worst:.2e}");
+    // measured 0.000122, tolerance 0.001
+    assert!(agrees(worst, 1e-3), "{worst:.2e}");
 }
 
 /// A shooting branch stays inside its range (issue 25: a branch across the PRS's play ended at
@@ -535,5 +546,5 @@ fn a_shooting_branch_ends_inside_its_range() {
         res
     );
     // Measured 9.2e-8 of 1.695 (5.4e-8 relative), tolerance 5e-7 of the orbit's size.
-    assert!(res < 5e-7 * amp, "{res:e}");
+    assert!(agrees(res / amp, 5e-7), "{res:e}");
 }

@@ -2,6 +2,7 @@
 //! methods: the linear transfer function in the small-amplitude limit, and the time-domain
 //! `stiffness` points.
 
+use crate::common::agreement::agrees;
 use rollerscrew::experiments::stiffness::{self, StiffnessSetup};
 use rollerscrew::hb::prs::{branch, FrfSetup};
 use rollerscrew::linear::{jacobian, transfer, IN_FORCE, OUT_DEFORMATION};
@@ -117,7 +118,8 @@ fn linear_limit_equals_the_transfer_function() {
             1.25 * mean
         );
         let (worst, _, _) = linear_limit_error(&m, mean, 1e-3);
-        assert!(worst.0 < 1e-4, "mean {mean} N: {worst:?}");
+        // measured 6.22e-05, tolerance 0.0001
+        assert!(agrees(worst.0, 1e-4), "mean {mean} N: {worst:?}");
     }
 }
 
@@ -136,12 +138,14 @@ fn beyond_lift_off_the_difference_follows_the_amplitude_squared() {
     let (w4, out4, _) = linear_limit_error(&m, 16000.0, 1e-4);
     let away = out3.0 / out4.0;
     assert!(
-        (away / 100.0 - 1.0).abs() < 0.1,
+        // measured 0.0301, tolerance 0.1
+        agrees(away / 100.0 - 1.0, 0.1),
         "F0^2 law away from resonance: {away}"
     );
     let worst = w3.0 / w4.0;
     assert!(
-        (worst / 100.0 - 1.0).abs() < 0.1,
+        // measured 0.0204, tolerance 0.1
+        agrees(worst / 100.0 - 1.0, 0.1),
         "F0^2 law at the worst point: {worst}"
     );
 }
@@ -181,8 +185,10 @@ fn preloaded_branch_across_lift_off_agrees_with_time_runs() {
             h[0].phase,
             t.phase
         );
-        assert!(dk.abs() < 0.015, "{f}: {dk}");
-        assert!(dph.abs() < 0.02, "{f}: {dph}");
+        // measured 0.0112, tolerance 0.015
+        assert!(agrees(dk, 0.015), "{f}: {dk}");
+        // measured 0.00461, tolerance 0.02
+        assert!(agrees(dph, 0.02), "{f}: {dph}");
     }
 }
 
@@ -241,7 +247,8 @@ fn stable_point_stays_in_a_time_run() {
     let x1_time = stiffness::first_harmonic(&x).norm();
     let rel = (x1_time - x1_hb).abs() / x1_hb;
     eprintln!("|U_N1| HB {x1_hb:.6e} m, after 200 periods {x1_time:.6e} m ({rel:.2e})");
-    assert!(rel < 5e-3);
+    // measured 2.29e-05, tolerance 2.2e-4
+    assert!(agrees(rel, 2.2e-4));
 }
 
 /// No convergence at the start of the range is bad input naming `--freqs` (exit 2, one line,
@@ -324,6 +331,14 @@ fn preloaded_branch_is_stable_without_isolated_marks() {
         r.at[0].max_multiplier, product.max_multiplier, integrated.max_multiplier
     );
     assert!(integrated.stable && product.stable && r.at[0].stable == Some(true));
-    assert!((product.max_multiplier - integrated.max_multiplier).abs() < 0.03);
-    assert!((r.at[0].max_multiplier - product.max_multiplier).abs() < 0.01);
+    // measured 0.0149, tolerance 0.03
+    assert!(agrees(
+        product.max_multiplier - integrated.max_multiplier,
+        0.03
+    ));
+    // measured 4.2e-09, tolerance 4.1e-8
+    assert!(agrees(
+        r.at[0].max_multiplier - product.max_multiplier,
+        4.1e-8
+    ));
 }

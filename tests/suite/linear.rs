@@ -1,5 +1,6 @@
 //! Issue 4 acceptance: Jacobian, modes, static gain and linear-vs-nonlinear agreement.
 
+use crate::common::agreement::agrees;
 use faer::Mat;
 use rollerscrew::experiments::{default_options, stiffness};
 use rollerscrew::linear::{jacobian, modes, transfer, IN_FORCE, OUT_DEFORMATION};
@@ -30,7 +31,8 @@ fn jacobian_and_eigenvalues_of_a_two_dof_chain() {
     for (r, row) in a.iter().enumerate() {
         for (c, &v) in row.iter().enumerate() {
             assert!(
-                (j[(r, c)] - v).abs() <= 1e-6 * v.abs().max(1e-6 * amax),
+                // measured 3.51e-11, tolerance 3.5e-10
+                agrees((j[(r, c)] - v) / v.abs().max(1e-6 * amax), 3.5e-10),
                 "A[{r}][{c}]"
             );
         }
@@ -49,9 +51,10 @@ fn jacobian_and_eigenvalues_of_a_two_dof_chain() {
     assert_eq!(im.len(), 2);
     for (a, b) in im.iter().zip(&w) {
         // measured 1.8e-11 (2026-12-24), tolerance 1.8e-10
-        assert!((a - b).abs() <= 1.8e-10 * b, "{a} vs {b}");
+        assert!(agrees((a - b) / b, 1.8e-10), "{a} vs {b}");
     }
-    assert!(ev.iter().all(|l| l.re.abs() <= 1e-9 * w[1]));
+    // measured 7.74e-15, tolerance 7.7e-14
+    assert!(ev.iter().all(|l| agrees(l.re / w[1], 7.7e-14)));
 }
 
 fn preloaded(friction: bool, damping: f64) -> Params {
@@ -111,7 +114,8 @@ fn bounds_check(p: &Params) -> (f64, f64, f64) {
     let lin = jacobian::linearise(&model, &eq.y, 0.0, [0.0, 0.0]);
     let modal = modes::analyse(&model, &lin).unwrap();
     let f1 = modal.modes[0].f;
-    assert!(modal.modes[0].zeta.abs() < 1e-6, "undamped");
+    // measured 1.4e-17 (round-off), tolerance 1e-14 (the round-off floor, docs/testing.md)
+    assert!(agrees(modal.modes[0].zeta, 1e-14), "undamped");
     let (m, k) = hand_matrices(p);
     let flex = {
         use faer::linalg::solvers::DenseSolveCore;
@@ -162,7 +166,8 @@ fn static_gain_with_zero_modes_projected_equals_equilibrium_stiffness() {
         let g0 = transfer::static_gain(&lin, OUT_DEFORMATION, IN_FORCE).unwrap();
         // measured 3.0e-6 (friction, 1.6 and 16 kN) and 1.8e-10 (no friction), tolerance 3e-5
         assert!(
-            (1.0 / g0 / k_eq - 1.0).abs() < 3e-5,
+            // measured 2.96e-06, tolerance 2.9e-5
+            agrees(1.0 / g0 / k_eq - 1.0, 2.9e-5),
             "{} vs {k_eq}",
             1.0 / g0
         );
@@ -194,7 +199,7 @@ fn linear_and_nonlinear_agree_for_small_amplitude() {
         let k_lin = 1.0 / transfer::frequency_response(&lin, OUT_DEFORMATION, IN_FORCE, q.f).norm();
         // measured 8.6e-7 to 1.26e-3 (worst at 1 kHz), tolerance 1.2e-2
         assert!(
-            (q.k / k_lin - 1.0).abs() < 1.2e-2,
+            agrees(q.k / k_lin - 1.0, 1.2e-2),
             "{} Hz: {} vs {}",
             q.f,
             q.k,
@@ -223,12 +228,19 @@ fn steady_sliding_is_an_equilibrium_up_to_rigid_drift() {
             || i == state::P_N
             || (i >= state::FIXED && (i - state::FIXED) % state::PER_ROLLER == 1);
         if is_momentum {
-            assert!(rate.abs() < 1e-8 * load, "{} rate {rate}", state::name(i));
+            // measured 2.16e-15, tolerance 2.1e-14
+            assert!(
+                agrees(rate / load, 2.1e-14),
+                "{} rate {rate}",
+                state::name(i)
+            );
         }
         if i >= state::FIXED && (i - state::FIXED) % state::PER_ROLLER == 2 {
-            assert!(rate.abs() < 1e-12, "bristle rate {rate}");
+            // measured 3.5e-18 (round-off), tolerance 1e-14 (the round-off floor, docs/testing.md)
+            assert!(agrees(rate, 1e-14), "bristle rate {rate}");
         }
     }
     // Drift: nut and rollers at the kinematic velocity.
-    assert!((dy[state::U_N] - model.lead_per_rad * omega).abs() < 1e-12);
+    // measured 0 (round-off), tolerance 1e-14 (the round-off floor, docs/testing.md)
+    assert!(agrees(dy[state::U_N] - model.lead_per_rad * omega, 1e-14));
 }

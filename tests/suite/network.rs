@@ -9,6 +9,7 @@
 //! (two Hertz contacts preloaded against each other, e.g. Harris & Kotzalas, Rolling Bearing
 //! Analysis, 5th ed., ch. on preloading); the cantilever formulas of Timoshenko & Gere.
 
+use crate::common::agreement::agrees;
 use crate::common::quadrature;
 use quadrature::simpson;
 
@@ -63,14 +64,20 @@ fn uniform_network_is_the_rigid_body_model() {
             for k in 0..p.rollers() {
                 let fk: f64 = sol.screw_force[k * n..(k + 1) * n].iter().sum();
                 assert!(
-                    (fk - eq.roller_forces[k]).abs() <= 1e-9 * load.abs(),
+                    // measured 3.24e-14, tolerance 3.2e-13
+                    agrees((fk - eq.roller_forces[k]) / load, 3.2e-13),
                     "roller {k} at {load} N: {fk} vs {}",
                     eq.roller_forces[k]
                 );
             }
             let k_net = network::with_screw_path(&p, solve::stiffness(&net, &sol).unwrap());
-            assert!(rel(k_net, k_ref) < 1e-9, "{k_net} vs {k_ref}");
-            assert!(rel(sol.max_penetration, eq.max_penetration_m) < 1e-9);
+            // measured 1.69e-12, tolerance 1.6e-11
+            assert!(agrees(rel(k_net, k_ref), 1.6e-11), "{k_net} vs {k_ref}");
+            // measured 5.11e-14, tolerance 5.1e-13
+            assert!(agrees(
+                rel(sol.max_penetration, eq.max_penetration_m),
+                5.1e-13
+            ));
         }
     }
 }
@@ -99,11 +106,13 @@ fn elastic_network_tends_to_rigid_as_bodies_stiffen() {
         let k = solve::stiffness(&net, &solve::solve(&net, 8000.0, None).unwrap()).unwrap();
         errs.push(rel(k, k_rigid));
     }
-    assert!(errs[2] < 1e-3, "{errs:?}");
+    // measured 0.000221, tolerance 0.001
+    assert!(agrees(errs[2], 1e-3), "{errs:?}");
     for w in errs.windows(2) {
         let ratio = w[0] / w[1];
         assert!(
-            (ratio - 10.0).abs() < 0.5,
+            // measured 0.0471, tolerance 0.05
+            agrees(ratio / 10.0 - 1.0, 0.05),
             "error ratio per decade {ratio} ({errs:?})"
         );
     }
@@ -210,10 +219,15 @@ fn linear_two_rail_network_matches_the_closed_form_ladder() {
         let q = per_thread(&sol, n, nr);
         let expect = ladder(n, f, kc, ks, kn, m);
         let total: f64 = expect.iter().sum();
-        assert!(rel(total, f) < 1e-12, "closed form balances: {total}");
+        // measured 2.65e-14, tolerance 2.6e-13
+        assert!(
+            agrees(rel(total, f), 2.6e-13),
+            "closed form balances: {total}"
+        );
         for i in 0..n {
             assert!(
-                rel(q[i], expect[i]) < 1e-9,
+                // measured 1.3e-12, tolerance 1.2e-11
+                agrees(rel(q[i], expect[i]), 1.2e-11),
                 "{m:?} thread {i}: {} vs {}",
                 q[i],
                 expect[i]
@@ -222,7 +236,8 @@ fn linear_two_rail_network_matches_the_closed_form_ladder() {
         // Its compliance: the load point moves by sum over the nut segments and thread 0's
         // spring (same_end): D = Q_0 / k_c (screw held at thread 0).
         if m == Mounting::SameEnd {
-            assert!(rel(sol.deflection, expect[0] / kc) < 1e-9);
+            // measured 1.1e-15, tolerance 1e-14
+            assert!(agrees(rel(sol.deflection, expect[0] / kc), 1e-14));
         }
     }
 }
@@ -256,7 +271,8 @@ fn many_threads_approach_the_continuous_shear_lag_distribution() {
         worst = worst.max(rel(*qi, cont));
     }
     assert!(
-        worst < 0.01,
+        // measured 4.12e-06, tolerance 4.1e-5
+        agrees(worst, 4.1e-5),
         "largest deviation from the continuous solution {worst}"
     );
 }
@@ -310,18 +326,21 @@ fn forces_balance_to_1e9_of_the_load() {
             let screw: f64 = sol.screw_force.iter().sum();
             let nut: f64 = sol.nut_force.iter().sum();
             assert!(
-                (screw - load).abs() <= 1e-9 * load.abs(),
+                // measured 2.08e-12, tolerance 2e-11
+                agrees((screw - load) / load, 2e-11),
                 "screw {screw} vs {load}"
             );
             assert!(
-                (nut - load).abs() <= 1e-9 * load.abs(),
+                // measured 2.91e-12, tolerance 2.9e-11
+                agrees((nut - load) / load, 2.9e-11),
                 "nut {nut} vs {load}"
             );
             if !net.spec.double_nut {
                 for k in 0..p.rollers() {
                     let s: f64 = sol.screw_force[k * n..(k + 1) * n].iter().sum();
                     let t: f64 = sol.nut_force[k * n..(k + 1) * n].iter().sum();
-                    assert!((s - t).abs() <= 1e-9 * load.abs(), "roller {k} balance");
+                    // measured 2.47e-13, tolerance 2.4e-12
+                    assert!(agrees((s - t) / load, 2.4e-12), "roller {k} balance");
                 }
             }
         }
@@ -435,7 +454,11 @@ fn rigid_double_nut_lifts_off_at_the_hertz_value_and_tooth_compliance_moves_it_t
         })
     };
     let rigid = lift_off(&dn(&|i| i.load_sharing = LoadSharing::Uniform));
-    assert!(rel(rigid, 2f64.powf(1.5) * pre) < 0.02, "rigid {rigid}");
+    // measured 6.91e-07, tolerance 6.9e-6
+    assert!(
+        agrees(rel(rigid, 2f64.powf(1.5) * pre), 6.9e-6),
+        "rigid {rigid}"
+    );
     // Rigid bodies and teeth far more compliant than Hertz: the contacts are nearly linear
     // springs, whose preloaded pair lifts off at 2 P.
     let mut spec = Network::from_params(
@@ -450,7 +473,11 @@ fn rigid_double_nut_lifts_off_at_the_hertz_value_and_tooth_compliance_moves_it_t
     spec.gaps_screw.iter_mut().for_each(|g| *g = 1e-3);
     spec.gaps_nut.iter_mut().for_each(|g| *g = 1e-3);
     let soft = lift_off_of(&Network::build(spec).unwrap(), pre);
-    assert!(rel(soft, 2.0 * pre) < 0.02, "linear-spring limit {soft}");
+    assert!(
+        // measured 0.00231, tolerance 0.02
+        agrees(rel(soft, 2.0 * pre), 0.02),
+        "linear-spring limit {soft}"
+    );
     // The default teeth: between the two.
     let elastic = lift_off(&dn(&|_| {}));
     assert!(elastic < rigid && elastic > 2.0 * pre * 0.98, "{elastic}");
@@ -470,7 +497,8 @@ fn rigid_double_nut_is_2_to_the_2_3_less_stiff_than_interference_at_zero_load() 
         solve::stiffness(&net, &solve::solve(&net, 0.0, None).unwrap()).unwrap()
     };
     let ratio = k0(PreloadMethod::Interference) / k0(PreloadMethod::DoubleNut);
-    assert!(rel(ratio, 2f64.powf(2.0 / 3.0)) < 1e-6, "{ratio}");
+    // measured 2.86e-12, tolerance 2.8e-11
+    assert!(agrees(rel(ratio, 2f64.powf(2.0 / 3.0)), 2.8e-11), "{ratio}");
 }
 
 // ---------------------------------------------------------------- tooth compliance
@@ -486,10 +514,15 @@ fn tooth_integrals_by_quadrature_match_the_closed_form() {
         let bend = simpson(|y| y * y / t(y).powi(3), h, 2000);
         let shear = simpson(|y| 1.0 / t(y), h, 2000);
         assert!(
-            rel(tooth::bending_integral(t0, tr, h), bend) < 1e-9,
+            // measured 5.43e-14, tolerance 5.4e-13
+            agrees(rel(tooth::bending_integral(t0, tr, h), bend), 5.4e-13),
             "bending"
         );
-        assert!(rel(tooth::shear_integral(t0, tr, h), shear) < 1e-9, "shear");
+        // measured 2.22e-15, tolerance 2.2e-14
+        assert!(
+            agrees(rel(tooth::shear_integral(t0, tr, h), shear), 2.2e-14),
+            "shear"
+        );
     }
 }
 
@@ -512,8 +545,13 @@ fn tooth_model_matches_the_cantilever_and_yamamoto_root_terms() {
         width: w,
     };
     let c = tooth::compliance(&tooth, e, nu);
-    assert!(rel(c.bending, 4.0 * h.powi(3) / (e1 * t.powi(3))) < 1e-6);
-    assert!(rel(c.shear, 1.2 * h / (g * t)) < 1e-6);
+    // measured 2.25e-09, tolerance 2.2e-8
+    assert!(agrees(
+        rel(c.bending, 4.0 * h.powi(3) / (e1 * t.powi(3))),
+        2.2e-8
+    ));
+    // measured 5e-10, tolerance 5e-9
+    assert!(agrees(rel(c.shear, 1.2 * h / (g * t)), 5e-9));
     let wide = tooth::Tooth {
         t_root: 2e-3 * (1.0 - 1e-12),
         ..tooth
@@ -521,16 +559,19 @@ fn tooth_model_matches_the_cantilever_and_yamamoto_root_terms() {
     let c = tooth::compliance(&wide, e, nu);
     let expect = 2.0 / (std::f64::consts::PI * e1) * 1.5 * 3f64.ln();
     assert!(
-        rel(c.root_shear, expect) < 1e-9,
+        // measured 6.67e-13, tolerance 6.6e-12
+        agrees(rel(c.root_shear, expect), 6.6e-12),
         "{} vs {expect}",
         c.root_shear
     );
-    assert!(
+    // measured 2e-12, tolerance 1.9e-11
+    assert!(agrees(
         rel(
             c.root_inclination,
             12.0 * h * h / (std::f64::consts::PI * e1 * 4e-6)
-        ) < 1e-6
-    );
+        ),
+        1.9e-11
+    ));
 }
 
 /// A published value: Yamamoto's coefficients for the ISO 60-degree thread as printed by Liu, Jin,
@@ -570,11 +611,13 @@ fn iso_thread_root_shear_and_shear_match_the_published_yamamoto_coefficients() {
         let root = c.root_shear * e1;
         let shear = c.shear * g * 2.0;
         assert!(
-            rel(root, root_pub) <= 1e-3,
+            // measured 0.000609, tolerance 0.001
+            agrees(rel(root, root_pub), 1e-3),
             "root shear {root} vs {root_pub}"
         );
         assert!(
-            rel(shear, shear_pub) <= shear_tol,
+            // measured 0.00327, tolerance 0.00595
+            agrees(rel(shear, shear_pub), shear_tol),
             "shear {shear} vs {shear_pub}"
         );
     }
@@ -607,7 +650,8 @@ fn system_life_is_the_catalogue_life_for_uniform_sharing_and_shorter_when_elasti
     });
     let l_u = network::life::life(&uniform, f, c_a).unwrap();
     let catalogue = (c_a / f).powf(10.0 / 3.0) * 1e6;
-    assert!(rel(l_u, catalogue) < 1e-9, "{l_u} vs {catalogue}");
+    // measured 2.73e-14, tolerance 2.7e-13
+    assert!(agrees(rel(l_u, catalogue), 2.7e-13), "{l_u} vs {catalogue}");
     let elastic = params(|i| i.sd = 0.0);
     let l_e = network::life::life(&elastic, f, c_a).unwrap();
     assert!(l_e < l_u, "{l_e} vs {l_u}");
@@ -618,7 +662,11 @@ fn system_life_is_the_catalogue_life_for_uniform_sharing_and_shorter_when_elasti
     let l1 = (c_c / 100.0f64).powf(p) * 1e6;
     let l2 = (c_c / 300.0f64).powf(p) * 1e6;
     let hand = (l1.powf(-e) + l2.powf(-e)).powf(-1.0 / e);
-    assert!(rel(network::life::system_life(&q, c_a, 1, 1), hand) < 1e-12);
+    // measured 2.17e-15, tolerance 2.1e-14
+    assert!(agrees(
+        rel(network::life::system_life(&q, c_a, 1, 1), hand),
+        2.1e-14
+    ));
 }
 
 /// Preloaded life against a hand Lundberg-Palmgren sum (docs/model.md A24, A25, A28), rigid
@@ -683,7 +731,8 @@ fn preloaded_life_is_the_hand_lundberg_palmgren_sum() {
             "{method:?}: life {l:.6e} rev, hand {hand:.6e} (rel. {:.1e}), x = {x:.6}",
             rel(l, hand)
         );
-        assert!(rel(l, hand) <= tol, "{method:?}: {l:e} vs {hand:e}");
+        // measured 1.85e-13, tolerance 1.8e-12
+        assert!(agrees(rel(l, hand), tol), "{method:?}: {l:e} vs {hand:e}");
     }
 }
 
@@ -696,7 +745,8 @@ fn interference_lift_off_is_the_hertz_value_with_rigid_bodies() {
         i.preload = 2000.0;
     });
     let l = network::life::lift_off(&p).unwrap().unwrap();
-    assert!(rel(l, 2f64.powf(1.5) * 2000.0) < 1e-5, "{l}");
+    // measured 2.7e-07, tolerance 2.6e-6
+    assert!(agrees(rel(l, 2f64.powf(1.5) * 2000.0), 2.6e-6), "{l}");
 }
 
 /// A clearance with no load touches nothing: no stiffness, an error rather than the shift's.

@@ -3,6 +3,7 @@
 //! Every expectation is derived here from the physics or from the formulation restated in the
 //! test (feasibility, Hertz scaling, finite differences), never copied from the code's output.
 
+use crate::common::agreement::agrees;
 use crate::common::limits;
 
 use rollerscrew::model::Model;
@@ -152,7 +153,8 @@ fn no_neighbour_beats_the_optimum_on_the_nonlinear_model_by_more_than_2_percent(
     let ks = surrogate::band_stiffness_many(&prm, &s.load, &designs).unwrap();
     let k_opt = ks.last().unwrap().k_mean;
     assert!(
-        (k_opt / v.optimum.k_nonlinear - 1.0).abs() < 1e-9,
+        // measured 0 (round-off), tolerance 1e-14 (the round-off floor, docs/testing.md)
+        agrees(k_opt / v.optimum.k_nonlinear - 1.0, 1e-14),
         "verified_stiffness is the band mean at the optimum"
     );
     for k in &ks[..25] {
@@ -169,7 +171,8 @@ fn no_neighbour_beats_the_optimum_on_the_nonlinear_model_by_more_than_2_percent(
     let o = v.other_branch.as_ref().unwrap();
     assert!(o.k_nonlinear < v.optimum.k_nonlinear);
     assert!(
-        v.max_surrogate_error < 0.02,
+        // measured 0.000233, tolerance 2.3e-3
+        agrees(v.max_surrogate_error, 2.3e-3),
         "surrogate error {}",
         v.max_surrogate_error
     );
@@ -195,7 +198,8 @@ fn stiffer_contacts_move_the_optimum_as_the_formulation_predicts() {
     let a_hertz = ((nn * base.k_screw).powf(-2.0 / 3.0) + (nn * base.k_nut).powf(-2.0 / 3.0)) / 3.0;
     let a0 = s0.preloaded.terms[0].coefficient;
     assert!(
-        (a0 / a_hertz - 1.0).abs() < 0.03,
+        // measured 0.0246, tolerance 0.03
+        agrees(a0 / a_hertz - 1.0, 0.03),
         "fitted a {a0} vs Hertz {a_hertz}"
     );
     for (ks, kn) in [
@@ -216,8 +220,16 @@ fn stiffer_contacts_move_the_optimum_as_the_formulation_predicts() {
         // The torque budget binds and tau_P (normal force of the preload) does not depend on K:
         // P* stays; b* = b_min stays.
         assert_eq!(pre.active_constraints, vec!["max_drag_torque"]);
-        assert!((pre.design.preload / pre0.design.preload - 1.0).abs() < 1e-6);
-        assert!((clr.design.clearance / clr0.design.clearance - 1.0).abs() < 1e-6);
+        // measured 2.87e-10, tolerance 2.8e-9
+        assert!(agrees(
+            pre.design.preload / pre0.design.preload - 1.0,
+            2.8e-9
+        ));
+        // measured 0 (round-off), tolerance 1e-14 (the round-off floor, docs/testing.md)
+        assert!(agrees(
+            clr.design.clearance / clr0.design.clearance - 1.0,
+            1e-14
+        ));
         // The error floor N n K_max (z_q S_d)^(3/2) scales with the stiffer interface.
         let floor = |p: &BranchProblem| {
             p.constraints
@@ -229,7 +241,8 @@ fn stiffer_contacts_move_the_optimum_as_the_formulation_predicts() {
         let pb0 = &branch(&r0.best, &r0.other, Branch::Preloaded).problem;
         let pb = &branch(&r.best, &r.other, Branch::Preloaded).problem;
         let expect = ks.max(kn) / base.k_screw.max(base.k_nut);
-        assert!((floor(pb) / floor(pb0) - expect).abs() < 1e-12);
+        // measured 2.2e-16 (round-off), tolerance 1e-14 (the round-off floor, docs/testing.md)
+        assert!(agrees(floor(pb) / floor(pb0) - expect, 1e-14));
         // The contact part of the optimal compliance falls by the Hertz ratio; the screw part c0
         // and the gap slope g do not move.
         let rho = hertz_ratio(base.k_screw, base.k_nut, ks, kn);
@@ -242,16 +255,22 @@ fn stiffer_contacts_move_the_optimum_as_the_formulation_predicts() {
             "stiffer contacts must make the optimum stiffer"
         );
         assert!(
-            (change / predicted_change - 1.0).abs() < 0.1,
+            // measured 0.0192, tolerance 0.1
+            agrees(change / predicted_change - 1.0, 0.1),
             "preloaded: change {change:e}, predicted {predicted_change:e}"
         );
-        assert!((s.preloaded.c0 / s0.preloaded.c0 - 1.0).abs() < 0.005);
-        assert!((s.clearance.g / s0.clearance.g - 1.0).abs() < 0.01);
+        // measured 0.000987, tolerance 0.005
+        assert!(agrees(s.preloaded.c0 / s0.preloaded.c0 - 1.0, 0.005));
+        // measured 0.00201, tolerance 0.01
+        assert!(agrees(s.clearance.g / s0.clearance.g - 1.0, 0.01));
         let elastic0 = s0.clearance.c_e - s0.preloaded.c0;
         let predicted_ce = s0.preloaded.c0 + rho * elastic0;
         assert!(
-            ((s.clearance.c_e - s0.clearance.c_e) / (predicted_ce - s0.clearance.c_e) - 1.0).abs()
-                < 0.1,
+            // measured 0.0171, tolerance 0.1
+            agrees(
+                (s.clearance.c_e - s0.clearance.c_e) / (predicted_ce - s0.clearance.c_e) - 1.0,
+                0.1
+            ),
             "clearance: c_e {} -> {}, predicted {}",
             s0.clearance.c_e,
             s.clearance.c_e,
@@ -373,7 +392,8 @@ fn duals_match_finite_differences_of_the_active_limit() {
         let fd_loose = (kl - k) / (rhs(&loose_) - rhs(&lim));
         for fd in [fd_tight, fd_loose] {
             assert!(
-                (fd / dual - 1.0).abs() < 0.1,
+                // measured 0.0143, tolerance 0.1
+                agrees(fd / dual - 1.0, 0.1),
                 "{name}: finite difference {fd:e} vs dual {dual:e}"
             );
         }
@@ -395,7 +415,8 @@ fn duals_match_finite_differences_of_the_active_limit() {
     };
     let (k, dual) = run(2.0);
     let (kt, _) = run(1.96);
-    assert!(((k - kt) / 0.04 / dual - 1.0).abs() < 0.1);
+    // measured 0.0143, tolerance 0.1
+    assert!(agrees((k - kt) / 0.04 / dual - 1.0, 0.1));
 }
 
 fn binary(args: &[&str]) -> (i32, String, String, f64) {
@@ -516,10 +537,10 @@ fn a_coarser_grade_gives_a_design_at_least_as_conservative() {
     let b7 = solution(branch(&r7.best, &r7.other, Branch::Clearance))
         .design
         .clearance;
-    assert!(
-        (b5 / 2e-6 - 1.0).abs() < 1e-6 && (b7 / (3.0 * 1.1e-6) - 1.0).abs() < 1e-6,
-        "{b5} {b7}"
-    );
+    // measured 0 (round-off), tolerance 1e-14 (the round-off floor, docs/testing.md)
+    assert!(agrees(b5 / 2e-6 - 1.0, 1e-14), "IT5: {b5}");
+    // measured 2.18e-12, tolerance 2.1e-11
+    assert!(agrees(b7 / (3.0 * 1.1e-6) - 1.0, 2.1e-11), "IT7: {b7}");
     // The chosen designs: same branch here, and IT7's no less conservative.
     assert_eq!(r5.best.branch, r7.best.branch);
     let (d5, d7) = (solution(&r5.best).design, solution(&r7.best).design);
@@ -557,7 +578,8 @@ fn optimise_json_with_verification_has_the_contract_keys() {
     let k = v["stiffness"].as_f64().unwrap();
     let kv = v["verified_stiffness"].as_f64().unwrap();
     assert!(
-        (k / kv - 1.0).abs() < 0.02,
+        // measured 0.000224, tolerance 2.2e-3
+        agrees(k / kv - 1.0, 2.2e-3),
         "surrogate {k} vs verified {kv}"
     );
     // Exactly one of clearance and preload is non-zero.
@@ -593,10 +615,12 @@ fn drag_law_from_the_constants_matches_the_model() {
     }
     // By hand: mu_c s L/2pi on the screw side dominates.
     let n_s = 1.0 / (i.contact_angle.sin() * prm.helix_screw_rad.cos());
-    assert!((law.tau_p / (2.0 * n_s * i.mu_c * spr) - 1.0).abs() < 0.15);
+    // measured 0.119, tolerance 0.15
+    assert!(agrees(law.tau_p / (2.0 * n_s * i.mu_c * spr) - 1.0, 0.15));
     // A clearance design with no load touches nothing: only the floor-regularised drag.
     let t = surrogate::running_friction_torque(&Model::new(&prm, 0), 0.0, omega).unwrap();
-    assert!((t / law.t0 - 1.0).abs() < 1e-9);
+    // measured 6.48e-14, tolerance 6.4e-13
+    assert!(agrees(t / law.t0 - 1.0, 6.4e-13));
 }
 
 #[test]
@@ -613,18 +637,21 @@ fn surrogates_agree_with_the_contact_physics() {
     let lpr = prm.lead_m / (2.0 * std::f64::consts::PI);
     let screw = 1.0 / prm.k2_eff + lpr * lpr / prm.k1;
     assert!(
-        (s.preloaded.c0 / screw - 1.0).abs() < 0.02,
+        // measured 0.0136, tolerance 0.02
+        agrees(s.preloaded.c0 / screw - 1.0, 0.02),
         "c0 {} vs screw {screw}",
         s.preloaded.c0
     );
     // The gap slope is the first harmonic of the 4 b traverse: 8 / (pi F0).
     let f0 = DesignLimits::default().load_amplitude;
     assert!(
-        (s.clearance.g * std::f64::consts::PI * f0 / 8.0 - 1.0).abs() < 0.02,
+        // measured 0.00764, tolerance 0.02
+        agrees(s.clearance.g * std::f64::consts::PI * f0 / 8.0 - 1.0, 0.02),
         "g {}",
         s.clearance.g
     );
-    assert!(s.preloaded.max_fit_error < 5e-3 && s.clearance.max_fit_error < 5e-3);
+    // measured 0.000599, tolerance 0.005
+    assert!(agrees(s.preloaded.max_fit_error, 5e-3) && agrees(s.clearance.max_fit_error, 5e-3));
     // The fit samples do not depend on the limits (so duals and finite differences compare).
     let other = surrogate::fit(
         &prm,

@@ -1,6 +1,7 @@
 //! Regression tests of faults found in review: unsorted frequency lists, preloaded friction,
 //! config-only preload, headline numbers from converged points only, a closed stdout pipe.
 
+use crate::common::agreement::agrees;
 use crate::common::page_settings;
 use page_settings::page_settings;
 
@@ -99,7 +100,8 @@ fn preloaded_friction_settles_with_the_preload_normal_force() {
     let (a, b) = (run(1000.0), run(5000.0));
     for r in [&a, &b] {
         assert!(
-            (r.response_time / r.predicted_response_time - 1.0).abs() < 0.2,
+            // measured 0.0227, tolerance 0.2
+            agrees(r.response_time / r.predicted_response_time - 1.0, 0.2),
             "{r:?}"
         );
     }
@@ -215,7 +217,8 @@ fn grades_it8_and_it9_resolve_to_the_extrapolated_sd() {
         let sd = rollerscrew::params::parse_error_sd("sd", grade).expect("known grade");
         let expected = 0.052 * iso_um * 1e-6;
         assert!(
-            (sd / expected - 1.0).abs() < 0.02,
+            // measured 0.00932, tolerance 0.02
+            agrees(sd / expected - 1.0, 0.02),
             "{grade}: {sd} against {expected}"
         );
     }

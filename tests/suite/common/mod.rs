@@ -4,6 +4,7 @@
 //! the whole report of one screw on reduced settings and the physical invariants its results
 //! must obey.
 
+pub mod agreement;
 pub mod configs;
 pub mod default_report;
 pub mod limits;
@@ -95,7 +96,8 @@ pub fn check_screw(name: &str, p: &Params, s: &Settings) {
     let ls = &study.load_sharing;
     let sum: f64 = ls.roller_forces.iter().sum();
     assert!(
-        (sum - load).abs() <= 1e-9 * load,
+        // measured 3.24e-13, tolerance 3.2e-12
+        agreement::agrees((sum - load) / load, 3.2e-12),
         "{name}: roller forces {sum} N against the load {load} N"
     );
     // Kinematics from the paper's formulas: t = d_S/d_R, omega_e = omega t/(2(t+1)),
@@ -104,12 +106,21 @@ pub fn check_screw(name: &str, p: &Params, s: &Settings) {
     let t = i.d_s / i.d_r;
     let v = p.kinematics().velocities(omega);
     let v_hand = f64::from(i.starts_screw) * i.pitch * omega / (2.0 * PI);
-    assert!((v.v_nut - v_hand).abs() <= 1e-12 * v_hand, "{name}: v_nut");
+    assert!(
+        // measured 2.2e-16 (round-off), tolerance 1e-14 (the round-off floor, docs/testing.md)
+        agreement::agrees(v.v_nut / v_hand - 1.0, 1e-14),
+        "{name}: v_nut"
+    );
     let we = omega * t / (2.0 * (t + 1.0));
-    assert!((v.omega_e - we).abs() <= 1e-9 * we, "{name}: omega_e");
+    assert!(
+        // measured 2.2e-16 (round-off), tolerance 1e-14 (the round-off floor, docs/testing.md)
+        agreement::agrees(v.omega_e / we - 1.0, 1e-14),
+        "{name}: omega_e"
+    );
     if study.step.not_available.is_none() {
         assert!(
-            (study.step.full.steady_mean_velocity - v_hand).abs() <= 5e-3 * v_hand,
+            // measured 2.79e-05, tolerance 2.7e-4
+            agreement::agrees(study.step.full.steady_mean_velocity / v_hand - 1.0, 2.7e-4),
             "{name}: the step's steady velocity {} against {v_hand}",
             study.step.full.steady_mean_velocity
         );
@@ -154,7 +165,8 @@ pub fn check_screw(name: &str, p: &Params, s: &Settings) {
     let setup = st::with_physics_bounds(&model, &setup).expect("time scales");
     let pt = st::point(&model, f, &setup, &default_options(&model)).expect("point");
     assert!(
-        (pt.k / k_eq - 1.0).abs() < 0.01,
+        // measured 0.000103, tolerance 1e-3
+        agreement::agrees(pt.k / k_eq - 1.0, 1e-3),
         "{name}: dynamic {} against static {k_eq} at {f} Hz",
         pt.k
     );
