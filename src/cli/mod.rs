@@ -595,7 +595,7 @@ fn dispatch(cli: &Cli, params: &Params) -> Result<commands::Out> {
             shard,
             part,
         } => shards::robust(
-            &params,
+            &at_operating_point(&params)?.0,
             count("--samples", samples)?,
             out.as_deref(),
             shards::part_target(shard.as_deref(), part.as_deref())?,
@@ -609,40 +609,70 @@ fn dispatch(cli: &Cli, params: &Params) -> Result<commands::Out> {
             samples,
             target_stiffness,
         } => {
-            if !robust {
-                for (flag, given) in [
-                    ("--quantile", quantile.is_some()),
-                    ("--samples", samples.is_some()),
-                    ("--target-stiffness", target_stiffness.is_some()),
-                ] {
-                    if given {
-                        return Err(Error::bad(flag, "needs --robust"));
-                    }
-                }
-                commands::optimise(&params, !no_verify)?
-            } else {
-                if *no_verify {
-                    return Err(Error::bad(
-                        "--no-verify",
-                        "the robust optimum is always verified by a fresh Monte Carlo",
-                    ));
-                }
-                let mut st = crate::robust::cvar::RobustSettings::default();
-                if let Some(q) = quantile {
-                    st.quantile = crate::units::parse_plain("--quantile", q)?;
-                }
-                if let Some(m) = samples {
-                    st.samples = count("--samples", m)?;
-                }
-                let target = target_stiffness
-                    .as_deref()
-                    .map(|k| positive("--target-stiffness", k))
-                    .transpose()?;
-                shards::optimise_robust(&params, &st, target)?
-            }
+            let (params, op) = at_operating_point(&params)?;
+            let (mut m, text) = optimise_command(
+                &params,
+                *no_verify,
+                *robust,
+                quantile.as_deref(),
+                samples.as_deref(),
+                target_stiffness.as_deref(),
+            )?;
+            m.insert("operating_point".into(), serde_json::to_value(&op).unwrap_or(Value::Null));
+            (m, text)
         }
         Command::Fmu { out, library } => commands::fmu(&params, out, library.as_deref())?,
     })
+}
+
+/// The parameters with the operating point of docs/model.md A56 (its load, speed and band in
+/// `[design_limits]`), and that operating point; its warnings go to stderr.
+fn at_operating_point(p: &Params) -> Result<(Params, crate::optimise::operating::OperatingPoint)> {
+    let op = crate::optimise::operating::resolve(p)?;
+    for w in &op.warnings {
+        eprintln!("warning: {w}");
+    }
+    Ok((op.apply(p)?, op))
+}
+
+/// `optimise` and `optimise --robust` on parameters at their operating point.
+fn optimise_command(
+    params: &Params,
+    no_verify: bool,
+    robust: bool,
+    quantile: Option<&str>,
+    samples: Option<&str>,
+    target_stiffness: Option<&str>,
+) -> Result<commands::Out> {
+    if !robust {
+        for (flag, given) in [
+            ("--quantile", quantile.is_some()),
+            ("--samples", samples.is_some()),
+            ("--target-stiffness", target_stiffness.is_some()),
+        ] {
+            if given {
+                return Err(Error::bad(flag, "needs --robust"));
+            }
+        }
+        return commands::optimise(params, !no_verify);
+    }
+    if no_verify {
+        return Err(Error::bad(
+            "--no-verify",
+            "the robust optimum is always verified by a fresh Monte Carlo",
+        ));
+    }
+    let mut st = crate::robust::cvar::RobustSettings::default();
+    if let Some(q) = quantile {
+        st.quantile = crate::units::parse_plain("--quantile", q)?;
+    }
+    if let Some(m) = samples {
+        st.samples = count("--samples", m)?;
+    }
+    let target = target_stiffness
+        .map(|k| positive("--target-stiffness", k))
+        .transpose()?;
+    shards::optimise_robust(params, &st, target)
 }
 
 fn finish(

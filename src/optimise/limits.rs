@@ -194,6 +194,62 @@ pub fn validate(d: &DesignLimits) -> Result<()> {
     Ok(())
 }
 
+/// The `[operating_point]` config table (issue 26): the load cycle, speed and band at which every
+/// study of the report and the optimiser runs. Every field optional; a missing one comes from
+/// `[design_limits]` when the config has that table, else from the rule of
+/// [`crate::optimise::operating`] (docs/model.md A56). All values SI.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct OperatingInput {
+    /// Mean axial load F_m (N).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub mean_load: Option<f64>,
+    /// Load amplitude F0 of the harmonic load cycle (N).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub load_amplitude: Option<f64>,
+    /// Screw speed (rad/s).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub speed: Option<f64>,
+    /// Lower end of the stiffness band (Hz).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub band_low: Option<f64>,
+    /// Upper end of the stiffness band (Hz).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub band_high: Option<f64>,
+}
+
+/// Checks each given field of `[operating_point]` on its own, with the ranges of the same
+/// fields of `[design_limits]`.
+pub fn validate_operating(o: &OperatingInput) -> Result<()> {
+    let f = |name: &str| format!("operating_point.{name}");
+    let check = |name: &str, v: Option<f64>, lo: f64, hi: f64, lo_open: bool, unit: &str| {
+        let Some(v) = v else { return Ok(()) };
+        let low_ok = if lo_open { v > lo } else { v >= lo };
+        if !v.is_finite() || !low_ok || v > hi {
+            let open = if lo_open { "(" } else { "[" };
+            return Err(Error::bad(
+                f(name),
+                format!("{v} {unit} must lie in {open}{lo}, {hi}]"),
+            ));
+        }
+        Ok(())
+    };
+    check("mean_load", o.mean_load, -1e7, 1e7, false, "N")?;
+    check("load_amplitude", o.load_amplitude, 0.0, 1e7, true, "N")?;
+    check("speed", o.speed, 0.0, 1e4, true, "rad/s")?;
+    check("band_low", o.band_low, 0.0, 1e5, true, "Hz")?;
+    check("band_high", o.band_high, 0.0, 1e5, true, "Hz")?;
+    if let (Some(lo), Some(hi)) = (o.band_low, o.band_high) {
+        if hi <= lo {
+            return Err(Error::bad(
+                f("band_high"),
+                format!("{hi} Hz is not above band_low = {lo} Hz"),
+            ));
+        }
+    }
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -10,6 +10,7 @@
 pub mod conic;
 pub mod limits;
 pub mod methods;
+pub mod operating;
 pub mod space;
 pub mod surrogate;
 pub mod verify;

@@ -230,6 +230,16 @@ pub struct Inputs {
     /// [`crate::optimise::limits::DesignLimits`] when absent.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub design_limits: Option<crate::optimise::limits::DesignLimits>,
+
+    /// The `[operating_point]` table (load cycle, speed, band of every study; issue 26). When
+    /// absent, [`crate::optimise::operating::resolve`] chooses it (docs/model.md A56).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub operating_point: Option<crate::optimise::limits::OperatingInput>,
+
+    /// The keys the config sets in `[design_limits]` (filled by [`Inputs::from_toml`]), so that
+    /// the operating point tells a band the user gave from the table's defaults.
+    #[serde(skip)]
+    pub design_limits_given: Vec<String>,
 }
 
 impl Default for Inputs {
@@ -296,6 +306,8 @@ impl Default for Inputs {
             tooth_compliance_screw: None,
             tooth_compliance_nut: None,
             design_limits: None,
+            operating_point: None,
+            design_limits_given: Vec::new(),
         }
     }
 }
@@ -323,6 +335,11 @@ impl Inputs {
     /// non-zero is rejected by [`Params::resolve`].
     pub fn from_toml(text: &str) -> Result<Inputs> {
         let mut inp = toml::from_str::<Inputs>(text).map_err(|e| toml_error(text, &e))?;
+        inp.design_limits_given = toml::from_str::<toml::Table>(text)
+            .ok()
+            .and_then(|t| t.get("design_limits").and_then(|d| d.as_table()).cloned())
+            .map(|d| d.keys().cloned().collect())
+            .unwrap_or_default();
         if inp.preload > 0.0 {
             let sets_clearance = toml::from_str::<toml::Table>(text)
                 .map(|t| t.contains_key("clearance"))
@@ -641,6 +658,21 @@ pub fn contact_capacity_scale(inp: &Inputs) -> f64 {
         / PAPER_CONTACT_CAPACITY_M2
 }
 
+/// Whether `inp` is the paper's assembly (its Table 1 geometry, rollers, threads and contact
+/// angle; the carriage mass may differ): the report then runs the paper's experiments at the paper's loads and
+/// compares with the paper (issue 26).
+pub fn is_paper_assembly(inp: &Inputs) -> bool {
+    let d = Inputs::default();
+    inp.d_s == d.d_s
+        && inp.d_r == d.d_r
+        && inp.d_n == d.d_n
+        && inp.pitch == d.pitch
+        && inp.starts_screw == d.starts_screw
+        && inp.threads_per_roller == d.threads_per_roller
+        && inp.rollers == d.rollers
+        && inp.contact_angle == d.contact_angle
+}
+
 /// Factor on the LuGre bristle constants k0, k1 of `inp` (A50): the per-roller contact capacity
 /// n d_R^2 over the paper's 20 x (6.5 mm)^2 for `bristle_scaling = "capacity"` (exactly 1 on the
 /// paper's screw), 1 for `"fixed"`.
@@ -659,6 +691,9 @@ impl Params {
         let given = inp.clone();
         if let Some(d) = &inp.design_limits {
             crate::optimise::limits::validate(d)?;
+        }
+        if let Some(o) = &inp.operating_point {
+            crate::optimise::limits::validate_operating(o)?;
         }
         // Sizes.
         for (f, v) in [

@@ -221,12 +221,62 @@ fn design_space_figure(
     );
 }
 
-/// The answer to the design question, before any detail: static stiffness at the operating load,
-/// dynamic stiffness over the sweep at the configured clearance, the first modes, the optimum with
-/// its active limit, and every analysis that did not settle.
+/// "zero mean" or "mean F_m = x kN".
+fn mean_words(mean_n: f64) -> String {
+    if mean_n == 0.0 {
+        "zero mean".into()
+    } else {
+        format!("mean {} kN", short(mean_n * 1e-3, 4))
+    }
+}
+
+/// The operating point of the design studies and where each part of it came from (A56).
+fn operating_point(o: &mut String, s: &Study) {
+    let Some(op) = &s.operating else {
+        o.push_str(
+            "<li><b>Operating point</b>: not resolved (see the warnings); the [design_limits] \
+             values were used.</li>\n",
+        );
+        return;
+    };
+    let mode = match (op.first_mode, &op.first_mode_reason) {
+        (Some(f), _) => format!(
+            "the first mode of the held assembly under the peak load is at {} Hz",
+            short(f, 4)
+        ),
+        (None, Some(r)) => format!("the first mode is not known ({})", esc(r)),
+        (None, None) => "the first mode is not known".into(),
+    };
+    let _ = writeln!(
+        o,
+        "<li><b>Operating point</b>: F<sub>0</sub> = {} kN, {}, peak {} kN (from {}); band {}-{} Hz \
+         (from {}); speed {} rad/s; {mode}. Static stiffness, modes, load sharing, thread network, \
+         life, tornado, optimiser and robust design run at it{}.</li>",
+        short(op.load_amplitude * 1e-3, 4),
+        mean_words(op.mean_load),
+        short(op.peak_load() * 1e-3, 4),
+        esc(op.load_source.describe()),
+        short(op.band_low, 3),
+        short(op.band_high, 3),
+        esc(op.band_source.describe()),
+        short(op.speed, 4),
+        if s.settings.paper_comparison {
+            "; the paper's experiments (step, friction, dynamic stiffness against clearance, \
+             machining errors) keep the paper's loads for the comparison with the paper"
+        } else {
+            "; the dynamic-stiffness study runs its load cycle, and the other experiments the \
+             paper's loads scaled to its peak (not the paper's assembly: no paper comparison)"
+        }
+    );
+}
+
+/// The answer to the design question, before any detail: the operating point, static stiffness
+/// at the operating load, dynamic stiffness over the sweep at the configured clearance, the
+/// first modes, the optimum with its active limit, and every analysis that did not settle.
 fn design_summary(o: &mut String, s: &Study) {
     let i = &s.params.inputs;
     o.push_str("<h2 id=\"design\">Design summary</h2>\n<ul>\n");
+    operating_point(o, s);
     let _ = writeln!(
         o,
         "<li><b>Static stiffness</b> at the operating load {} kN: {} N/µm (dF<sub>a</sub>/dx, torsion, \
@@ -254,10 +304,11 @@ fn design_summary(o: &mut String, s: &Study) {
             if let (Some(lo), Some(hi)) = (lo, hi) {
                 let _ = writeln!(
                     o,
-                    "<li><b>Dynamic stiffness</b> under F<sub>0</sub> = {} kN, zero mean, clearance {} mm: from {} N/µm \
+                    "<li><b>Dynamic stiffness</b> under F<sub>0</sub> = {} kN, {}, clearance {} mm: from {} N/µm \
                      at {} Hz to {} N/µm at {} Hz over the converged points of {}-{} Hz ({} of {} converged; \
                      <a href=\"#fig-stiffness\">figure</a>).</li>",
                     short(s.stiffness.amplitude * 1e-3, 4),
+                    mean_words(s.settings.stiffness_mean),
                     short(c.clearance * 1e3, 3),
                     n(lo.k * 1e-6, 4),
                     n(lo.f, 4),

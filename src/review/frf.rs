@@ -137,7 +137,7 @@ pub fn study(
     let f_hi = freqs.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     let setup = FrfSetup {
         amplitude_n: s.amplitude,
-        mean_n: 0.0,
+        mean_n: s.stiffness_mean,
         f_lo,
         f_hi,
         harmonics: s.frf_harmonics,
@@ -184,7 +184,7 @@ pub fn study(
             let model = Model::new(&q, 0);
             let base = StiffnessSetup {
                 amplitude_n: s.amplitude,
-                mean_n: 0.0,
+                mean_n: s.stiffness_mean,
                 ..Default::default()
             };
             let sweeps = || {

@@ -71,6 +71,9 @@ pub struct Study {
     pub warnings: Vec<Warning>,
     /// Wall time of each study (s), for performance work; not part of the report's bytes.
     pub timings_s: Vec<(String, f64)>,
+    /// The operating point of the design studies (A56); `None` when it could not be resolved
+    /// (then a warning says why).
+    pub operating: Option<crate::optimise::operating::OperatingPoint>,
 }
 
 /// One analysis of the campaign that did not settle or converge within its bound.
@@ -110,6 +113,31 @@ pub fn run(params: &Params, settings: &Settings, pb: &ProgressBar) -> Result<Stu
         timings_s.push((name.to_string(), clock.elapsed().as_secs_f64()));
         clock = std::time::Instant::now();
     };
+    // The operating point (A56): the settings' own, else resolved here. Its load, speed and
+    // band replace those of [design_limits] for the optimiser and the robust design.
+    let operating = match &s.operating {
+        Some(o) => Ok(o.clone()),
+        None => crate::optimise::operating::resolve(params),
+    };
+    let applied;
+    let params = match &operating {
+        Ok(o) => {
+            warnings.extend(o.warnings.iter().map(|r| Warning {
+                analysis: "operating point".into(),
+                reason: r.clone(),
+            }));
+            applied = o.apply(params)?;
+            &applied
+        }
+        Err(e) => {
+            warnings.push(Warning {
+                analysis: "operating point".into(),
+                reason: format!("not resolved ({e}); the [design_limits] values are used"),
+            });
+            params
+        }
+    };
+    let operating = operating.ok();
     let w = &mut warnings;
     // The paper's experiments (step, friction, dynamic stiffness against clearance, machining
     // errors, rigid-body load sharing) run the paper's model, uniform load sharing, so that the
@@ -219,8 +247,12 @@ pub fn run(params: &Params, settings: &Settings, pb: &ProgressBar) -> Result<Stu
         robust,
         warnings,
         timings_s,
+        operating,
     };
-    study.comparisons = paper::comparisons(&study);
+    // The paper side by side only on the paper's assembly (its loads and clearances).
+    if s.paper_comparison {
+        study.comparisons = paper::comparisons(&study);
+    }
     Ok(study)
 }
 

@@ -89,6 +89,16 @@ pub struct Settings {
     /// 45 to 100 s of this 2-core machine per clearance on the default, against about 4 s for the
     /// orbits at the study frequencies (docs/hb.md, "Report"); `report --frf-branches`.
     pub frf_branches: bool,
+    /// The operating point of the design studies (static stiffness, modes, load sharing,
+    /// thread network, tornado, optimiser, robust design; docs/model.md A56), `None` in the
+    /// paper's own settings ([`Settings::default`]), where [`super::run`] resolves it.
+    pub operating: Option<crate::optimise::operating::OperatingPoint>,
+    /// Mean load of the dynamic-stiffness study (N): 0 (the paper's reversing load) on the
+    /// paper's assembly, the operating point's F_m on any other.
+    pub stiffness_mean: f64,
+    /// Whether the report compares with the paper: only on the paper's assembly
+    /// ([`crate::params::is_paper_assembly`]).
+    pub paper_comparison: bool,
 }
 
 impl Default for Settings {
@@ -124,6 +134,9 @@ impl Default for Settings {
             hysteresis_sweeps: true,
             frf_quasi_static_share: FRF_QUASI_STATIC_SHARE,
             frf_branches: false,
+            operating: None,
+            stiffness_mean: 0.0,
+            paper_comparison: true,
         }
     }
 }
@@ -151,13 +164,26 @@ pub fn load_scale(p: &Params) -> f64 {
 }
 
 impl Settings {
-    /// The report's settings for the screw of `p`: the paper's experiments with every load
-    /// scaled by [`load_scale`] and, when the config has a clearance, the clearances of the
-    /// dynamic-stiffness study at 1/2, 1 and 3/2 of it (the paper's 10, 20, 30 um around its
-    /// 20 um). The paper's own screw gets the paper's settings.
+    /// The report's settings for the screw of `p` at its operating point
+    /// ([`crate::optimise::operating::resolve`], docs/model.md A56).
+    ///
+    /// On the paper's assembly the paper's experiments (step, friction, dynamic stiffness
+    /// against clearance, machining errors) keep the paper's loads, and the design studies run
+    /// at the operating point's peak load. On any other screw every experiment load is the
+    /// paper's scaled to the operating point (the paper's 16 kN to the peak |F_m| + F0), the
+    /// dynamic-stiffness study runs the operating point's load cycle, and there is no paper
+    /// comparison. When the config has a clearance, the dynamic-stiffness study's clearances
+    /// are 1/2, 1 and 3/2 of it. When the operating point cannot be resolved (the linear model
+    /// fails), the contact-capacity scale of A19 sets the loads, as before issue 26.
     pub fn for_params(p: &Params) -> Settings {
         let d = Settings::default();
-        let k = load_scale(p);
+        let op = crate::optimise::operating::resolve(p).ok();
+        let paper_assembly = crate::params::is_paper_assembly(&p.inputs);
+        let k = match (&op, paper_assembly) {
+            (_, true) => 1.0,
+            (Some(o), false) => o.peak_load() / d.amplitude,
+            (None, false) => load_scale(p),
+        };
         let scale = |v: &[f64]| v.iter().map(|x| x * k).collect::<Vec<f64>>();
         let b = p.inputs.clearance;
         // Friction speeds: the paper's sliding speeds at the screw-roller contact (the LuGre and
@@ -170,6 +196,10 @@ impl Settings {
             paper.inputs.slide_roll / p.inputs.slide_roll
         } else {
             1.0
+        };
+        let (amplitude, stiffness_mean) = match (&op, paper_assembly) {
+            (Some(o), false) => (o.load_amplitude, o.mean_load),
+            _ => (d.amplitude * k, 0.0),
         };
         Settings {
             load_scale: k,
@@ -186,10 +216,19 @@ impl Settings {
             } else {
                 d.clearances.clone()
             },
-            amplitude: d.amplitude * k,
+            amplitude,
+            stiffness_mean,
             linear_means: scale(&d.linear_means),
-            operating_load: d.operating_load * k,
+            operating_load: op
+                .as_ref()
+                .map_or(d.operating_load * k, |o| o.peak_load()),
             error_loads: scale(&d.error_loads),
+            // The tornado's dynamic-stiffness frequency inside the band.
+            tornado_hz: op
+                .as_ref()
+                .map_or(d.tornado_hz, |o| d.tornado_hz.min(o.band_high)),
+            operating: op,
+            paper_comparison: paper_assembly,
             ..d
         }
     }

@@ -200,7 +200,7 @@ pub(super) fn stiffness_study(
     let freqs = stiffness_frequencies(s);
     let base = StiffnessSetup {
         amplitude_n: s.amplitude,
-        mean_n: 0.0,
+        mean_n: s.stiffness_mean,
         ..Default::default()
     };
     pb.set_message("dynamic stiffness");

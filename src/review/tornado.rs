@@ -72,9 +72,15 @@ pub fn parameter_value(p: &Params, parameter: &str) -> f64 {
 pub(super) fn metrics(p: &Params, s: &Settings) -> Result<Metrics> {
     let m = modal_study(p, s.operating_load)?;
     let model = Model::new(p, 0);
+    // The operating point's load cycle (the paper's experiment-4 load in the paper's own
+    // settings, which have none).
+    let (amplitude_n, mean_n) = s
+        .operating
+        .as_ref()
+        .map_or((s.amplitude, 0.0), |o| (o.load_amplitude, o.mean_load));
     let setup = StiffnessSetup {
-        amplitude_n: s.amplitude,
-        mean_n: 0.0,
+        amplitude_n,
+        mean_n,
         ..Default::default()
     };
     let setup = st::with_physics_bounds(&model, &setup)?;

@@ -121,8 +121,9 @@ pub struct RobustRun {
     /// The preload method of `optimum`.
     pub preload_method: PreloadMethod,
     /// Without a target: the robust optimum of each preload method (interference, double nut);
-    /// the one with the higher verified quantile stiffness is `optimum`. With a target the grade
-    /// table runs the configured method only.
+    /// the configured method's is `optimum` (one optimum per config, as `optimise` and the
+    /// report), the other is an alternative. With a target the grade table runs the configured
+    /// method only.
     pub methods: Vec<MethodRow>,
 }
 
@@ -163,16 +164,18 @@ impl MethodRow {
 pub fn robust_design(base: &Params, st: &RobustSettings, target: Option<f64>) -> Result<RobustRun> {
     stats::check_claim(st.quantile, st.samples)?;
     let Some(k) = target else {
-        // Each preload method (as `optimise::methods`); the higher verified quantile wins, the
-        // interference one on a tie (fewer parts).
+        // Each preload method (as `optimise::methods`); the configured one is the result, the
+        // other its alternative.
         let mut runs = Vec::new();
         for m in [PreloadMethod::Interference, PreloadMethod::DoubleNut] {
             let mut inp = base.inputs.clone();
             inp.preload_method = m;
             runs.push((m, optimise(&Params::resolve(inp)?, st)?));
         }
-        let q = |o: &RobustOptimum| o.verification.quantile_stiffness;
-        let pick = usize::from(q(&runs[1].1) > q(&runs[0].1));
+        let pick = runs
+            .iter()
+            .position(|(m, _)| *m == base.inputs.preload_method)
+            .unwrap_or(0);
         let methods = runs.iter().map(|(m, o)| MethodRow::of(*m, o)).collect();
         let (preload_method, optimum) = runs.swap_remove(pick);
         return Ok(RobustRun {

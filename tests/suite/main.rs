@@ -27,6 +27,7 @@ mod layers;
 mod linear;
 mod network;
 mod network_dynamics;
+mod operating_point;
 mod optimise;
 mod oracles;
 mod proptest_configs;
