@@ -231,31 +231,95 @@ pub fn errors_out(samples: usize, r: &crate::experiments::errors::ErrorStudy) ->
     (m, s)
 }
 
-/// `loads`: the thread network's load distribution at one load.
-pub fn loads(p: &Params, load: f64) -> Result<Out> {
+/// `loads`: the thread network's load distribution at one load, and with `curve` the
+/// load-deflection curve over `(lo, hi, n)` loads (N).
+pub fn loads(p: &Params, load: f64, curve: Option<(f64, f64, usize)>) -> Result<Out> {
     let r = crate::network::loads(p, load)?;
     let inp = &p.inputs;
-    let m = object(json!({
+    let finite = |v: f64| if v.is_finite() { json!(v) } else { Value::Null };
+    let mut m = object(json!({
         "load": load,
         "threads": r.threads,
-        "load_factor_screw": r.load_factor_screw,
-        "load_factor_nut": r.load_factor_nut,
+        "load_factor_screw": finite(r.load_factor_screw),
+        "load_factor_nut": finite(r.load_factor_nut),
         "static_stiffness": r.static_stiffness,
         "network_stiffness": r.network_stiffness,
-        "deflection": r.deflection,
+        "deflection": r.displacement,
+        "network_deflection": r.network_deflection,
+        "preload_deflection": r.preload_deflection,
         "max_penetration": r.max_penetration,
+        "unloaded_threads": r.unloaded_threads,
+        "lifted_off": r.lifted_off,
+        "lift_off_load": r.lift_off_load,
         "load_sharing": inp.load_sharing.name(),
         "mounting": inp.mounting.name(),
         "preload_method": inp.preload_method.name(),
     }));
+    if let Some(why) = &r.stiffness_reason {
+        m.insert("static_stiffness_reason".into(), json!(why));
+    }
+    if r.load_factor_screw.is_nan() {
+        m.insert(
+            "load_factor_reason".into(),
+            json!("no thread carries load, so there is no mean to divide by"),
+        );
+    }
+    if let Some((lo, hi, n)) = curve {
+        let loads: Vec<f64> = (0..n)
+            .map(|j| lo + (hi - lo) * j as f64 / (n.max(2) - 1) as f64)
+            .collect();
+        let points: Vec<Value> = loads
+            .iter()
+            .map(|&f| {
+                crate::network::loads(p, f).map(|q| {
+                    json!({
+                        "load": f,
+                        "deflection": q.displacement,
+                        "static_stiffness": q.static_stiffness,
+                        "lifted_off": q.lifted_off,
+                        "unloaded_threads": q.unloaded_threads,
+                    })
+                })
+            })
+            .collect::<Result<_>>()?;
+        m.insert("curve".into(), json!(points));
+    }
+    let factor = |v: f64| {
+        if v.is_finite() {
+            format!("{v:.4}")
+        } else {
+            "n/a (no thread loaded)".into()
+        }
+    };
+    let idle = if r.unloaded_threads > 0 {
+        format!(
+            "; {} of {} thread pairs carry nothing",
+            r.unloaded_threads,
+            r.threads.len()
+        )
+    } else {
+        String::new()
+    };
+    let lift = match (r.lifted_off, r.lift_off_load) {
+        (Some(true), Some(l)) => format!(
+            "; the preload is lost at this load (every opposing flank unloaded from {:.4} kN on)",
+            l * 1e-3
+        ),
+        (Some(false), Some(l)) => format!(
+            "; preload held (every opposing flank unloads at {:.4} kN)",
+            l * 1e-3
+        ),
+        _ => String::new(),
+    } + &idle;
     let s = format!(
-        "{load} N ({}, {}, {}): load factor screw {:.4}, nut {:.4}; static stiffness {:.4e} N/m",
+        "{load} N ({}, {}, {}): load factor screw {}, nut {}; static stiffness {:.4e} N/m; deflection {:.4e} m from the unloaded assembly{lift}",
         inp.load_sharing.name(),
         inp.mounting.name(),
         inp.preload_method.name(),
-        r.load_factor_screw,
-        r.load_factor_nut,
-        r.static_stiffness
+        factor(r.load_factor_screw),
+        factor(r.load_factor_nut),
+        r.static_stiffness,
+        r.displacement
     );
     Ok((m, s))
 }
@@ -269,7 +333,31 @@ fn warn_kinks(kinks: &[String]) {
 
 /// `linearise`.
 pub fn linearise(p: &Params, mean: f64, omega: f64) -> Result<Out> {
-    let a = crate::linear::operating::analyse(p, mean, omega)?;
+    let a = match crate::linear::operating::analyse(p, mean, omega) {
+        Ok(a) => a,
+        // No thread touches at this mean load (a clearance at zero mean): there is no linear
+        // model; the result says so instead of failing, and points to the nonlinear answer.
+        Err(Error::NoStiffness(why)) => {
+            let m = object(json!({
+                "mean_load": mean,
+                "omega": omega,
+                "linear_available": false,
+                "linear_reason": why,
+                "modes": [],
+                "zero_eigenvalues": [],
+                "eigenvalues": [],
+                "static_stiffness": 0.0,
+                "static_stiffness_equilibrium": 0.0,
+                "kinks": [],
+            }));
+            let s = format!(
+                "linear model not available at {mean} N: {why}; the nonlinear response is \
+                 `stiffness --freqs ... --amplitude F0` (or `compare`, which shows both)"
+            );
+            return Ok((m, s));
+        }
+        Err(e) => return Err(e),
+    };
     warn_kinks(&a.point.lin.kinks);
     let modal = &a.modal;
     let m = object(json!({
@@ -281,6 +369,8 @@ pub fn linearise(p: &Params, mean: f64, omega: f64) -> Result<Out> {
         "static_stiffness": a.static_stiffness(),
         "static_stiffness_equilibrium": a.point.static_stiffness,
         "kinks": a.point.lin.kinks,
+        "linear_available": true,
+        "linear_reason": Value::Null,
     }));
     let mut s = format!(
         "static stiffness 1/G(0) = {:.4e} N/m (equilibrium solver {:.4e} N/m)\n  f (Hz)      zeta     dominant states\n",
@@ -310,16 +400,36 @@ pub fn compare(p: &Params, freqs: &[f64], amplitude: f64, mean: f64) -> Result<O
     pb.finish_and_clear();
     let c = c?;
     warn_kinks(&c.kinks);
-    let mut s = String::from("f (Hz)      k_linear (N/um)  k_nonlinear (N/um)\n");
+    let num = |v: Option<f64>, scale: f64, w: usize| match v {
+        Some(v) => format!("{:>w$.3}", v * scale),
+        None => format!("{:>w$}", "n/a"),
+    };
+    let mut s =
+        String::from("f (Hz)      k_linear (N/um)  k_nonlinear (N/um)  difference  linear valid\n");
     for q in &c.points {
         s += &format!(
-            "{:<10.1}  {:>15.3}  {:>18.3}\n",
+            "{:<10.1}  {}  {:>18.3}  {}  {}\n",
             q.f,
-            q.k_linear * 1e-6,
-            q.k_nonlinear * 1e-6
+            num(q.k_linear, 1e-6, 15),
+            q.k_nonlinear * 1e-6,
+            match q.difference {
+                Some(d) => format!("{:>+9.2} %", 100.0 * d),
+                None => format!("{:>11}", "n/a"),
+            },
+            if q.linear_valid { "yes" } else { "no" }
         );
     }
-    let m = object(json!({"amplitude": amplitude, "mean_load": mean, "points": c.points}));
+    if let Some(why) = &c.linear_reason {
+        s += &format!("linear model not available: {why}\n");
+    }
+    let m = object(json!({
+        "amplitude": amplitude,
+        "mean_load": mean,
+        "points": c.points,
+        "linear_available": c.linear_reason.is_none(),
+        "linear_reason": c.linear_reason,
+        "linear_validity": crate::experiments::compare::LINEAR_VALIDITY,
+    }));
     Ok((m, s))
 }
 

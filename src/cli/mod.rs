@@ -220,6 +220,10 @@ enum Command {
         /// Axial load (N; suffix N, kN).
         #[arg(long, allow_hyphen_values = true)]
         load: String,
+        /// Load-deflection curve LO:HI:N (N; N loads evenly spaced, LO and HI included): the
+        /// deflection from the unloaded assembly, stiffness and lift-off at each (`curve`).
+        #[arg(long, allow_hyphen_values = true)]
+        curve: Option<String>,
     },
     /// Stiffest clearance or preload under the config's [design_limits] (Clarabel), verified on
     /// the nonlinear model.
@@ -601,7 +605,11 @@ fn dispatch(cli: &Cli, params: &Params) -> Result<commands::Out> {
             shards::part_target(shard.as_deref(), part.as_deref())?,
         )?,
         Command::Merge { .. } => unreachable!("merge is dispatched before the parameters"),
-        Command::Loads { load } => commands::loads(&params, force_flag("--load", load)?)?,
+        Command::Loads { load, curve } => commands::loads(
+            &params,
+            force_flag("--load", load)?,
+            curve.as_deref().map(load_curve).transpose()?,
+        )?,
         Command::Optimise {
             no_verify,
             robust,
@@ -618,11 +626,38 @@ fn dispatch(cli: &Cli, params: &Params) -> Result<commands::Out> {
                 samples.as_deref(),
                 target_stiffness.as_deref(),
             )?;
-            m.insert("operating_point".into(), serde_json::to_value(&op).unwrap_or(Value::Null));
+            m.insert(
+                "operating_point".into(),
+                serde_json::to_value(&op).unwrap_or(Value::Null),
+            );
             (m, text)
         }
         Command::Fmu { out, library } => commands::fmu(&params, out, library.as_deref())?,
     })
+}
+
+/// `--curve LO:HI:N`: loads in N (suffixes N, kN), 2 to 200 points.
+fn load_curve(text: &str) -> Result<(f64, f64, usize)> {
+    let parts: Vec<&str> = text.split(':').collect();
+    if parts.len() != 3 {
+        return Err(Error::bad("--curve", format!("{text:?} is not LO:HI:N")));
+    }
+    let lo = force_flag("--curve", parts[0])?;
+    let hi = force_flag("--curve", parts[1])?;
+    let n = count("--curve", parts[2])?;
+    if !(2..=200).contains(&n) {
+        return Err(Error::bad(
+            "--curve",
+            format!("N = {n} must lie in 2..=200"),
+        ));
+    }
+    if hi <= lo {
+        return Err(Error::bad(
+            "--curve",
+            format!("HI {hi} N is not above LO {lo} N"),
+        ));
+    }
+    Ok((lo, hi, n))
 }
 
 /// The parameters with the operating point of docs/model.md A56 (its load, speed and band in

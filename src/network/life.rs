@@ -82,6 +82,23 @@ fn reverse_load(sol: &solve::Solution) -> f64 {
         .sum()
 }
 
+/// Whether the preload `pre` (N) is lost in `sol` under the axial load `load_n` (N): no flank
+/// opposing the load carries more than 1e-9 of it (the criterion of [`lift_off_on`]; for a
+/// negative load the opposing flanks are the front ones, (E + F) / 2).
+pub fn preload_lost(sol: &solve::Solution, pre: f64, load_n: f64) -> bool {
+    let opposing = if load_n >= 0.0 {
+        reverse_load(sol)
+    } else {
+        sol.screw_force
+            .iter()
+            .zip(&sol.screw_elastic)
+            .chain(sol.nut_force.iter().zip(&sol.nut_elastic))
+            .map(|(n, e)| 0.5 * (e + n))
+            .sum()
+    };
+    opposing <= 1e-9 * pre
+}
+
 /// Lift-off load (N) of a preload: the smallest positive axial load at which no flank opposing
 /// the load carries anything any more (bisection to 1e-6 of P); `None` without a preload.
 pub fn lift_off(p: &Params) -> Result<Option<f64>> {

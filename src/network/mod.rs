@@ -593,12 +593,30 @@ pub struct Loads {
     /// Network stiffness dF/dD, D the nut's load-end displacement relative to the screw
     /// support (N/m).
     pub network_stiffness: f64,
-    /// Static axial stiffness dF_a/dx with the torsion and compression path in series (N/m).
+    /// Static axial stiffness dF_a/dx with the torsion and compression path in series (N/m);
+    /// 0 where no thread touches (then `stiffness_reason` says so).
     pub static_stiffness: f64,
-    /// Network deflection D (m).
-    pub deflection: f64,
+    /// Why the stiffness is zero, when it is.
+    pub stiffness_reason: Option<String>,
+    /// Network deflection D (m): the nut's load-end displacement relative to the screw
+    /// support, the preload's own deformation included.
+    pub network_deflection: f64,
+    /// The network deflection D(0) of the unloaded assembly (m): the preload's own deformation
+    /// (0 without a preload or with a symmetric one).
+    pub preload_deflection: f64,
+    /// Axial displacement x of the nut measured from the unloaded assembly (m): D(F) - D(0)
+    /// plus the screw's compression and torsion path F (1/K2 + (L/2pi)^2 / K1), the same series
+    /// elements as `static_stiffness` (issue 26), so that x = F / k in the linear range.
+    pub displacement: f64,
     /// Largest flank penetration over every thread (m).
     pub max_penetration: f64,
+    /// Thread pairs that carry nothing at this load (both contacts at 0 N).
+    pub unloaded_threads: usize,
+    /// With a preload: whether every flank opposing the load has unloaded (the preload is
+    /// lost at this load); `None` without a preload.
+    pub lifted_off: Option<bool>,
+    /// With a preload: the positive axial load at which it is lost ([`life::lift_off`], N).
+    pub lift_off_load: Option<f64>,
 }
 
 /// Most loaded over mean |Q| of a set of contact forces.
@@ -612,11 +630,17 @@ pub fn load_factor(forces: &[f64]) -> f64 {
     }
 }
 
+/// Compliance (m/N) of the screw's path in series with the network: the compression K2 with
+/// its bearing and the torsion K1 through the lead, 1/K2 + (L/2pi)^2 / K1.
+pub fn screw_path_compliance(p: &Params) -> f64 {
+    let lpr = p.lead_m / (2.0 * std::f64::consts::PI);
+    1.0 / p.k2_eff + lpr * lpr / p.k1
+}
+
 /// Series static stiffness (N/m) of a network stiffness `k_net` with the model's compression
 /// path K2 and torsion K1 through the lead: 1/k = 1/k_net + 1/K2 + (L/2pi)^2 / K1.
 pub fn with_screw_path(p: &Params, k_net: f64) -> f64 {
-    let lpr = p.lead_m / (2.0 * std::f64::consts::PI);
-    1.0 / (1.0 / k_net + 1.0 / p.k2_eff + lpr * lpr / p.k1)
+    1.0 / (1.0 / k_net + screw_path_compliance(p))
 }
 
 /// The `loads` analysis: the full network of `p` (machining errors of stream 0) under the
@@ -629,7 +653,14 @@ pub fn loads(p: &Params, load_n: f64) -> Result<Loads> {
     let errors = MachiningErrors::draw(inp.seed, 0, inp.sd, p.rollers(), p.threads());
     let net = Network::from_params(p, &errors, None)?;
     let sol = solve::solve(&net, load_n, None)?;
-    let k_net = solve::stiffness(&net, &sol)?;
+    // Inside a clearance with nothing touching the tangent stiffness is zero (the bodies
+    // float in their gaps), a result, not a failure.
+    let (k_net, stiffness_reason) = match solve::stiffness(&net, &sol) {
+        Ok(k) => (k, None),
+        Err(Error::NoStiffness(why)) => (0.0, Some(why)),
+        Err(e) => return Err(e),
+    };
+    let unloaded = solve::solve(&net, 0.0, None)?;
     let n = p.threads();
     let mut threads = Vec::with_capacity(n * p.rollers());
     for k in 0..p.rollers() {
@@ -649,8 +680,27 @@ pub fn loads(p: &Params, load_n: f64) -> Result<Loads> {
         load_factor_screw: load_factor(&sol.screw_force),
         load_factor_nut: load_factor(&sol.nut_force),
         network_stiffness: k_net,
-        static_stiffness: with_screw_path(p, k_net),
-        deflection: sol.deflection,
+        static_stiffness: if k_net > 0.0 {
+            with_screw_path(p, k_net)
+        } else {
+            0.0
+        },
+        stiffness_reason,
+        network_deflection: sol.deflection,
+        preload_deflection: unloaded.deflection,
+        displacement: sol.deflection - unloaded.deflection + load_n * screw_path_compliance(p),
         max_penetration: sol.max_penetration,
+        unloaded_threads: sol
+            .screw_force
+            .iter()
+            .zip(&sol.nut_force)
+            .filter(|(s, t)| **s == 0.0 && **t == 0.0)
+            .count(),
+        lifted_off: (inp.preload > 0.0).then(|| life::preload_lost(&sol, inp.preload, load_n)),
+        lift_off_load: if inp.preload > 0.0 {
+            Some(life::lift_off_on(&net, inp.preload)?)
+        } else {
+            None
+        },
     })
 }

@@ -244,12 +244,65 @@ pub fn solve_branches(s: &Surrogates, lim: &DesignLimits) -> Result<(BranchRepor
                 )
             })
             .collect();
+        let fix = if [&best, &other]
+            .iter()
+            .any(|r| r.conflict.iter().any(|c| c.starts_with("min_life")))
+        {
+            match longest_feasible_life(s, lim) {
+                Some(l) => format!(
+                    "; the longest L10 life the other limits allow is {l:.3e} rev: set \
+                     [design_limits] min_life at or below it (or raise dynamic_load_rating)"
+                ),
+                None => "; no min_life down to 1e3 rev makes it feasible: the other limits \
+                         conflict on their own"
+                    .into(),
+            }
+        } else {
+            String::new()
+        };
         return Err(Error::bad(
             "design_limits",
-            format!("no feasible design: {}", parts.join("; ")),
+            format!("no feasible design: {}{fix}", parts.join("; ")),
         ));
     }
     Ok((best, other))
+}
+
+/// The largest `min_life` (rev) at which either branch is feasible with the other limits of
+/// `lim` unchanged: bisection in ln(min_life) between 1e3 rev and the configured value, to
+/// 0.1 %; `None` when even 1e3 rev is infeasible.
+fn longest_feasible_life(s: &Surrogates, lim: &DesignLimits) -> Option<f64> {
+    let feasible = |life: f64| {
+        let l = DesignLimits {
+            min_life: life,
+            ..lim.clone()
+        };
+        [
+            (
+                BranchProblem::preloaded(s, &l),
+                l.branch != BranchChoice::Clearance,
+            ),
+            (
+                BranchProblem::clearance(s, &l),
+                l.branch != BranchChoice::Preloaded,
+            ),
+        ]
+        .into_iter()
+        .any(|(pb, on)| on && matches!(pb.solve(), Ok(Outcome::Optimal(_))))
+    };
+    let (mut lo, mut hi) = (1e3f64.ln(), lim.min_life.ln());
+    if !feasible(lo.exp()) {
+        return None;
+    }
+    while hi - lo > 1e-3 {
+        let mid = 0.5 * (lo + hi);
+        if feasible(mid.exp()) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    Some(lo.exp())
 }
 
 /// Runs the optimiser on the assembly `base` with its `[design_limits]` (defaults when absent);

@@ -158,7 +158,8 @@ pub fn resolve(p: &Params) -> Result<OperatingPoint> {
     let (band_low, band_high, band_source) = if op.band_low.is_some() || op.band_high.is_some() {
         let (lo, hi) = rule_band(first_mode);
         (
-            op.band_low.unwrap_or(lo.min(op.band_high.unwrap_or(hi) / 10.0)),
+            op.band_low
+                .unwrap_or(lo.min(op.band_high.unwrap_or(hi) / 10.0)),
             op.band_high.unwrap_or(hi),
             Source::OperatingPoint,
         )

@@ -240,6 +240,11 @@ pub struct Inputs {
     /// the operating point tells a band the user gave from the table's defaults.
     #[serde(skip)]
     pub design_limits_given: Vec<String>,
+
+    /// The top-level keys the config sets (filled by [`Inputs::from_toml`]; empty for inputs
+    /// built in code), so that an error can say a value was defaulted.
+    #[serde(skip)]
+    pub config_keys: Vec<String>,
 }
 
 impl Default for Inputs {
@@ -308,6 +313,7 @@ impl Default for Inputs {
             design_limits: None,
             operating_point: None,
             design_limits_given: Vec::new(),
+            config_keys: Vec::new(),
         }
     }
 }
@@ -335,10 +341,14 @@ impl Inputs {
     /// non-zero is rejected by [`Params::resolve`].
     pub fn from_toml(text: &str) -> Result<Inputs> {
         let mut inp = toml::from_str::<Inputs>(text).map_err(|e| toml_error(text, &e))?;
-        inp.design_limits_given = toml::from_str::<toml::Table>(text)
-            .ok()
-            .and_then(|t| t.get("design_limits").and_then(|d| d.as_table()).cloned())
+        let table = toml::from_str::<toml::Table>(text).ok();
+        inp.design_limits_given = table
+            .as_ref()
+            .and_then(|t| t.get("design_limits").and_then(|d| d.as_table()))
             .map(|d| d.keys().cloned().collect())
+            .unwrap_or_default();
+        inp.config_keys = table
+            .map(|t| t.keys().cloned().collect())
             .unwrap_or_default();
         if inp.preload > 0.0 {
             let sets_clearance = toml::from_str::<toml::Table>(text)
@@ -635,17 +645,29 @@ fn override_or(field: &str, given: Option<f64>, computed: f64) -> Result<f64> {
     }
 }
 
-fn agrees(field: &str, given: Option<f64>, derived: f64) -> Result<()> {
+fn agrees(field: &str, given: Option<f64>, derived: f64, rule: &str) -> Result<()> {
     if let Some(g) = given {
         let tol = DERIVED_TOLERANCE * derived.abs().max(1e-300);
         if !g.is_finite() || (g - derived).abs() > tol {
             return Err(Error::bad(
                 field,
-                format!("{g} disagrees with the value {derived} derived from the geometry"),
+                format!(
+                    "{g} disagrees with the value {derived} derived from the geometry ({rule}); \
+                     leave {field} out, or change the keys the rule reads"
+                ),
             ));
         }
     }
     Ok(())
+}
+
+/// "set" or "not set (its default V is used)" for a key of the config, for error messages.
+fn set_or_default(inp: &Inputs, key: &str, default: f64) -> String {
+    if inp.config_keys.is_empty() || inp.config_keys.iter().any(|k| k == key) {
+        format!("{key} is set")
+    } else {
+        format!("{key} is not set, so its default {default} is used")
+    }
 }
 
 /// Factor from the paper's screw to the screw of `inp` in thread-contact capacity: the ratio of
@@ -824,8 +846,15 @@ impl Params {
             return Err(Error::bad(
                 "d_n",
                 format!(
-                    "{} m disagrees with d_s + 2 d_r = {} m (tolerance {:.0e} relative)",
-                    inp.d_n, d_n_expected, DIAMETER_TOLERANCE
+                    "{} m disagrees with d_s + 2 d_r = {} m (tolerance {:.0e} relative; {}, {}, \
+                     {}): set d_n = {} or change d_s, d_r",
+                    inp.d_n,
+                    d_n_expected,
+                    DIAMETER_TOLERANCE,
+                    set_or_default(&inp, "d_n", Inputs::default().d_n),
+                    set_or_default(&inp, "d_s", Inputs::default().d_s),
+                    set_or_default(&inp, "d_r", Inputs::default().d_r),
+                    d_n_expected
                 ),
             ));
         }
@@ -835,10 +864,17 @@ impl Params {
             return Err(Error::bad(
                 "starts_screw",
                 format!(
-                    "{} disagrees with t + 2 = {:.4} for a single-start roller (tolerance {:.1} %)",
+                    "{} disagrees with t + 2 = {:.4} for a single-start roller (t = d_s / d_r, \
+                     tolerance {:.1} %; {}): set starts_screw = {} or change d_s, d_r",
                     inp.starts_screw,
                     t + 2.0,
-                    STARTS_TOLERANCE * 100.0
+                    STARTS_TOLERANCE * 100.0,
+                    set_or_default(
+                        &inp,
+                        "starts_screw",
+                        f64::from(Inputs::default().starts_screw)
+                    ),
+                    (t + 2.0).round()
                 ),
             ));
         }
@@ -854,10 +890,28 @@ impl Params {
         let lead = n_s * inp.pitch;
         let helix_s = (lead / (PI * inp.d_s)).atan();
         let helix_n = (lead / (PI * inp.d_n)).atan();
-        agrees("lead", inp.lead, lead)?;
-        agrees("helix_angle", inp.helix_angle, helix_s)?;
-        agrees("helix_angle_nut", inp.helix_angle_nut, helix_n)?;
-        agrees("t", inp.t, t)?;
+        agrees(
+            "lead",
+            inp.lead,
+            lead,
+            &format!(
+                "lead = starts_screw x pitch = {} x {} m",
+                inp.starts_screw, inp.pitch
+            ),
+        )?;
+        agrees(
+            "helix_angle",
+            inp.helix_angle,
+            helix_s,
+            "helix_angle = atan(lead / (pi d_s))",
+        )?;
+        agrees(
+            "helix_angle_nut",
+            inp.helix_angle_nut,
+            helix_n,
+            "helix_angle_nut = atan(lead / (pi d_n))",
+        )?;
+        agrees("t", inp.t, t, "t = d_s / d_r")?;
         inp.lead = Some(lead);
         inp.helix_angle = Some(helix_s);
         inp.helix_angle_nut = Some(helix_n);

@@ -303,9 +303,7 @@ pub fn summary(s: &Study, figures: &[String], runtime_s: f64) -> Value {
     m.insert("operating_load".into(), json!(s.modal.mean_load));
     m.insert(
         "operating_point".into(),
-        s.operating
-            .as_ref()
-            .map_or(Value::Null, |o| json!(o)),
+        s.operating.as_ref().map_or(Value::Null, |o| json!(o)),
     );
     m.insert(
         "optimum".into(),

@@ -219,9 +219,7 @@ impl Settings {
             amplitude,
             stiffness_mean,
             linear_means: scale(&d.linear_means),
-            operating_load: op
-                .as_ref()
-                .map_or(d.operating_load * k, |o| o.peak_load()),
+            operating_load: op.as_ref().map_or(d.operating_load * k, |o| o.peak_load()),
             error_loads: scale(&d.error_loads),
             // The tornado's dynamic-stiffness frequency inside the band.
             tornado_hz: op

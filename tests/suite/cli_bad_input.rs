@@ -272,7 +272,6 @@ flag_cases! {
     mean_load_not_a_number: &["stiffness", "--freqs", "100", "--amplitude", "10", "--mean-load", "abc", "--json"]
         => &["--mean-load"];
     samples_zero: &["errors", "--load", "1000", "--samples", "0", "--json"] => &["--samples"];
-    no_stiffness_operating_point: &["linearise", "--mean-load", "0", "--json"] => &["operating", "stiffness"];
     friction_no_sliding: &["friction", "--omega", "0", "--load", "1600", "--json"] => &["--omega"];
     compare_amplitude_negative: &["compare", "--freqs", "100", "--amplitude", "-1", "--mean-load", "1000", "--json"]
         => &["--amplitude"];

@@ -39,6 +39,7 @@ mod report_branches;
 mod report_degraded;
 mod report_frf;
 mod report_hardening;
+mod results_say_what_happened;
 mod robust;
 mod shards;
 mod slurm;

@@ -14,7 +14,10 @@ use std::f64::consts::PI;
 use std::process::Command;
 
 fn example(name: &str) -> String {
-    format!("{}/examples/configs/{name}.toml", env!("CARGO_MANIFEST_DIR"))
+    format!(
+        "{}/examples/configs/{name}.toml",
+        env!("CARGO_MANIFEST_DIR")
+    )
 }
 
 fn params_of(text: &str) -> Params {
@@ -46,7 +49,14 @@ fn the_double_nut_screw_runs_at_its_load_and_below_its_first_mode() {
     assert_eq!(op.load_source, Source::DesignLimits);
     assert_eq!((op.mean_load, op.load_amplitude), (0.0, 8000.0));
     assert_eq!(op.band_source, Source::Rule);
-    let lin = cli(&["--config", &cfg, "linearise", "--mean-load", "8kN", "--json"]);
+    let lin = cli(&[
+        "--config",
+        &cfg,
+        "linearise",
+        "--mean-load",
+        "8kN",
+        "--json",
+    ]);
     let f1 = lin["modes"][0]["f"].as_f64().unwrap();
     let k = lin["static_stiffness_equilibrium"].as_f64().unwrap();
     // Hand: the carriage, nut and rollers as one mass on the static stiffness.
@@ -55,14 +65,21 @@ fn the_double_nut_screw_runs_at_its_load_and_below_its_first_mode() {
     let m = p.m_nut_total + f64::from(i.rollers) * p.m_roller;
     assert!(m > i.load_mass);
     let f_hand = (k / m).sqrt() / (2.0 * PI);
-    eprintln!("first mode {f1:.2} Hz, hand {f_hand:.2} Hz, resolver {:?}", op.first_mode);
+    eprintln!(
+        "first mode {f1:.2} Hz, hand {f_hand:.2} Hz, resolver {:?}",
+        op.first_mode
+    );
     // measured 3.9e-3 (the screw's own mass lowers the mode), tolerance 3.9e-2
     assert!(agrees(f1 / f_hand - 1.0, 3.9e-2), "{f1} vs {f_hand}");
     // measured 0 (the same linear model by two paths), tolerance 1e-14 (the round-off floor)
     assert!(agrees(op.first_mode.unwrap() / f1 - 1.0, 1e-14));
     // The band: [min(50, hi/10), min(500, f1/3)].
     let hi = (f1 / 3.0).min(500.0);
-    assert!(agrees(op.band_high / hi - 1.0, 1e-14), "{} vs {hi}", op.band_high);
+    assert!(
+        agrees(op.band_high / hi - 1.0, 1e-14),
+        "{} vs {hi}",
+        op.band_high
+    );
     assert!(agrees(op.band_low / (hi / 10.0).min(50.0) - 1.0, 1e-14));
     assert!(op.band_high < f1);
     assert!(op.warnings.is_empty(), "{:?}", op.warnings);

@@ -327,11 +327,11 @@ fn thread_network_agrees_with_the_independent_reference() {
                 row["static_stiffness"]
             );
             up(&mut w.static_stiffness, e, "static stiffness");
-            let e = rel(l.deflection, num(&row["deflection"]));
+            let e = rel(l.network_deflection, num(&row["deflection"]));
             assert!(
                 e <= TOL_DEFLECTION,
                 "{tag}: deflection crate {:e}, reference {}",
-                l.deflection,
+                l.network_deflection,
                 row["deflection"]
             );
             up(&mut w.deflection, e, "deflection");
