@@ -42,7 +42,7 @@ impl Source {
         match self {
             Source::OperatingPoint => "[operating_point]",
             Source::DesignLimits => "[design_limits]",
-            Source::Rule => "the rule from the screw (docs/model.md A56)",
+            Source::Rule => "the rule of docs/model.md A56",
         }
     }
 }

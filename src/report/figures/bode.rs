@@ -1,5 +1,6 @@
 //! Bode diagram of x / F_a of the linear model.
 
+use super::sig4;
 use super::*;
 
 /// Bode magnitude and phase of x / F_a.
@@ -8,7 +9,7 @@ pub fn bode(study: &Study) -> Result<Figure> {
     let mut mag = Panel::new(
         format!(
             "Linearised x / F_a at mean load {} kN: magnitude",
-            b.mean_load * 1e-3
+            sig4(b.mean_load * 1e-3)
         ),
         "frequency f (Hz)",
         "|x / F_a| (m/N)",

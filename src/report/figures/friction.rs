@@ -1,5 +1,6 @@
 //! Experiments 2 and 3: friction force after a speed step, by speed and by slide-roll ratio.
 
+use super::sig4;
 use super::*;
 
 /// Friction force against time for the speeds and for the slide-roll ratios.
@@ -13,7 +14,10 @@ pub fn friction(study: &Study) -> Result<Vec<Figure>> {
         let mut whole = Panel::new(
             match &f.not_applicable {
                 Some(why) => format!("Friction: not run, {why}"),
-                None => format!("Friction force after a speed step ({what}), {} N", f.load),
+                None => format!(
+                    "Friction force after a speed step ({what}), {} N",
+                    sig4(f.load)
+                ),
             },
             "time t (s), log scale",
             "friction force (N)",

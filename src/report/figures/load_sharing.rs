@@ -1,5 +1,6 @@
 //! Load sharing over rollers and threads at the operating point.
 
+use super::sig4;
 use super::*;
 
 /// Per-thread loads of every roller at both interfaces.
@@ -10,8 +11,8 @@ pub fn load_sharing(study: &Study) -> Result<Figure> {
         let mut p = Panel::new(
             format!(
                 "Thread loads, {side} contact, F_a = {} kN, S_d = {} µm",
-                l.load * 1e-3,
-                l.sd * 1e6
+                sig4(l.load * 1e-3),
+                sig4(l.sd * 1e6)
             ),
             "thread, by rank of its gap (1 = smallest gap)",
             "elastic axial load (N)",

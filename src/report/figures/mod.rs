@@ -635,6 +635,26 @@ pub struct Figure {
     pub svg: String,
 }
 
+/// A value for a title or caption: four significant digits, trailing zeros dropped (issue 26:
+/// no raw float such as 48.473372781065095 in a title).
+pub fn sig4(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() {
+        return tick(v);
+    }
+    let e = v.abs().log10().floor() as i32;
+    if (-3..6).contains(&e) {
+        let dec = (3 - e).max(0) as usize;
+        let s = format!("{v:.dec$}");
+        if s.contains('.') {
+            s.trim_end_matches('0').trim_end_matches('.').to_string()
+        } else {
+            s
+        }
+    } else {
+        format!("{:.3}e{e}", v / 10f64.powi(e))
+    }
+}
+
 /// Three significant digits, plain for moderate magnitudes.
 fn tick_sig(v: f64) -> String {
     if v == 0.0 || !v.is_finite() {
@@ -751,6 +771,23 @@ pub fn all(study: &Study) -> Result<Vec<Figure>> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn titles_get_four_significant_digits() {
+        // The issue's raw float, and values of every magnitude a title shows.
+        for (v, want) in [
+            (48.473372781065095, "48.47"),
+            (16.0, "16"),
+            (1619.0505622922533, "1619"),
+            (68.88032859073577, "68.88"),
+            (0.44, "0.44"),
+            (62.8, "62.8"),
+            (-3.0, "-3"),
+            (123456.7, "123457"),
+        ] {
+            assert_eq!(sig4(v), want, "{v}");
+        }
+    }
 
     #[test]
     fn an_unavailable_figure_states_its_reason() {

@@ -1,5 +1,6 @@
 //! Modal table as a chart: natural frequencies and damping ratios.
 
+use super::sig4;
 use super::*;
 
 /// Damping ratio against natural frequency of every mode.
@@ -8,7 +9,7 @@ pub fn modes(study: &Study) -> Result<Figure> {
     let mut p = Panel::new(
         format!(
             "Modes of the linearised model at mean load {} kN",
-            m.mean_load * 1e-3
+            sig4(m.mean_load * 1e-3)
         ),
         "natural frequency (Hz)",
         "damping ratio zeta",

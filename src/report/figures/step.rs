@@ -1,5 +1,6 @@
 //! Experiment 1: step response, its zoom and the ramp variant.
 
+use super::sig4;
 use super::*;
 
 /// Step response and its zoom; the ramp variant.
@@ -41,8 +42,8 @@ pub fn step(study: &Study) -> Result<Vec<Figure>> {
                 &s.full,
                 &format!(
                     "Step of screw speed to {} rad/s under {} kN: whole run",
-                    s.omega,
-                    s.load * 1e-3
+                    sig4(s.omega),
+                    sig4(s.load * 1e-3)
                 ),
                 None,
             ),
@@ -60,8 +61,8 @@ pub fn step(study: &Study) -> Result<Vec<Figure>> {
                 &s.ramp,
                 &format!(
                     "Ramp of screw speed over {ramp_ms} ms to {} rad/s under {} kN",
-                    s.omega,
-                    s.load * 1e-3
+                    sig4(s.omega),
+                    sig4(s.load * 1e-3)
                 ),
                 None,
             ),

@@ -1,6 +1,7 @@
 //! Experiment 4: nonlinear dynamic stiffness against frequency with the harmonic-balance
 //! branches, the hysteresis sweeps and the linearised overlay.
 
+use super::sig4;
 use super::*;
 use crate::experiments::stiffness::StiffnessPoint;
 use crate::hb::prs::{Frf, FrfPoint};
@@ -84,8 +85,13 @@ pub fn stiffness(study: &Study) -> Result<Figure> {
         let hp = |q: &FrfPoint| (q.f, kv(q.k, q.k_elastic));
         let mut p = Panel::new(
             format!(
-                "Dynamic stiffness, F0 = {} kN, zero mean: {title}",
-                s.amplitude * 1e-3
+                "Dynamic stiffness, F0 = {} kN, {}: {title}",
+                sig4(s.amplitude * 1e-3),
+                if study.settings.stiffness_mean == 0.0 {
+                    "zero mean".to_string()
+                } else {
+                    format!("mean {} kN", sig4(study.settings.stiffness_mean * 1e-3))
+                }
             ),
             "frequency f (Hz)",
             "dynamic stiffness (N/µm)",
@@ -157,7 +163,7 @@ pub fn stiffness(study: &Study) -> Result<Figure> {
             p.series.push(Series::new(
                 format!(
                     "linearised 1/|G|, mean load {} kN (any b)",
-                    l.mean_load * 1e-3
+                    sig4(l.mean_load * 1e-3)
                 ),
                 pts,
                 [GREY, PALETTE[6]][j % 2],

@@ -1,5 +1,6 @@
 //! Sensitivity (tornado) chart of the parameters the paper does not give.
 
+use super::sig4;
 use super::*;
 use crate::review::TornadoRow;
 
@@ -26,17 +27,17 @@ pub fn tornado(study: &Study) -> Result<Figure> {
     let titles = [
         format!(
             "Static stiffness at {} kN (base {:.1} N/µm)",
-            t.load * 1e-3,
+            sig4(t.load * 1e-3),
             t.base.static_stiffness * 1e-6
         ),
         format!(
             "First axial mode at {} kN (base {:.0} Hz)",
-            t.load * 1e-3,
+            sig4(t.load * 1e-3),
             t.base.first_axial_f
         ),
         format!(
             "Dynamic stiffness k at {} Hz (base {:.1} N/µm)",
-            t.f_hz,
+            sig4(t.f_hz),
             t.base.k_dyn * 1e-6
         ),
     ];
