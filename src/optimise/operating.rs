@@ -126,7 +126,7 @@ pub fn resolve(p: &Params) -> Result<OperatingPoint> {
     let inp = &p.inputs;
     let op = inp.operating_point.clone().unwrap_or_default();
     let dl = inp.design_limits.as_ref();
-    let given = |k: &str| dl.is_some() && inp.design_limits_given.iter().any(|g| g == k);
+    let given = |k: &str| dl.is_some() && inp.design_limits_given.contains(k);
     // Load cycle, each value: [operating_point], else the key given in [design_limits], else
     // the rule (zero mean, the scaled default amplitude).
     let from_table = |k: &str, v: fn(&DesignLimits) -> f64| dl.filter(|_| given(k)).map(v);

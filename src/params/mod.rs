@@ -239,12 +239,12 @@ pub struct Inputs {
     /// The keys the config sets in `[design_limits]` (filled by [`Inputs::from_toml`]), so that
     /// the operating point tells a band the user gave from the table's defaults.
     #[serde(skip)]
-    pub design_limits_given: Vec<String>,
+    pub design_limits_given: KeySet,
 
     /// The top-level keys the config sets (filled by [`Inputs::from_toml`]; empty for inputs
     /// built in code), so that an error can say a value was defaulted.
     #[serde(skip)]
-    pub config_keys: Vec<String>,
+    pub config_keys: KeySet,
 }
 
 impl Default for Inputs {
@@ -312,9 +312,27 @@ impl Default for Inputs {
             tooth_compliance_nut: None,
             design_limits: None,
             operating_point: None,
-            design_limits_given: Vec::new(),
-            config_keys: Vec::new(),
+            design_limits_given: KeySet::default(),
+            config_keys: KeySet::default(),
         }
+    }
+}
+
+/// Keys a config sets: bookkeeping for error messages and the operating point, not an input.
+/// Any two compare equal, so that a round trip through TOML compares the inputs only.
+#[derive(Debug, Clone, Default)]
+pub struct KeySet(pub Vec<String>);
+
+impl PartialEq for KeySet {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
+}
+
+impl KeySet {
+    /// Whether `key` is among the keys.
+    pub fn contains(&self, key: &str) -> bool {
+        self.0.iter().any(|k| k == key)
     }
 }
 
@@ -345,10 +363,10 @@ impl Inputs {
         inp.design_limits_given = table
             .as_ref()
             .and_then(|t| t.get("design_limits").and_then(|d| d.as_table()))
-            .map(|d| d.keys().cloned().collect())
+            .map(|d| KeySet(d.keys().cloned().collect()))
             .unwrap_or_default();
         inp.config_keys = table
-            .map(|t| t.keys().cloned().collect())
+            .map(|t| KeySet(t.keys().cloned().collect()))
             .unwrap_or_default();
         if inp.preload > 0.0 {
             let sets_clearance = toml::from_str::<toml::Table>(text)
@@ -663,7 +681,7 @@ fn agrees(field: &str, given: Option<f64>, derived: f64, rule: &str) -> Result<(
 
 /// "set" or "not set (its default V is used)" for a key of the config, for error messages.
 fn set_or_default(inp: &Inputs, key: &str, default: f64) -> String {
-    if inp.config_keys.is_empty() || inp.config_keys.iter().any(|k| k == key) {
+    if inp.config_keys.0.is_empty() || inp.config_keys.contains(key) {
         format!("{key} is set")
     } else {
         format!("{key} is not set, so its default {default} is used")

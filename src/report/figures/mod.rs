@@ -186,6 +186,57 @@ impl Panel {
         self
     }
 
+    /// The panel with its legend in the corner that holds the fewest data points (a quarter
+    /// of the plotted range each way, on the axes' own scales), so that the legend hides as
+    /// little as it can (issue 26: on a heavy carriage's screw the low-frequency points sat
+    /// behind a fixed lower-left legend).
+    pub fn legend_where_empty(mut self) -> Self {
+        let scale = |v: f64, log: bool| if log { v.log10() } else { v };
+        let pts: Vec<(f64, f64)> = self
+            .all_points()
+            .filter(|(x, y)| {
+                x.is_finite()
+                    && y.is_finite()
+                    && (!self.x.log || *x > 0.0)
+                    && (!self.y.log || *y > 0.0)
+            })
+            .map(|(x, y)| (scale(x, self.x.log), scale(y, self.y.log)))
+            .collect();
+        if pts.is_empty() {
+            return self;
+        }
+        let range = |f: fn(&(f64, f64)) -> f64| {
+            let lo = pts.iter().map(f).fold(f64::INFINITY, f64::min);
+            let hi = pts.iter().map(f).fold(f64::NEG_INFINITY, f64::max);
+            (lo, (hi - lo).max(1e-12))
+        };
+        let ((x0, dx), (y0, dy)) = (range(|p| p.0), range(|p| p.1));
+        let corners = [
+            (Legend::UpperLeft, false, true),
+            (Legend::UpperRight, true, true),
+            (Legend::LowerLeft, false, false),
+            (Legend::LowerRight, true, false),
+        ];
+        let count = |right: bool, upper: bool| {
+            pts.iter()
+                .filter(|(x, y)| {
+                    let u = (x - x0) / dx;
+                    let v = (y - y0) / dy;
+                    (if right { u > 0.5 } else { u < 0.5 })
+                        && (if upper { v > 0.5 } else { v < 0.5 })
+                })
+                .count()
+        };
+        if let Some((pos, _, _)) = corners
+            .iter()
+            .min_by_key(|(_, r, u)| count(*r, *u))
+            .cloned()
+        {
+            self.legend = pos;
+        }
+        self
+    }
+
     fn all_points(&self) -> impl Iterator<Item = (f64, f64)> + '_ {
         self.series.iter().flat_map(|s| {
             let band: &[(f64, f64)] = match &s.style {

@@ -67,6 +67,9 @@ fn stop_marks(b: &Frf) -> Vec<&FrfPoint> {
     out
 }
 
+/// Largest k_elastic drawn, as a multiple of the largest total k of the figure.
+const CLIP_FACTOR: f64 = 100.0;
+
 /// Dynamic stiffness against frequency, both definitions, with the branches, the sweeps and
 /// the linearised curves.
 pub fn stiffness(study: &Study) -> Result<Figure> {
@@ -239,7 +242,33 @@ pub fn stiffness(study: &Study) -> Result<Figure> {
                 Style::Rings,
             ));
         }
-        panels.push(p);
+        if elastic {
+            // Where the elastic deformation's first harmonic passes near zero (the carriage's
+            // inertia cancelling the spring force above a mode, or an impact-dominated cycle),
+            // k_elastic = F0 / |X1,el| is a numerical artefact of 1e15 N/um and more; points
+            // above CLIP_FACTOR times the largest total k are left out and counted in the title.
+            let k_max = s
+                .curves
+                .iter()
+                .flat_map(|c| c.points.iter())
+                .map(|q| q.k * 1e-6)
+                .filter(|v| v.is_finite())
+                .fold(0.0, f64::max);
+            let cap = CLIP_FACTOR * k_max;
+            let mut left_out = 0;
+            for series in &mut p.series {
+                let before = series.pts.len();
+                series.pts.retain(|(_, y)| !(y.is_finite() && *y > cap));
+                left_out += before - series.pts.len();
+            }
+            if left_out > 0 && cap > 0.0 {
+                p.title += &format!(
+                    " ({left_out} points above {}x the largest k left out: x_el near zero)",
+                    sig4(CLIP_FACTOR)
+                );
+            }
+        }
+        panels.push(p.legend_where_empty());
     }
     // A zoom of the upper panel around the branches' folds (around where they stopped when
     // none has a fold), where the coexisting solutions and the unstable pieces are too small to
