@@ -264,8 +264,9 @@ fn operating_point(o: &mut String, s: &Study) {
             "; the paper's experiments (step, friction, dynamic stiffness against clearance, \
              machining errors) keep the paper's loads for the comparison with the paper"
         } else {
-            "; the dynamic-stiffness study runs its load cycle, and the other experiments the \
-             paper's loads scaled to its peak (not the paper's assembly: no paper comparison)"
+            "; the dynamic-stiffness study runs its load cycle, and the step, friction and \
+             machining-error experiments the paper's loads scaled by the contact capacity (A19; \
+             not the paper's assembly: no paper comparison)"
         }
     );
 }

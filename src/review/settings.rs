@@ -167,22 +167,25 @@ impl Settings {
     /// The report's settings for the screw of `p` at its operating point
     /// ([`crate::optimise::operating::resolve`], docs/model.md A56).
     ///
-    /// On the paper's assembly the paper's experiments (step, friction, dynamic stiffness
-    /// against clearance, machining errors) keep the paper's loads, and the design studies run
-    /// at the operating point's peak load. On any other screw every experiment load is the
-    /// paper's scaled to the operating point (the paper's 16 kN to the peak |F_m| + F0), the
-    /// dynamic-stiffness study runs the operating point's load cycle, and there is no paper
-    /// comparison. When the config has a clearance, the dynamic-stiffness study's clearances
+    /// The design studies run at the operating point (static ones at its peak load). The
+    /// paper's step, friction and machining-error experiments keep the paper's loads scaled by
+    /// the contact capacity (A19; exactly the paper's on its assembly). The dynamic-stiffness
+    /// study runs the paper's 16 kN on the paper's assembly, the operating point's load cycle
+    /// on any other screw, where there is no paper comparison. When the config has a clearance, the dynamic-stiffness study's clearances
     /// are 1/2, 1 and 3/2 of it. When the operating point cannot be resolved (the linear model
     /// fails), the contact-capacity scale of A19 sets the loads, as before issue 26.
     pub fn for_params(p: &Params) -> Settings {
         let d = Settings::default();
         let op = crate::optimise::operating::resolve(p).ok();
         let paper_assembly = crate::params::is_paper_assembly(&p.inputs);
-        let k = match (&op, paper_assembly) {
+        // The paper's experiments (step, friction, machining errors) at the paper's severity on
+        // this screw (A19, A50); the dynamic-stiffness study and its linearised curves at the
+        // operating point's load.
+        let k = load_scale(p);
+        let k_op = match (&op, paper_assembly) {
             (_, true) => 1.0,
             (Some(o), false) => o.peak_load() / d.amplitude,
-            (None, false) => load_scale(p),
+            (None, false) => k,
         };
         let scale = |v: &[f64]| v.iter().map(|x| x * k).collect::<Vec<f64>>();
         let b = p.inputs.clearance;
@@ -218,7 +221,7 @@ impl Settings {
             },
             amplitude,
             stiffness_mean,
-            linear_means: scale(&d.linear_means),
+            linear_means: d.linear_means.iter().map(|x| x * k_op).collect(),
             operating_load: op.as_ref().map_or(d.operating_load * k, |o| o.peak_load()),
             error_loads: scale(&d.error_loads),
             // The tornado's dynamic-stiffness frequency inside the band.

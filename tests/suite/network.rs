@@ -749,9 +749,14 @@ fn interference_lift_off_is_the_hertz_value_with_rigid_bodies() {
     assert!(agrees(rel(l, 2f64.powf(1.5) * 2000.0), 2.6e-6), "{l}");
 }
 
-/// A clearance with no load touches nothing: no stiffness, an error rather than the shift's.
+/// A clearance with no load touches nothing: the stiffness is zero (with the reason), not the
+/// Levenberg shift's, and no thread carries load.
 #[test]
 fn clearance_at_zero_load_has_no_stiffness() {
     let p = params(|_| {});
-    assert!(network::loads(&p, 0.0).is_err());
+    let l = network::loads(&p, 0.0).expect("a result, not a failure");
+    assert_eq!((l.static_stiffness, l.network_stiffness), (0.0, 0.0));
+    assert!(l.stiffness_reason.is_some());
+    assert_eq!(l.unloaded_threads, l.threads.len());
+    assert!(l.load_factor_screw.is_nan(), "no mean load to divide by");
 }

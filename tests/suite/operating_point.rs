@@ -126,8 +126,9 @@ fn the_rule_scales_the_default_load_by_the_contact_capacity() {
         assert_eq!(op.mean_load, 0.0);
         let s = Settings::for_params(&p);
         assert_eq!(s.operating_load, op.load_amplitude);
-        // Every experiment load is the paper's scaled to the peak: step 16 kN -> peak.
-        assert!(agrees(s.step_load / op.load_amplitude - 1.0, 1e-14));
+        // The paper's step experiment at the paper's severity: 16 kN times the capacity.
+        assert!(agrees(s.step_load / (16_000.0 * capacity) - 1.0, 1e-14));
+        assert_eq!(s.amplitude, op.load_amplitude);
     }
     let paper = Params::default_set();
     let op = operating::resolve(&paper).unwrap();

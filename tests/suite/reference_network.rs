@@ -274,18 +274,16 @@ fn thread_network_agrees_with_the_independent_reference() {
         for (&f, row) in c.loads.iter().zip(rows) {
             let tag = format!("{name} at {f} N");
             let got = network::loads(p, f);
-            let l = match got {
-                Ok(l) => l,
-                Err(e) => {
-                    // Only a clearance at zero load has no stiffness; the reference must say
-                    // so too (null, not a number).
-                    assert!(
-                        row["network_stiffness"].is_null(),
-                        "{tag}: the crate failed ({e}) where the reference has a stiffness"
-                    );
-                    continue;
-                }
-            };
+            let l = got.unwrap_or_else(|e| panic!("{tag}: {e}"));
+            if let Some(why) = &l.stiffness_reason {
+                // Only a clearance at zero load has no stiffness (the crate's 0 with the reason);
+                // the reference must say so too (null, not a number).
+                assert!(
+                    row["network_stiffness"].is_null() && l.static_stiffness == 0.0,
+                    "{tag}: the crate has no stiffness ({why}) where the reference has one"
+                );
+                continue;
+            }
             let scale = l
                 .threads
                 .iter()
