@@ -6,12 +6,11 @@
 //! written out, the band's ends from the first mode by the documented fraction.
 
 use crate::common::agreement::agrees;
+use crate::common::cli::json as cli;
 use rollerscrew::optimise::operating::{self, Source};
 use rollerscrew::params::{Inputs, Params};
 use rollerscrew::review::Settings;
-use serde_json::Value;
 use std::f64::consts::PI;
-use std::process::Command;
 
 fn example(name: &str) -> String {
     format!(
@@ -22,19 +21,6 @@ fn example(name: &str) -> String {
 
 fn params_of(text: &str) -> Params {
     Params::resolve(Inputs::from_toml(text).expect("config parses")).expect("config resolves")
-}
-
-fn cli(args: &[&str]) -> Value {
-    let out = Command::new(env!("CARGO_BIN_EXE_rollerscrew"))
-        .args(args)
-        .output()
-        .expect("binary runs");
-    assert!(
-        out.status.success(),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).expect("one JSON object")
 }
 
 /// The 24 mm double-nut screw (8 kN reversing load in its `[design_limits]`, 50 kg): the load

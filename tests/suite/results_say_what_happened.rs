@@ -7,23 +7,9 @@
 //! in contact, so its stiffness is 0 and there is no linear model.
 
 use crate::common::agreement::agrees;
+use crate::common::cli::json as cli;
 use serde_json::Value;
 use std::process::Command;
-
-fn cli(args: &[&str]) -> Value {
-    let out = Command::new(env!("CARGO_BIN_EXE_rollerscrew"))
-        .args(args)
-        .output()
-        .expect("binary runs");
-    assert!(
-        out.status.success(),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let text = String::from_utf8(out.stdout).unwrap();
-    assert!(!text.contains("NaN"), "{args:?} printed NaN: {text}");
-    serde_json::from_str(&text).expect("one JSON object")
-}
 
 fn num(v: &Value, k: &str) -> f64 {
     v[k].as_f64().unwrap_or_else(|| panic!("{k}: {}", v[k]))

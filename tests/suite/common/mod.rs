@@ -5,6 +5,7 @@
 //! must obey.
 
 pub mod agreement;
+pub mod cli;
 pub mod configs;
 pub mod default_report;
 pub mod limits;
