@@ -437,10 +437,11 @@ pub fn all(study: &Study, params: &[ParamRow]) -> Vec<(String, String)> {
             "load_n",
             "static_stiffness_n_per_m",
             "lift_off_n",
+            "deflection_m",
         ]);
         for c in &net.curves {
-            for (f, k) in c.loads.iter().zip(&c.k) {
-                t.row(&[c.label.clone(), n(*f), n(*k), opt(c.lift_off)]);
+            for ((f, k), x) in c.loads.iter().zip(&c.k).zip(&c.deflection) {
+                t.row(&[c.label.clone(), n(*f), n(*k), opt(c.lift_off), n(*x)]);
             }
         }
         out.push(("network_stiffness.csv".into(), t.text));

@@ -38,6 +38,10 @@ pub struct StiffnessCurve {
     pub loads: Vec<f64>,
     /// Static stiffness dF/dx of the network with the screw path (N/m).
     pub k: Vec<f64>,
+    /// Deflection x at each load from the unloaded assembly, the same series elements as `k`
+    /// (m; `network::Loads::displacement`): the load-deflection curve, play and preload
+    /// included.
+    pub deflection: Vec<f64>,
     /// Lift-off load of the preload (N), none for a clearance.
     pub lift_off: Option<f64>,
 }
@@ -160,14 +164,12 @@ pub fn study(p: &Params, operating: f64, rating: f64) -> Result<NetworkStudy> {
             i.clearance = clearance;
             i.load_sharing = s;
         })?;
-        let k = curve_loads
-            .iter()
-            .map(|&f| network::loads(&q, f).map(|r| r.static_stiffness))
-            .collect::<Result<Vec<_>>>()?;
+        let (k, deflection) = load_curve(&q, &curve_loads)?;
         curves.push(StiffnessCurve {
             label: format!("{}, clearance {:.0} µm", s.name(), clearance * 1e6),
             loads: curve_loads.clone(),
             k,
+            deflection,
             lift_off: None,
         });
     }
@@ -187,14 +189,12 @@ pub fn study(p: &Params, operating: f64, rating: f64) -> Result<NetworkStudy> {
             let lift = network::life::lift_off(&q)?.unwrap_or(f64::NAN);
             let k0 = network::loads(&q, 0.0)?.static_stiffness;
             let life = network::life::life(&q, operating, rating)?;
-            let k = curve_loads
-                .iter()
-                .map(|&f| network::loads(&q, f).map(|r| r.static_stiffness))
-                .collect::<Result<Vec<_>>>()?;
+            let (k, deflection) = load_curve(&q, &curve_loads)?;
             curves.push(StiffnessCurve {
                 label: format!("{}, {} {:.1} kN", s.name(), m.name(), pre * 1e-3),
                 loads: curve_loads.clone(),
                 k,
+                deflection,
                 lift_off: Some(lift),
             });
             if s == LoadSharing::Uniform {
@@ -233,4 +233,13 @@ pub fn study(p: &Params, operating: f64, rating: f64) -> Result<NetworkStudy> {
         rating,
         methods,
     })
+}
+
+/// Static stiffness (N/m) and deflection from the unloaded assembly (m) of `q` at each load.
+fn load_curve(q: &Params, loads: &[f64]) -> Result<(Vec<f64>, Vec<f64>)> {
+    let rows = loads
+        .iter()
+        .map(|&f| network::loads(q, f).map(|r| (r.static_stiffness, r.displacement)))
+        .collect::<Result<Vec<_>>>()?;
+    Ok(rows.into_iter().unzip())
 }

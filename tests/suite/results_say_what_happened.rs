@@ -189,3 +189,46 @@ fn messages_say_the_fix() {
     // measured 4.63e-4 (bisection to 1e-3 in ln L, F_eq printed to 0.1 N), tolerance 4.6e-3
     assert!(agrees(life / hand - 1.0, 4.6e-3), "{life} vs {hand}");
 }
+
+/// The report's load-deflection curve (`network_stiffness.csv` `deflection_m`, issue 26 item
+/// 5): the deflection rises with the load, and on the clearance configurations, whose springs
+/// harden (Hertz, x ~ F^(2/3)) after the play, the secant F / x stays below the tangent k.
+#[test]
+fn the_report_has_the_load_deflection_curve() {
+    let path = crate::common::default_report::path().join("network_stiffness.csv");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let mut lines = text.lines();
+    let head: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |name: &str| head.iter().position(|h| *h == name).unwrap();
+    let (cl, cf, ck, cx) = (
+        col("configuration"),
+        col("load_n"),
+        col("static_stiffness_n_per_m"),
+        col("deflection_m"),
+    );
+    let mut by: std::collections::BTreeMap<String, Vec<(f64, f64, f64)>> = Default::default();
+    for l in lines {
+        // The label is quoted and holds a comma: split after it.
+        let (label, rest) = l.rsplit_once('"').unwrap();
+        let cells: Vec<&str> = rest.trim_start_matches(',').split(',').collect();
+        let at = |c: usize| cells[c - cl - 1].parse::<f64>().unwrap();
+        by.entry(label.to_string())
+            .or_default()
+            .push((at(cf), at(ck), at(cx)));
+    }
+    assert!(by.len() >= 4, "{:?}", by.keys());
+    for (label, rows) in &by {
+        for w in rows.windows(2) {
+            assert!(w[1].2 > w[0].2, "{label}: deflection falls {w:?}");
+        }
+        if label.contains("clearance") {
+            for (f, k, x) in rows {
+                assert!(
+                    f / x < *k,
+                    "{label} at {f} N: secant {} vs tangent {k}",
+                    f / x
+                );
+            }
+        }
+    }
+}
