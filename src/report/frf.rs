@@ -190,7 +190,7 @@ fn range(lo: f64, hi: f64) -> String {
 /// each clearance's branch (where it ended and why, folds, coexisting ranges, stability) and
 /// sweeps.
 pub fn section(o: &mut String, f: &FrfStudy) {
-    o.push_str("<h3 id=\"frf\">Periodic solutions and hysteresis sweeps</h3>\n");
+    o.push_str("<h3 id=\"frf-solutions\">Periodic solutions and hysteresis sweeps</h3>\n");
     let h = f.harmonics.map_or("chosen by convergence".into(), |h| {
         format!("H = {h} (fixed)")
     });

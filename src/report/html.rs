@@ -990,7 +990,7 @@ pub fn index(s: &Study, params: &[ParamRow], runtime_s: f64) -> String {
         .collect();
     table(
         &mut o,
-        "parameters",
+        "parameter-table",
         &["key", "value", "unit", "description"],
         &rows,
     );

@@ -215,12 +215,22 @@ fn default_report_has_every_key_figure_and_data_file() {
         let meta = std::fs::metadata(out.join(h)).unwrap_or_else(|_| panic!("{h} missing"));
         assert!(meta.len() > 0, "{h} is empty");
     }
-    for table in ["comparison", "modes", "table2", "table3", "parameters"] {
+    for table in ["comparison", "modes", "table2", "table3", "parameter-table"] {
         assert!(
             html.contains(&format!("<table id=\"{table}\"")),
             "table {table}"
         );
     }
+    // Every HTML id once (issue 26 item 8: a heading and a table shared "frf" and "parameters").
+    let mut ids: Vec<&str> = html
+        .split("id=\"")
+        .skip(1)
+        .filter_map(|t| t.split('"').next())
+        .collect();
+    let n = ids.len();
+    ids.sort_unstable();
+    ids.dedup();
+    assert_eq!(ids.len(), n, "duplicate HTML ids on the page");
 }
 
 #[test]
