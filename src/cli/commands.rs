@@ -235,6 +235,8 @@ pub fn errors_out(samples: usize, r: &crate::experiments::errors::ErrorStudy) ->
 /// load-deflection curve over `(lo, hi, n)` loads (N).
 pub fn loads(p: &Params, load: f64, curve: Option<(f64, f64, usize)>) -> Result<Out> {
     let r = crate::network::loads(p, load)?;
+    // The lift-off load once per command (a bisection over network solves), not per curve point.
+    let lift_off_load = crate::network::life::lift_off(p)?;
     let inp = &p.inputs;
     let finite = |v: f64| if v.is_finite() { json!(v) } else { Value::Null };
     let mut m = object(json!({
@@ -250,7 +252,7 @@ pub fn loads(p: &Params, load: f64, curve: Option<(f64, f64, usize)>) -> Result<
         "max_penetration": r.max_penetration,
         "unloaded_threads": r.unloaded_threads,
         "lifted_off": r.lifted_off,
-        "lift_off_load": r.lift_off_load,
+        "lift_off_load": lift_off_load,
         "load_sharing": inp.load_sharing.name(),
         "mounting": inp.mounting.name(),
         "preload_method": inp.preload_method.name(),
@@ -300,7 +302,7 @@ pub fn loads(p: &Params, load: f64, curve: Option<(f64, f64, usize)>) -> Result<
     } else {
         String::new()
     };
-    let lift = match (r.lifted_off, r.lift_off_load) {
+    let lift = match (r.lifted_off, lift_off_load) {
         (Some(true), Some(l)) => format!(
             "; the preload is lost at this load (every opposing flank unloaded from {:.4} kN on)",
             l * 1e-3

@@ -615,8 +615,6 @@ pub struct Loads {
     /// With a preload: whether every flank opposing the load has unloaded (the preload is
     /// lost at this load); `None` without a preload.
     pub lifted_off: Option<bool>,
-    /// With a preload: the positive axial load at which it is lost ([`life::lift_off`], N).
-    pub lift_off_load: Option<f64>,
 }
 
 /// Most loaded over mean |Q| of a set of contact forces.
@@ -697,10 +695,5 @@ pub fn loads(p: &Params, load_n: f64) -> Result<Loads> {
             .filter(|(s, t)| **s == 0.0 && **t == 0.0)
             .count(),
         lifted_off: (inp.preload > 0.0).then(|| life::preload_lost(&sol, inp.preload, load_n)),
-        lift_off_load: if inp.preload > 0.0 {
-            Some(life::lift_off_on(&net, inp.preload)?)
-        } else {
-            None
-        },
     })
 }
