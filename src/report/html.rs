@@ -1,5 +1,6 @@
 //! index.html: one self-contained page (inline style, figures referenced by relative path).
 
+use super::figures::sig4;
 use super::ParamRow;
 use crate::review::Study;
 use std::fmt::Write;
@@ -680,6 +681,30 @@ pub fn index(s: &Study, params: &[ParamRow], runtime_s: f64) -> String {
         &["bond_graph_elements.csv", "bond_graph_bonds.csv"],
     );
     let t = &s.tornado;
+    let (t_amp, t_mean) = s
+        .settings
+        .operating
+        .as_ref()
+        .map_or((s.settings.amplitude, 0.0), |o| {
+            (o.load_amplitude, o.mean_load)
+        });
+    let mut t_notes = String::new();
+    for (name, why) in &t.not_varied {
+        let _ = write!(t_notes, " {name} is not varied: {why}.");
+    }
+    for r in &t.rows {
+        let nm = r.non_monotone(&t.base);
+        if !nm.is_empty() {
+            let _ = write!(
+                t_notes,
+                " {}: the -{pct} % and +{pct} % changes move the {} the same way, so the metric has an \
+                 extremum inside the range and the bar shows a curvature, not a slope.",
+                r.parameter,
+                nm.join(" and "),
+                pct = 100.0 * t.factor
+            );
+        }
+    }
     figure(
         &mut o,
         "fig-tornado",
@@ -689,10 +714,11 @@ pub fn index(s: &Study, params: &[ParamRow], runtime_s: f64) -> String {
             "Each parameter changed by -{pct} % and +{pct} %, everything else held at its resolved value (dampers \
              keep their coefficients), except screw_length, which recomputes K1, K2, m_S, I1, J_eq, c1 and c2, and \
              damping_ratio, which recomputes every damper. Static stiffness and the first axial mode at {} kN; k at \
-             {} Hz from the nonlinear model (F0 = {} kN, zero mean).",
-            t.load * 1e-3,
-            t.f_hz,
-            s.settings.amplitude * 1e-3,
+             {} Hz from the nonlinear model (F0 = {} kN, mean {} kN).{t_notes}",
+            sig4(t.load * 1e-3),
+            sig4(t.f_hz),
+            sig4(t_amp * 1e-3),
+            sig4(t_mean * 1e-3),
             pct = 100.0 * t.factor
         ),
         &["tornado.csv"],

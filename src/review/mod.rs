@@ -14,7 +14,7 @@ pub mod tornado;
 pub use paper::*;
 pub use results::*;
 pub use settings::Settings;
-pub use tornado::{parameter_value, vary, TORNADO_PARAMETERS};
+pub use tornado::{metrics as tornado_metrics, parameter_value, vary, TORNADO_PARAMETERS};
 
 use crate::error::Result;
 use crate::model::bond_graph::BondGraph;

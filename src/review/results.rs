@@ -90,6 +90,7 @@ impl Tornado {
             f_hz: s.tornado_hz,
             base: nan,
             rows: Vec::new(),
+            not_varied: Vec::new(),
             not_available: Some(reason),
         }
     }
@@ -263,6 +264,25 @@ pub struct TornadoRow {
     pub plus: Metrics,
 }
 
+impl TornadoRow {
+    /// The metrics (`static stiffness`, `first axial mode`, `dynamic stiffness`) that both the
+    /// -factor and the +factor change move the same way from `base`, each by more than 1e-4
+    /// relative: the metric has an extremum inside the range, so the bar's two ends do not
+    /// bracket a slope.
+    pub fn non_monotone(&self, base: &Metrics) -> Vec<&'static str> {
+        let of = |m: &Metrics| [m.static_stiffness, m.first_axial_f, m.k_dyn];
+        let names = ["static stiffness", "first axial mode", "dynamic stiffness"];
+        let (b, lo, hi) = (of(base), of(&self.minus), of(&self.plus));
+        (0..3)
+            .filter(|&j| {
+                let (dl, dh) = (lo[j] / b[j] - 1.0, hi[j] / b[j] - 1.0);
+                dl.abs() > 1e-4 && dh.abs() > 1e-4 && dl.signum() == dh.signum()
+            })
+            .map(|j| names[j])
+            .collect()
+    }
+}
+
 /// Sensitivity study.
 #[derive(Debug, Clone)]
 pub struct Tornado {
@@ -274,8 +294,10 @@ pub struct Tornado {
     pub f_hz: f64,
     /// Baseline metrics.
     pub base: Metrics,
-    /// One row per parameter.
+    /// One row per parameter varied.
     pub rows: Vec<TornadoRow>,
+    /// Parameters of [`TORNADO_PARAMETERS`](super::TORNADO_PARAMETERS) left out, with why.
+    pub not_varied: Vec<(&'static str, String)>,
     /// Why the study is missing, if it is.
     pub not_available: Option<String>,
 }
@@ -337,4 +359,27 @@ pub struct FrfStudy {
     pub shooting_branches: bool,
     /// One entry per clearance of the dynamic-stiffness study, in its order.
     pub clearances: Vec<FrfClearance>,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_row_whose_two_changes_both_lower_a_metric_is_non_monotone() {
+        let m = |k, f, d| Metrics {
+            static_stiffness: k,
+            first_axial_f: f,
+            k_dyn: d,
+        };
+        let base = m(1.0, 100.0, 1.0);
+        let row = TornadoRow {
+            parameter: "k_contact_screw",
+            base_value: 1.0,
+            // static rises both ways, the mode is monotone, k_dyn is unchanged
+            minus: m(1.01, 99.0, 1.0),
+            plus: m(1.02, 101.0, 1.0 + 1e-6),
+        };
+        assert_eq!(row.non_monotone(&base), vec!["static stiffness"]);
+    }
 }

@@ -238,8 +238,11 @@ impl Settings {
     pub fn work_units(&self, params: &Params) -> u64 {
         let sweep = self.stiffness_freqs.2 + 1;
         let friction = 2 * (self.friction_speeds.len() + self.slide_rolls.len());
-        let tornado = 1 + 2 * TORNADO_PARAMETERS.len() + 1;
-        let _ = params;
+        let varied = TORNADO_PARAMETERS
+            .iter()
+            .filter(|&&name| super::tornado::parameter_value(params, name) != 0.0)
+            .count();
+        let tornado = 1 + 2 * varied + 1;
         let frf = usize::from(self.frf_max_points > 0)
             + if self.hysteresis_sweeps { 2 * sweep } else { 0 };
         (3 + friction

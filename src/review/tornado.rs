@@ -13,7 +13,10 @@ use indicatif::ProgressBar;
 use rayon::prelude::*;
 
 /// Parameters the paper does not give, varied in the tornado chart.
-pub const TORNADO_PARAMETERS: [&str; 9] = [
+/// `load_mass` (the carriage on the nut, which sets the first axial mode of a loaded actuator) is
+/// varied too; a parameter whose value is zero is left out (a relative change keeps it zero) and
+/// named in [`Tornado::not_varied`].
+pub const TORNADO_PARAMETERS: [&str; 10] = [
     "mass_nut",
     "mass_roller",
     "mass_screw_axial",
@@ -23,6 +26,7 @@ pub const TORNADO_PARAMETERS: [&str; 9] = [
     "screw_length",
     "k_contact_screw",
     "k_contact_nut",
+    "load_mass",
 ];
 
 /// The base inputs with one parameter scaled by `factor`; derived overrides that depend on it
@@ -42,6 +46,7 @@ pub fn vary(p: &Params, parameter: &str, factor: f64) -> Result<Params> {
         "mu_r" => i.mu_r *= factor,
         "damping_ratio" => i.damping_ratio *= factor,
         "screw_length" => i.screw_length *= factor,
+        "load_mass" => i.load_mass *= factor,
         other => {
             return Err(Error::bad(
                 "report",
@@ -65,11 +70,15 @@ pub fn parameter_value(p: &Params, parameter: &str) -> f64 {
         "mu_r" => i.mu_r,
         "damping_ratio" => i.damping_ratio,
         "screw_length" => i.screw_length,
+        "load_mass" => i.load_mass,
         _ => f64::NAN,
     }
 }
 
-pub(super) fn metrics(p: &Params, s: &Settings) -> Result<Metrics> {
+/// The tornado's three metrics of one parameter set: static stiffness and first axial mode at
+/// the operating load, nonlinear dynamic stiffness at `tornado_hz` under the operating point's
+/// load cycle.
+pub fn metrics(p: &Params, s: &Settings) -> Result<Metrics> {
     let m = modal_study(p, s.operating_load)?;
     let model = Model::new(p, 0);
     // The operating point's load cycle (the paper's experiment-4 load in the paper's own
@@ -93,8 +102,11 @@ pub(super) fn metrics(p: &Params, s: &Settings) -> Result<Metrics> {
 }
 
 pub(super) fn tornado(p: &Params, s: &Settings, pb: &ProgressBar) -> Result<Tornado> {
+    let (varied, zero): (Vec<&'static str>, Vec<&'static str>) = TORNADO_PARAMETERS
+        .iter()
+        .partition(|&&name| parameter_value(p, name) != 0.0);
     let mut jobs: Vec<(Option<&'static str>, f64)> = vec![(None, 1.0)];
-    for &name in TORNADO_PARAMETERS.iter() {
+    for &name in varied.iter() {
         jobs.push((Some(name), 1.0 - s.tornado_factor));
         jobs.push((Some(name), 1.0 + s.tornado_factor));
     }
@@ -110,7 +122,7 @@ pub(super) fn tornado(p: &Params, s: &Settings, pb: &ProgressBar) -> Result<Torn
             m
         })
         .collect::<Result<_>>()?;
-    let rows = TORNADO_PARAMETERS
+    let rows = varied
         .iter()
         .enumerate()
         .map(|(i, &name)| TornadoRow {
@@ -126,6 +138,15 @@ pub(super) fn tornado(p: &Params, s: &Settings, pb: &ProgressBar) -> Result<Torn
         f_hz: s.tornado_hz,
         base: out[0],
         rows,
+        not_varied: zero
+            .into_iter()
+            .map(|name| {
+                (
+                    name,
+                    "it is zero: a relative change keeps it zero".to_string(),
+                )
+            })
+            .collect(),
         not_available: None,
     })
 }

@@ -173,3 +173,65 @@ fn optimise_keeps_the_configured_preload_method() {
     // measured 0 (the same computation), tolerance 1e-14 (the round-off floor)
     assert!(agrees(k / j["stiffness"].as_f64().unwrap() - 1.0, 1e-14));
 }
+
+/// The tornado varies the carriage (`load_mass`, issue 26 item 8) and its responses follow the
+/// physics: on the 24 mm double nut (held in contact by its preload, so close to linear) the
+/// first mode of a mass on the axial stiffness moves like 1 / sqrt(m) with the moving mass, and
+/// below the mode the dynamic stiffness F / x of a mass on a spring falls by the mass line
+/// Delta m omega^2; the contact stiffnesses raise the static stiffness monotonically.
+#[test]
+fn the_tornado_varies_the_carriage_and_follows_the_mass_line() {
+    use rollerscrew::review::{tornado_metrics, vary};
+    let p = params_of(&std::fs::read_to_string(example("double_nut_24mm")).unwrap());
+    let s = Settings::for_params(&p);
+    let base = tornado_metrics(&p, &s).unwrap();
+    let lo = tornado_metrics(&vary(&p, "load_mass", 0.8).unwrap(), &s).unwrap();
+    let hi = tornado_metrics(&vary(&p, "load_mass", 1.2).unwrap(), &s).unwrap();
+    // The static stiffness does not see a mass.
+    // measured 0 (the same equilibrium), tolerance 1e-14 (the round-off floor)
+    assert!(agrees(
+        lo.static_stiffness / base.static_stiffness - 1.0,
+        1e-14
+    ));
+    assert!(agrees(
+        hi.static_stiffness / base.static_stiffness - 1.0,
+        1e-14
+    ));
+    // First mode: the moving mass is the carriage, the nut and the rollers.
+    let i = &p.inputs;
+    let m0 = p.m_nut_total - i.load_mass + f64::from(i.rollers) * p.m_roller;
+    let ratio_hand = ((m0 + 0.8 * i.load_mass) / (m0 + 1.2 * i.load_mass)).sqrt();
+    let ratio = hi.first_axial_f / lo.first_axial_f;
+    eprintln!("mode ratio {ratio:.5}, hand {ratio_hand:.5}");
+    // measured 1.6e-3 (the screw's distributed mass takes part in the mode), tolerance 1.6e-2
+    assert!(
+        agrees(ratio / ratio_hand - 1.0, 1.6e-2),
+        "{ratio} vs {ratio_hand}"
+    );
+    // Dynamic stiffness below the mode: the mass line -Delta m omega^2.
+    let w = 2.0 * PI * s.tornado_hz;
+    let dk_hand = -0.4 * i.load_mass * w * w;
+    let dk = hi.k_dyn - lo.k_dyn;
+    eprintln!("k_dyn change {dk:.4e} N/m, mass line {dk_hand:.4e} N/m");
+    // measured 2.1e-2, tolerance 2.1e-1
+    assert!(agrees(dk / dk_hand - 1.0, 2.1e-1), "{dk} vs {dk_hand}");
+    // Stiffer contacts, a stiffer screw.
+    for key in ["k_contact_screw", "k_contact_nut"] {
+        let lo = tornado_metrics(&vary(&p, key, 0.8).unwrap(), &s).unwrap();
+        let hi = tornado_metrics(&vary(&p, key, 1.2).unwrap(), &s).unwrap();
+        eprintln!(
+            "{key}: k_dyn {:.5e} {:.5e} {:.5e}",
+            lo.k_dyn, base.k_dyn, hi.k_dyn
+        );
+        assert!(
+            lo.static_stiffness < base.static_stiffness
+                && base.static_stiffness < hi.static_stiffness
+                && lo.k_dyn < base.k_dyn
+                && base.k_dyn < hi.k_dyn,
+            "{key}: {} {} {}",
+            lo.static_stiffness,
+            base.static_stiffness,
+            hi.static_stiffness
+        );
+    }
+}
