@@ -236,6 +236,7 @@ pub fn all(study: &Study, params: &[ParamRow]) -> Vec<(String, String)> {
     let st = &study.stiffness;
     let mut t = Table::new(&[
         "clearance_m",
+        "preload_n",
         "f_hz",
         "k_n_per_m",
         "k_elastic_n_per_m",
@@ -249,6 +250,7 @@ pub fn all(study: &Study, params: &[ParamRow]) -> Vec<(String, String)> {
         for q in &c.points {
             t.row(&[
                 n(c.clearance),
+                n(c.preload),
                 n(q.f),
                 n(q.k),
                 n(q.k_elastic),
@@ -275,6 +277,7 @@ pub fn all(study: &Study, params: &[ParamRow]) -> Vec<(String, String)> {
     out.push(("dynamic_stiffness_linear.csv".into(), t.text));
     let mut t = Table::new(&[
         "clearance_m",
+        "preload_n",
         "peak_f_hz",
         "peak_k_n_per_m",
         "max_k_n_per_m",
@@ -286,6 +289,7 @@ pub fn all(study: &Study, params: &[ParamRow]) -> Vec<(String, String)> {
     for c in &st.curves {
         t.row(&[
             n(c.clearance),
+            n(c.preload),
             opt(c.peak.map(|p| p.0)),
             opt(c.peak.map(|p| p.1)),
             n(c.max_k.0),

@@ -33,6 +33,7 @@ fn entry(c: &FrfClearance) -> Value {
     let mut e = match &c.branch {
         Ok(b) => json!({
             "clearance": c.clearance,
+            "preload": c.preload,
             "converged": b.converged,
             "reason": b.reason,
             "harmonics": b.harmonics,
@@ -51,6 +52,7 @@ fn entry(c: &FrfClearance) -> Value {
         }),
         Err(why) => json!({
             "clearance": c.clearance,
+            "preload": c.preload,
             "converged": false,
             "reason": why,
             "harmonics": Value::Null,
@@ -104,11 +106,11 @@ fn n(v: f64) -> String {
 /// (`hysteresis_sweeps.csv`).
 pub fn csv(f: &FrfStudy) -> Vec<(String, String)> {
     let mut b = String::from(
-        "clearance_m,index,f_hz,k_n_per_m,k_elastic_n_per_m,k_pp_n_per_m,phase_rad,stable,max_multiplier,harmonics,piece,kind\n",
+        "clearance_m,preload_n,index,f_hz,k_n_per_m,k_elastic_n_per_m,k_pp_n_per_m,phase_rad,stable,max_multiplier,harmonics,piece,kind\n",
     );
-    let mut folds = String::from("clearance_m,kind,f_hz,f_hi_hz,k_n_per_m,solutions\n");
+    let mut folds = String::from("clearance_m,preload_n,kind,f_hz,f_hi_hz,k_n_per_m,solutions\n");
     let mut sw = String::from(
-        "clearance_m,direction,order,f_hz,k_n_per_m,k_elastic_n_per_m,k_pp_n_per_m,phase_rad,converged,cycles\n",
+        "clearance_m,preload_n,direction,order,f_hz,k_n_per_m,k_elastic_n_per_m,k_pp_n_per_m,phase_rad,converged,cycles\n",
     );
     for c in &f.clearances {
         if let Ok(r) = &c.branch {
@@ -121,8 +123,9 @@ pub fn csv(f: &FrfStudy) -> Vec<(String, String)> {
             for (i, (p, piece, kind)) in rows.enumerate() {
                 let _ = writeln!(
                     b,
-                    "{},{i},{},{},{},{},{},{},{},{},{piece},{kind}",
+                    "{},{},{i},{},{},{},{},{},{},{},{},{piece},{kind}",
                     n(c.clearance),
+                    n(c.preload),
                     n(p.f),
                     n(p.k),
                     n(p.k_elastic),
@@ -134,14 +137,22 @@ pub fn csv(f: &FrfStudy) -> Vec<(String, String)> {
                 );
             }
             for fo in &r.folds {
-                let _ = writeln!(folds, "{},fold,{},,{},", n(c.clearance), n(fo.f), n(fo.k));
+                let _ = writeln!(
+                    folds,
+                    "{},{},fold,{},,{},",
+                    n(c.clearance),
+                    n(c.preload),
+                    n(fo.f),
+                    n(fo.k)
+                );
             }
         }
         for r in &c.coexisting {
             let _ = writeln!(
                 folds,
-                "{},coexisting,{},{},,{}",
+                "{},{},coexisting,{},{},,{}",
                 n(c.clearance),
+                n(c.preload),
                 n(r.f_lo),
                 n(r.f_hi),
                 r.solutions
@@ -151,8 +162,9 @@ pub fn csv(f: &FrfStudy) -> Vec<(String, String)> {
             for (i, q) in pts.iter().flatten().enumerate() {
                 let _ = writeln!(
                     sw,
-                    "{},{dir},{i},{},{},{},{},{},{},{}",
+                    "{},{},{dir},{i},{},{},{},{},{},{},{}",
                     n(c.clearance),
+                    n(c.preload),
                     n(q.f),
                     n(q.k),
                     n(q.k_elastic),
@@ -336,7 +348,7 @@ pub fn section(o: &mut String, f: &FrfStudy) {
                 t
             };
             vec![
-                short(c.clearance * 1e3, 3),
+                super::design_label(c.clearance, c.preload),
                 reach,
                 status,
                 h,
@@ -353,7 +365,7 @@ pub fn section(o: &mut String, f: &FrfStudy) {
         o,
         "frf",
         &[
-            "b (mm)",
+            "design",
             "branch",
             "end",
             "harmonics H",

@@ -286,10 +286,16 @@ fn design_summary(o: &mut String, s: &Study) {
         short(s.modal.mean_load * 1e-3, 4),
         n(s.modal.static_stiffness_equilibrium * 1e-6, 4)
     );
+    // The configured design: its preload, else its clearance (the nearest curve).
     let configured = s.stiffness.curves.iter().min_by(|a, b| {
-        (a.clearance - i.clearance)
-            .abs()
-            .total_cmp(&(b.clearance - i.clearance).abs())
+        let d = |c: &crate::review::StiffnessCurve| {
+            if i.preload > 0.0 {
+                (c.preload - i.preload).abs() / i.preload
+            } else {
+                (c.clearance - i.clearance).abs() + c.preload
+            }
+        };
+        d(a).total_cmp(&d(b))
     });
     match (&s.stiffness.not_available, configured) {
         (Some(why), _) => {
@@ -306,12 +312,12 @@ fn design_summary(o: &mut String, s: &Study) {
             if let (Some(lo), Some(hi)) = (lo, hi) {
                 let _ = writeln!(
                     o,
-                    "<li><b>Dynamic stiffness</b> under F<sub>0</sub> = {} kN, {}, clearance {} mm: from {} N/µm \
+                    "<li><b>Dynamic stiffness</b> under F<sub>0</sub> = {} kN, {}, {}: from {} N/µm \
                      at {} Hz to {} N/µm at {} Hz over the converged points of {}-{} Hz ({} of {} converged; \
                      <a href=\"#fig-stiffness\">figure</a>).</li>",
                     short(s.stiffness.amplitude * 1e-3, 4),
                     mean_words(s.settings.stiffness_mean),
-                    short(c.clearance * 1e3, 3),
+                    super::design_label(c.clearance, c.preload),
                     n(lo.k * 1e-6, 4),
                     n(lo.f, 4),
                     n(hi.k * 1e-6, 4),
@@ -540,8 +546,8 @@ pub fn index(s: &Study, params: &[ParamRow], runtime_s: f64) -> String {
         .flat_map(|c| {
             c.failed.iter().map(move |(f, why)| {
                 format!(
-                    "b = {} mm at {} Hz: {}",
-                    c.clearance * 1e3,
+                    "{} at {} Hz: {}",
+                    super::design_label(c.clearance, c.preload),
                     n(*f, 4),
                     esc(why)
                 )
@@ -563,7 +569,8 @@ pub fn index(s: &Study, params: &[ParamRow], runtime_s: f64) -> String {
         "dynamic_stiffness.svg",
         "Dynamic stiffness against frequency",
         &format!(
-            "Screw held, F_a = {} sin(2 pi f t) N (zero mean), S_d = {} µm, each frequency integrated from the static \
+            "{designs}: the configured design and its neighbours (docs/model.md A57). Screw held, F_a = {} sin(2 pi f t) N \
+             ({mean}), S_d = {} µm, each frequency integrated from the static \
              equilibrium to a periodic steady state (first harmonic changing less than 0.1 % per cycle, within 14 ringing decays of \
              the held screw plus 12 cycles: at most {} cycles, at the top frequency). Upper panel: k from the total deformation x; lower: k_elastic, which leaves the gap traverse \
              out. Filled circles: these runs from the equilibrium; triangles up and down: the hysteresis sweeps (each \
@@ -587,7 +594,14 @@ pub fn index(s: &Study, params: &[ParamRow], runtime_s: f64) -> String {
             },
             lin_text.join(" and "),
             unconverged,
-            failure_text
+            failure_text,
+            designs = sk
+                .curves
+                .iter()
+                .map(|c| super::design_label(c.clearance, c.preload))
+                .collect::<Vec<_>>()
+                .join(", "),
+            mean = mean_words(s.settings.stiffness_mean),
         ),
         &[
             "dynamic_stiffness.csv",
@@ -792,7 +806,7 @@ pub fn index(s: &Study, params: &[ParamRow], runtime_s: f64) -> String {
         .iter()
         .map(|c| {
             vec![
-                short(c.clearance * 1e3, 3),
+                super::design_label(c.clearance, c.preload),
                 c.peak
                     .map_or("none (maximum at an end)".into(), |p| n(p.0, 4)),
                 format!("{} at {} Hz", n(c.max_k.0 * 1e-6, 4), n(c.max_k.1, 4)),
@@ -806,7 +820,7 @@ pub fn index(s: &Study, params: &[ParamRow], runtime_s: f64) -> String {
         &mut o,
         "table2",
         &[
-            "b (mm)",
+            "design",
             "peak f (Hz)",
             "largest k (N/µm)",
             &format!("k at {} Hz (N/µm)", s.settings.k_at_hz),

@@ -209,6 +209,16 @@ pub fn parameter_rows(p: &Params, states: usize) -> Vec<ParamRow> {
 }
 
 /// Key of a number in summary.json: shortest decimal form.
+/// The name of a dynamic-stiffness design in figures and tables: `b = 0.01 mm` for a
+/// clearance, `preload 1.5 kN` for a preloaded screw (a preload replaces the clearance).
+pub(crate) fn design_label(clearance_m: f64, preload_n: f64) -> String {
+    if preload_n > 0.0 {
+        format!("preload {} kN", figures::sig4(preload_n * 1e-3))
+    } else {
+        format!("b = {} mm", figures::sig4(clearance_m * 1e3))
+    }
+}
+
 fn key(v: f64) -> String {
     let s = format!("{:.6}", v);
     s.trim_end_matches('0').trim_end_matches('.').to_string()
@@ -245,9 +255,14 @@ pub fn summary(s: &Study, figures: &[String], runtime_s: f64) -> Value {
         .iter()
         .map(|c| {
             (
-                format!("{}mm", key(c.clearance * 1e3)),
+                if c.preload > 0.0 {
+                    format!("preload_{}kN", key(c.preload * 1e-3))
+                } else {
+                    format!("{}mm", key(c.clearance * 1e3))
+                },
                 json!({
                     "clearance": c.clearance,
+                    "preload": c.preload,
                     "peak_f": c.peak.map(|p| p.0),
                     "max_k": c.max_k.0,
                     "max_k_f": c.max_k.1,

@@ -7,7 +7,7 @@
 
 use super::results::{Coexisting, FrfClearance, FrfStudy, StiffnessStudy};
 use super::settings::Settings;
-use super::studies::with_clearance;
+use super::studies::with_design;
 use crate::experiments::default_options;
 use crate::experiments::stiffness::{self as st, StiffnessPoint, StiffnessSetup, SweepDirection};
 use crate::hb::prs::FrfSetup;
@@ -164,15 +164,16 @@ pub fn study(
     }
     pb.set_message("harmonic balance and sweeps");
     study.clearances = s
-        .clearances
-        .par_iter()
-        .map(|&b| {
-            let q = match with_clearance(p, b) {
+        .designs()
+        .into_par_iter()
+        .map(|(b, pre)| {
+            let q = match with_design(p, b, pre) {
                 Ok(q) => q,
                 Err(e) => {
                     let why = e.to_string();
                     return FrfClearance {
                         clearance: b,
+                        preload: pre,
                         branch: Err(why.clone()),
                         coexisting: Vec::new(),
                         up: Err(why.clone()),
@@ -277,7 +278,7 @@ pub fn study(
             let independent: &[StiffnessPoint] = stiffness
                 .curves
                 .iter()
-                .find(|c| c.clearance == b)
+                .find(|c| c.clearance == b && c.preload == pre)
                 .map_or(&[], |c| &c.points);
             let empty: &[StiffnessPoint] = &[];
             let cycle_limit = cycle_limit_covered(
@@ -290,6 +291,7 @@ pub fn study(
             );
             FrfClearance {
                 clearance: b,
+                preload: pre,
                 coexisting: coexisting_over(&pieces),
                 branch,
                 up,

@@ -131,6 +131,8 @@ pub struct FrictionStudy {
 pub struct StiffnessCurve {
     /// Clearance b (m).
     pub clearance: f64,
+    /// Internal preload (N; 0 for a clearance design).
+    pub preload: f64,
     /// Sweep points, ascending f.
     pub points: Vec<StiffnessPoint>,
     /// Refined maximum (f, k), `None` when it sits at an end of the sweep.
@@ -318,6 +320,8 @@ pub struct Coexisting {
 pub struct FrfClearance {
     /// Clearance b (m).
     pub clearance: f64,
+    /// Internal preload (N; 0 for a clearance design).
+    pub preload: f64,
     /// The branch (what was found, with `converged` and the reason when it stopped early), or
     /// why there is none (no start at the lower end, or not run).
     pub branch: std::result::Result<crate::hb::prs::Frf, String>,

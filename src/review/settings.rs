@@ -25,8 +25,11 @@ pub struct Settings {
     pub friction_slide_omega: f64,
     /// Friction runs last this many predicted response times.
     pub friction_horizon: f64,
-    /// Dynamic stiffness: clearances (m).
+    /// Dynamic stiffness: clearances (m), one per design studied.
     pub clearances: Vec<f64>,
+    /// Dynamic stiffness: the internal preload (N) of each design of `clearances` (0 for a
+    /// clearance design; a preload replaces the clearance).
+    pub preloads: Vec<f64>,
     /// Dynamic stiffness: force amplitude F0 (N).
     pub amplitude: f64,
     /// Dynamic stiffness: frequency range (Hz) and number of log-spaced points.
@@ -114,6 +117,7 @@ impl Default for Settings {
             friction_slide_omega: 62.8,
             friction_horizon: 4.0,
             clearances: vec![0.01e-3, 0.02e-3, 0.03e-3],
+            preloads: vec![0.0; 3],
             amplitude: 16_000.0,
             stiffness_freqs: (10.0, 5000.0, 30),
             k_at_hz: 500.0,
@@ -171,8 +175,12 @@ impl Settings {
     /// paper's step, friction and machining-error experiments keep the paper's loads scaled by
     /// the contact capacity (A19; exactly the paper's on its assembly). The dynamic-stiffness
     /// study runs the paper's 16 kN on the paper's assembly, the operating point's load cycle
-    /// on any other screw, where there is no paper comparison. When the config has a clearance, the dynamic-stiffness study's clearances
-    /// are 1/2, 1 and 3/2 of it. When the operating point cannot be resolved (the linear model
+    /// on any other screw, where there is no paper comparison.
+    ///
+    /// The dynamic-stiffness study sweeps the configured design and its neighbours (A57): a
+    /// preloaded screw at 1/2, 1 and 3/2 of its preload, a clearance at 1/2, 1 and 3/2 of it, a
+    /// line-on-line screw (no clearance, no preload) at 0, 5 and 10 um; the paper's assembly
+    /// without either keeps the paper's 10, 20 and 30 um. When the operating point cannot be resolved (the linear model
     /// fails), the contact-capacity scale of A19 sets the loads, as before issue 26.
     pub fn for_params(p: &Params) -> Settings {
         let d = Settings::default();
@@ -200,6 +208,16 @@ impl Settings {
         } else {
             1.0
         };
+        let pre = p.inputs.preload;
+        let (clearances, preloads) = if pre > 0.0 {
+            (vec![0.0; 3], vec![0.5 * pre, pre, 1.5 * pre])
+        } else if b > 0.0 {
+            (vec![0.5 * b, b, 1.5 * b], vec![0.0; 3])
+        } else if paper_assembly {
+            (d.clearances.clone(), d.preloads.clone())
+        } else {
+            (vec![0.0, 5e-6, 10e-6], vec![0.0; 3])
+        };
         let (amplitude, stiffness_mean) = match (&op, paper_assembly) {
             (Some(o), false) => (o.load_amplitude, o.mean_load),
             _ => (d.amplitude * k, 0.0),
@@ -214,11 +232,8 @@ impl Settings {
             friction_slide_omega: d.friction_slide_omega * lead_ratio,
             step_load: d.step_load * k,
             friction_load: d.friction_load * k,
-            clearances: if b > 0.0 {
-                vec![0.5 * b, b, 1.5 * b]
-            } else {
-                d.clearances.clone()
-            },
+            clearances,
+            preloads,
             amplitude,
             stiffness_mean,
             linear_means: d.linear_means.iter().map(|x| x * k_op).collect(),
@@ -232,6 +247,15 @@ impl Settings {
             paper_comparison: paper_assembly,
             ..d
         }
+    }
+
+    /// The dynamic-stiffness study's designs, (clearance m, preload N).
+    pub fn designs(&self) -> Vec<(f64, f64)> {
+        self.clearances
+            .iter()
+            .copied()
+            .zip(self.preloads.iter().copied())
+            .collect()
     }
 
     /// Number of progress units [`super::run`] reports.

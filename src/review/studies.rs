@@ -21,11 +21,12 @@ pub(super) fn resolve(inp: Inputs) -> Result<Params> {
     Params::resolve(inp)
 }
 
-/// The inputs of `p` with clearance `b` and no preload.
-pub(super) fn with_clearance(p: &Params, b: f64) -> Result<Params> {
+/// The inputs of `p` with clearance `b` (m) and internal preload `preload` (N; a preload
+/// replaces the clearance), the configured preload method kept.
+pub(super) fn with_design(p: &Params, b: f64, preload: f64) -> Result<Params> {
     let mut i = p.inputs.clone();
-    i.preload = 0.0;
-    i.clearance = b;
+    i.preload = preload;
+    i.clearance = if preload > 0.0 { 0.0 } else { b };
     resolve(i)
 }
 
@@ -206,8 +207,8 @@ pub(super) fn stiffness_study(
     pb.set_message("dynamic stiffness");
     let mut curves = Vec::new();
     let mut max_cycles = 0;
-    for &b in &s.clearances {
-        let q = with_clearance(p, b)?;
+    for (b, pre) in s.designs() {
+        let q = with_design(p, b, pre)?;
         let model = Model::new(&q, 0);
         let setup = st::with_physics_bounds(&model, &base)?;
         max_cycles = max_cycles.max(duration::stiffness_cycles(
@@ -253,6 +254,7 @@ pub(super) fn stiffness_study(
             });
         curves.push(StiffnessCurve {
             clearance: b,
+            preload: pre,
             peak: st::refined_peak(basis),
             max_k: (max, f_max),
             k_at,
@@ -265,10 +267,10 @@ pub(super) fn stiffness_study(
     let mut linear = Vec::new();
     for &mean in &s.linear_means {
         let per_b: Vec<(Vec<f64>, f64, Vec<String>)> = s
-            .clearances
-            .iter()
-            .map(|&b| {
-                let q = with_clearance(p, b)?;
+            .designs()
+            .into_iter()
+            .map(|(b, pre)| {
+                let q = with_design(p, b, pre)?;
                 let model = Model::new(&q, 0);
                 let op = operating::at(&model, mean, 0.0)?;
                 let (lin, k) = (op.lin, op.static_stiffness);

@@ -235,3 +235,40 @@ fn the_tornado_varies_the_carriage_and_follows_the_mass_line() {
         );
     }
 }
+
+/// The dynamic-stiffness study sweeps the configured design and its neighbours (issue 26 item
+/// 2, A57): the double nut at 1/2, 1 and 3/2 of its 3 kN preload, the 16 mm screw at 1/2, 1
+/// and 3/2 of its 12 um clearance; and on the double nut under its 8 kN reversing load the
+/// stiffness rises with the preload (the smallest lifts off: a double nut of Hertz contacts
+/// stays loaded up to 2^1.5 P, 4.24 kN at 1.5 kN).
+#[test]
+fn the_dynamic_stiffness_study_sweeps_the_design_and_its_neighbours() {
+    use rollerscrew::review::tornado_metrics;
+    let p = params_of(&std::fs::read_to_string(example("double_nut_24mm")).unwrap());
+    let s = Settings::for_params(&p);
+    assert_eq!(s.designs(), [(0.0, 1500.0), (0.0, 3000.0), (0.0, 4500.0)]);
+    let q = params_of(&std::fs::read_to_string(example("clearance_16mm")).unwrap());
+    let b = q.inputs.clearance;
+    assert_eq!(b, 12e-6);
+    assert_eq!(
+        Settings::for_params(&q).designs(),
+        [(0.5 * b, 0.0), (b, 0.0), (1.5 * b, 0.0)]
+    );
+    let m: Vec<_> = s
+        .preloads
+        .iter()
+        .map(|&pre| {
+            let mut i = p.inputs.clone();
+            i.preload = pre;
+            tornado_metrics(&Params::resolve(i).unwrap(), &s).unwrap()
+        })
+        .collect();
+    for w in m.windows(2) {
+        eprintln!(
+            "static {:.4e} -> {:.4e}, k_dyn {:.4e} -> {:.4e}",
+            w[0].static_stiffness, w[1].static_stiffness, w[0].k_dyn, w[1].k_dyn
+        );
+        assert!(w[0].static_stiffness < w[1].static_stiffness);
+        assert!(w[0].k_dyn < w[1].k_dyn);
+    }
+}

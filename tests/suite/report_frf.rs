@@ -118,6 +118,7 @@ fn hand_made() -> FrfStudy {
         clearances: vec![
             FrfClearance {
                 clearance: 1e-5,
+                preload: 0.0,
                 coexisting: coexisting(&s_branch),
                 branch: Ok(converged),
                 up: Ok(vec![sp(10.0, true), sp(1000.0, false)]),
@@ -126,6 +127,7 @@ fn hand_made() -> FrfStudy {
             },
             FrfClearance {
                 clearance: 2e-5,
+                preload: 0.0,
                 coexisting: Vec::new(),
                 branch: Ok(stopped),
                 up: Ok(vec![sp(10.0, true), sp(1000.0, true)]),

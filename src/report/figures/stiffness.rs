@@ -107,13 +107,17 @@ pub fn stiffness(study: &Study) -> Result<Figure> {
         for (i, c) in s.curves.iter().enumerate() {
             let color = PALETTE[i];
             p.series.push(Series::new(
-                format!("b = {} mm", tick(c.clearance * 1e3)),
+                crate::report::design_label(c.clearance, c.preload),
                 c.points.iter().map(tp).collect(),
                 color,
                 Style::Points,
             ));
             flagged.extend(c.points.iter().filter(|q| !q.converged).map(tp));
-            let Some(fc) = frf.clearances.iter().find(|x| x.clearance == c.clearance) else {
+            let Some(fc) = frf
+                .clearances
+                .iter()
+                .find(|x| x.clearance == c.clearance && x.preload == c.preload)
+            else {
                 continue;
             };
             for (pts, style) in [(&fc.up, Style::Triangles), (&fc.down, Style::DownTriangles)] {
