@@ -513,6 +513,44 @@ mod tests {
         assert!(i.get(index("flanks_in_contact")).unwrap() > 0.0);
     }
 
+    /// A double nut (its spacer deforms the assembly at zero load): x is measured from the
+    /// unloaded assembly (A58), so it is 0 at F_a = 0, and under a load it is the thread
+    /// network's displacement from the unloaded assembly plus the screw's own compliance,
+    /// computed by `network::loads` on the static network alone.
+    #[test]
+    fn a_double_nut_sits_at_x_zero_unloaded_and_at_the_network_displacement_loaded() {
+        let inputs = Inputs {
+            clearance: 0.0,
+            preload: 3000.0,
+            preload_method: crate::params::PreloadMethod::DoubleNut,
+            sd: 0.0,
+            ..Inputs::default()
+        };
+        let p = Params::resolve(inputs.clone()).unwrap();
+        for load in [0.0, 2000.0, 8000.0] {
+            let mut i = Instance::new(inputs.clone());
+            i.set(index("F_a"), load).unwrap();
+            i.setup_experiment(None, 0.0).unwrap();
+            i.enter_initialisation().unwrap();
+            i.exit_initialisation().unwrap();
+            let x = i.get(index("x")).unwrap();
+            let l = crate::network::loads(&p, load).unwrap();
+            eprintln!("F {load}: x {x:.6e} m, network {:.6e} m", l.displacement);
+            if load == 0.0 {
+                // measured 0 (before A58: -4.7e-5 m, the spacer's deformation), tolerance
+                // 1e-12 m (1e-7 of the 10 um deflections)
+                assert!(x.abs() < 1e-12, "{x}");
+            } else {
+                // measured 3.4e-7 (the statics and network solvers' tolerances), tolerance 2.5e-6
+                assert!(
+                    (x / l.displacement - 1.0).abs() < 2.5e-6,
+                    "{x} {}",
+                    l.displacement
+                );
+            }
+        }
+    }
+
     #[test]
     fn a_step_size_floor_is_an_error_and_the_instance_then_only_resets() {
         let mut i = started(2e-5, 16e3);

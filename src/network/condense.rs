@@ -447,6 +447,17 @@ pub(crate) fn roller_law_with(
             pen_n,
         ));
     }
+    // The deflections from the unloaded assembly (A58): a double nut's spacer deforms the
+    // network at zero load, and the error-free network's zero-load deflection of each interface
+    // is taken out of every roller's table (one offset for all rollers, so that the machining
+    // errors' own offsets, which set the load sharing among rollers, stay).
+    if net.springs.iter().any(|s| s.rest != 0.0) {
+        let (off_s, off_n) = zero_load_offsets(p, k)?;
+        for r in rows.iter_mut() {
+            r.1 -= off_s;
+            r.3 -= off_n;
+        }
+    }
     let gap_after = if has_gap { Some(mid - 1) } else { None };
     let inp = &p.inputs;
     let ramp = |k: f64| k * inp.damping_ramp.powf(1.5);
@@ -534,6 +545,28 @@ pub(crate) fn roller_law_with(
         }
     }
     Ok(RollerLaw { screw, nut })
+}
+
+/// The zero-load deflections (screw-roller, roller-nut; m) of roller position `k`'s error-free
+/// network: the mean roller node against the screw's attachment, and the nut's load node
+/// against the mean roller node, the quantities the tables tabulate.
+fn zero_load_offsets(p: &Params, k: usize) -> Result<(f64, f64)> {
+    let none = MachiningErrors::draw(0, 0, 0.0, p.rollers(), p.threads());
+    let net = Network::from_params(p, &none, Some(k))?;
+    let n = p.threads();
+    let attach = match p.inputs.mounting {
+        crate::params::Mounting::SameEnd => 0,
+        crate::params::Mounting::OppositeEnds => n - 1,
+    };
+    let s = solve::solve(&net, 0.0, None)?;
+    let rbar = (0..n)
+        .map(|i| net.x(&s.u, super::node_roller(n, 0, i)))
+        .sum::<f64>()
+        / n as f64;
+    Ok((
+        rbar - net.x(&s.u, super::node_screw(n, attach)),
+        net.x(&s.u, super::node_nut(n, 0)) - rbar,
+    ))
 }
 
 /// The condensed laws of every roller of `p` with errors `errors` (one computation shared by all
