@@ -15,11 +15,42 @@ pub fn object(v: Value) -> Map<String, Value> {
     }
 }
 
-/// `params`: the resolved set (a valid config).
+/// `params`: the resolved set (a valid config), and beside its keys the same values split into
+/// `inputs` (given or defaulted) and `derived` (computed from the others: a key the config may
+/// override, absent from it), with a `units` map of every key (issue 26 item 7).
 pub fn params(p: &Params) -> Result<Out> {
-    let v = serde_json::to_value(p.to_inputs()).map_err(|e| Error::bad("params", e.to_string()))?;
+    let bad = |e: serde_json::Error| Error::bad("params", e.to_string());
+    let v = serde_json::to_value(p.to_inputs()).map_err(bad)?;
+    let given = object(serde_json::to_value(&p.given).map_err(bad)?);
     let text = toml::to_string(p.to_inputs()).map_err(|e| Error::bad("params", e.to_string()))?;
-    Ok((object(v), text))
+    let mut m = object(v);
+    let (mut inputs, mut derived, mut units) = (Map::new(), Map::new(), Map::new());
+    for (k, val) in &m {
+        if given.contains_key(k) {
+            inputs.insert(k.clone(), val.clone());
+        } else {
+            derived.insert(k.clone(), val.clone());
+        }
+        match (val, crate::params::units::unit(k)) {
+            (Value::Object(table), _) => {
+                let t: Map<String, Value> = table
+                    .keys()
+                    .filter_map(|tk| {
+                        crate::params::units::table_unit(tk).map(|u| (tk.clone(), json!(u)))
+                    })
+                    .collect();
+                units.insert(k.clone(), Value::Object(t));
+            }
+            (_, Some(u)) => {
+                units.insert(k.clone(), json!(u));
+            }
+            (_, None) => {}
+        }
+    }
+    m.insert("inputs".into(), Value::Object(inputs));
+    m.insert("derived".into(), Value::Object(derived));
+    m.insert("units".into(), Value::Object(units));
+    Ok((m, text))
 }
 
 /// `kinematics`.

@@ -8,6 +8,7 @@
 mod choices;
 mod config;
 mod serde_units;
+pub mod units;
 use config::toml_error;
 pub use config::KeySet;
 
@@ -239,6 +240,18 @@ pub struct Inputs {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub operating_point: Option<crate::optimise::limits::OperatingInput>,
 
+    /// The annotation groups `inputs`, `derived` and `units` that `params --json` prints beside
+    /// the keys: accepted so that its output reads back as a config (the round trip), never
+    /// read, never written.
+    #[serde(skip_serializing)]
+    pub inputs: Option<toml::Value>,
+    /// See [`Inputs::inputs`].
+    #[serde(skip_serializing)]
+    pub derived: Option<toml::Value>,
+    /// See [`Inputs::inputs`].
+    #[serde(skip_serializing)]
+    pub units: Option<toml::Value>,
+
     /// The keys the config sets in `[design_limits]` (filled by [`Inputs::from_toml`]), so that
     /// the operating point tells a band the user gave from the table's defaults.
     #[serde(skip)]
@@ -315,6 +328,9 @@ impl Default for Inputs {
             tooth_compliance_nut: None,
             design_limits: None,
             operating_point: None,
+            inputs: None,
+            derived: None,
+            units: None,
             design_limits_given: KeySet::default(),
             config_keys: KeySet::default(),
         }
@@ -344,6 +360,8 @@ impl Inputs {
     /// non-zero is rejected by [`Params::resolve`].
     pub fn from_toml(text: &str) -> Result<Inputs> {
         let mut inp = toml::from_str::<Inputs>(text).map_err(|e| toml_error(text, &e))?;
+        // `params --json`'s annotation groups are read past (the round trip) and not kept.
+        (inp.inputs, inp.derived, inp.units) = (None, None, None);
         let table = toml::from_str::<toml::Table>(text).ok();
         inp.design_limits_given = table
             .as_ref()

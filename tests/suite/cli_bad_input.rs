@@ -315,6 +315,10 @@ fn assert_same(a: &Value, b: &Value, rel: f64, what: &str) {
     assert_eq!(ka, kb, "{what}: different keys");
     for (k, va) in ma {
         let vb = &mb[k];
+        if va.is_object() && vb.is_object() {
+            assert_same(va, vb, rel, &format!("{what}: {k}"));
+            continue;
+        }
         match (va.as_f64(), vb.as_f64()) {
             (Some(x), Some(y)) => assert!(
                 (x - y).abs() <= rel * x.abs().max(y.abs()),
@@ -332,9 +336,17 @@ fn params_json_round_trips_as_config() {
         &["--preload", "1.5kN", "--sd", "IT7", "--seed", "9"][..],
     ] {
         let args: Vec<&str> = flags.iter().copied().chain(["params", "--json"]).collect();
-        let first = json_of(&args, None);
+        let mut first = json_of(&args, None);
         let toml_text = toml::to_string(&first).expect("the params JSON converts to TOML");
-        let second = json_of(PARAMS, Some(&toml_text));
+        let mut second = json_of(PARAMS, Some(&toml_text));
+        // The annotation groups say what the config gave: fed back, the resolved set gives
+        // every key, so nothing is derived the second time; the units are the same.
+        let derived = second.as_object_mut().unwrap().remove("derived").unwrap();
+        assert_eq!(derived, serde_json::json!({}));
+        for g in ["inputs", "derived"] {
+            first.as_object_mut().unwrap().remove(g);
+            second.as_object_mut().unwrap().remove(g);
+        }
         assert_eq!(
             first, second,
             "params --json fed back as a config (flags {flags:?}) changed the resolved set"

@@ -680,9 +680,16 @@ fn design_limits_round_trip_through_params_and_bad_fields_are_named() {
     let (code, again, stderr, _) =
         binary(&["--config", back.to_str().unwrap(), "params", "--json"]);
     assert_eq!(code, 0, "{stderr}");
+    // Without the annotation groups (fed back, every key is given, so none is derived).
+    let strip = |mut v: serde_json::Value| {
+        for g in ["inputs", "derived"] {
+            v.as_object_mut().unwrap().remove(g);
+        }
+        v
+    };
     assert_eq!(
-        serde_json::from_str::<serde_json::Value>(&again).unwrap(),
-        first
+        strip(serde_json::from_str::<serde_json::Value>(&again).unwrap()),
+        strip(first)
     );
     for (text, field) in [
         ("[design_limits]\nband_low = -1\n", "design_limits.band_low"),

@@ -232,3 +232,72 @@ fn the_report_has_the_load_deflection_curve() {
         }
     }
 }
+
+/// `params --json` keeps its keys and splits them into `inputs` and `derived` with a `units`
+/// map (issue 26 item 7): every key in exactly one group with the same value; the geometric
+/// derived keys equal their rules written here (L = n_S p, t = d_S / d_R, tan lambda =
+/// L / (pi d)); a derived key the config sets becomes an input; every key has a unit, the
+/// lengths metres. At 40 deg as well as the default 45 deg.
+#[test]
+fn params_json_separates_inputs_from_derived_with_units() {
+    let dir = std::env::temp_dir().join(format!("rs-params-groups-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    for (angle, extra) in [
+        (None, ""),
+        (Some(40f64.to_radians()), "k_torsion = 3000.0\n"),
+    ] {
+        let cfg = dir.join("c.toml");
+        let mut text = String::from(extra);
+        if let Some(a) = angle {
+            text += &format!("contact_angle = {a}\n");
+        }
+        std::fs::write(&cfg, &text).unwrap();
+        let v = cli(&["--config", cfg.to_str().unwrap(), "params", "--json"]);
+        let (inputs, derived, units) = (&v["inputs"], &v["derived"], &v["units"]);
+        let top: Vec<&String> = v
+            .as_object()
+            .unwrap()
+            .keys()
+            .filter(|k| !["inputs", "derived", "units"].contains(&k.as_str()))
+            .collect();
+        assert!(top.len() >= 60, "{}", top.len());
+        for k in &top {
+            let (a, b) = (inputs.get(k.as_str()), derived.get(k.as_str()));
+            assert!(a.is_some() != b.is_some(), "{k} in both or neither");
+            assert_eq!(a.or(b).unwrap(), &v[k.as_str()], "{k}");
+            assert!(units.get(k.as_str()).is_some(), "{k} has no unit");
+        }
+        for k in ["d_s", "d_r", "pitch", "clearance", "sd", "screw_length"] {
+            assert!(inputs.get(k).is_some(), "{k}");
+            assert_eq!(units[k], "m", "{k}");
+        }
+        let (l, d_s, d_r, d_n) = (
+            num(derived, "lead"),
+            num(inputs, "d_s"),
+            num(inputs, "d_r"),
+            num(inputs, "d_n"),
+        );
+        // The derived values by their rules: exact up to rounding.
+        // measured 0 to 1 ulp, tolerance 1e-14 (the round-off floor)
+        assert!(agrees(
+            l / (num(inputs, "starts_screw") * num(inputs, "pitch")) - 1.0,
+            1e-14
+        ));
+        assert!(agrees(num(derived, "t") / (d_s / d_r) - 1.0, 1e-14));
+        let lam = (l / (std::f64::consts::PI * d_s)).atan();
+        assert!(agrees(num(derived, "helix_angle") / lam - 1.0, 1e-14));
+        let lam_n = (l / (std::f64::consts::PI * d_n)).atan();
+        assert!(agrees(num(derived, "helix_angle_nut") / lam_n - 1.0, 1e-14));
+        assert_eq!(units["helix_angle"], "rad");
+        assert_eq!(units["k_contact_screw"], "N/m^1.5");
+        if let Some(a) = angle {
+            assert!(agrees(num(inputs, "contact_angle") / a - 1.0, 1e-14));
+            // Set in the config: an input now, with the value given.
+            assert_eq!(num(inputs, "k_torsion"), 3000.0);
+            assert!(derived.get("k_torsion").is_none());
+        } else {
+            assert!(derived.get("k_torsion").is_some());
+        }
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
