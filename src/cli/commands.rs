@@ -501,6 +501,22 @@ pub fn report(p: &Params, out: &std::path::Path, quiet: bool, frf_branches: bool
     Ok((object(summary), s))
 }
 
+/// `report --compare A B`: the designs side by side in `out` (issue 26 item 9).
+pub fn report_compare(designs: &[(String, Params)], out: &std::path::Path) -> Result<Out> {
+    let t0 = std::time::Instant::now();
+    let staging = crate::report::io::Staging::new(out)?;
+    let c = crate::review::compare::compare(designs)?;
+    let v = crate::report::compare::write(&c, staging, t0.elapsed().as_secs_f64())?;
+    let names: Vec<&str> = designs.iter().map(|(n, _)| n.as_str()).collect();
+    let s = format!(
+        "comparison of {} written to {} in {:.1} s",
+        names.join(" and "),
+        out.display(),
+        t0.elapsed().as_secs_f64()
+    );
+    Ok((object(v), s))
+}
+
 /// `fmu`: writes the FMU and describes it.
 pub fn fmu(p: &Params, out: &std::path::Path, library: Option<&std::path::Path>) -> Result<Out> {
     let e = crate::fmu::export(p, out, library)?;

@@ -157,9 +157,15 @@ enum Command {
     },
     /// Design-review report: index.html, SVG figures, CSV data and summary.json.
     Report {
-        /// Output directory (replaced whole at the end of the run).
-        #[arg(long, default_value = "reports")]
-        out: std::path::PathBuf,
+        /// Output directory (replaced whole at the end of the run); default `reports`, or
+        /// `reports/compare` with `--compare`.
+        #[arg(long)]
+        out: Option<std::path::PathBuf>,
+        /// Two designs side by side instead of the report of one: configs A and B (TOML), each
+        /// at its own operating point, on common axes (one page, CSVs, figures); the override
+        /// flags apply to both.
+        #[arg(long, num_args = 2, value_names = ["A", "B"])]
+        compare: Option<Vec<std::path::PathBuf>>,
         /// No progress bar.
         #[arg(long)]
         quiet: bool,
@@ -248,7 +254,12 @@ enum Command {
 
 /// Resolves the parameter set from `--config` and the override flags.
 fn resolve(common: &Common) -> Result<Params> {
-    let mut inputs = match &common.config {
+    resolve_config(common.config.as_deref(), common)
+}
+
+/// Resolves the parameter set from the config at `config` and the override flags of `common`.
+fn resolve_config(config: Option<&std::path::Path>, common: &Common) -> Result<Params> {
+    let mut inputs = match config {
         Some(path) => {
             let text = std::fs::read_to_string(path)
                 .map_err(|e| Error::bad("--config", format!("{}: {e}", path.display())))?;
@@ -580,7 +591,31 @@ fn dispatch(cli: &Cli, params: &Params) -> Result<commands::Out> {
             out,
             quiet,
             frf_branches,
-        } => commands::report(&params, out, *quiet, *frf_branches)?,
+            compare,
+        } => match compare {
+            Some(paths) => {
+                let designs = paths
+                    .iter()
+                    .map(|path| {
+                        let name = path
+                            .file_stem()
+                            .map_or("design".into(), |s| s.to_string_lossy().into_owned());
+                        Ok((name, resolve_config(Some(path), &cli.common)?))
+                    })
+                    .collect::<Result<Vec<_>>>()?;
+                let out = out
+                    .clone()
+                    .unwrap_or_else(|| std::path::Path::new("reports").join("compare"));
+                commands::report_compare(&designs, &out)?
+            }
+            None => commands::report(
+                &params,
+                out.as_deref()
+                    .unwrap_or_else(|| std::path::Path::new("reports")),
+                *quiet,
+                *frf_branches,
+            )?,
+        },
         Command::Errors {
             load,
             samples,

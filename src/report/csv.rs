@@ -4,8 +4,8 @@ use super::ParamRow;
 use crate::review::Study;
 
 /// A CSV table under construction.
-struct Table {
-    text: String,
+pub(crate) struct Table {
+    pub(crate) text: String,
 }
 
 fn field(s: &str) -> String {
@@ -17,20 +17,20 @@ fn field(s: &str) -> String {
 }
 
 impl Table {
-    fn new(header: &[&str]) -> Table {
+    pub(crate) fn new(header: &[&str]) -> Table {
         let mut text = header.join(",");
         text.push('\n');
         Table { text }
     }
 
-    fn row(&mut self, cells: &[String]) {
+    pub(crate) fn row(&mut self, cells: &[String]) {
         let line: Vec<String> = cells.iter().map(|c| field(c)).collect();
         self.text.push_str(&line.join(","));
         self.text.push('\n');
     }
 }
 
-fn n(v: f64) -> String {
+pub(crate) fn n(v: f64) -> String {
     if v.is_finite() {
         format!("{v}")
     } else {

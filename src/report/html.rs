@@ -66,7 +66,7 @@ pub(crate) fn table(out: &mut String, id: &str, header: &[&str], rows: &[Vec<Str
     out.push_str("</tbody></table>\n");
 }
 
-const STYLE: &str = "body{font-family:sans-serif;max-width:1100px;margin:2em auto;padding:0 1em;color:#222;line-height:1.45}\
+pub(crate) const STYLE: &str = "body{font-family:sans-serif;max-width:1100px;margin:2em auto;padding:0 1em;color:#222;line-height:1.45}\
 h1{font-size:1.7em}h2{margin-top:2em;border-bottom:1px solid #ccc}figure{margin:1.5em 0}\
 img{width:100%;border:1px solid #ddd}figcaption{font-size:.92em;color:#333}.data{color:#666}\
 table{border-collapse:collapse;margin:1em 0;font-size:.9em}th,td{border:1px solid #ccc;padding:3px 7px;text-align:left;vertical-align:top}\

@@ -5,6 +5,7 @@
 //! [`Study`] of plain result structs; [`figures`], [`html`] and [`csv`] only format it; [`io`]
 //! writes the directory whole or not at all. Nothing here simulates or solves.
 
+pub mod compare;
 pub mod csv;
 pub mod figures;
 pub mod frf;

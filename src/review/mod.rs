@@ -3,6 +3,7 @@
 //! comparison with the paper ([`paper`]). It runs the analyses of the library; nothing here draws,
 //! formats or writes files ([`crate::report`] renders a finished [`Study`]).
 
+pub mod compare;
 pub mod frf;
 pub mod network;
 pub mod paper;

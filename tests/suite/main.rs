@@ -12,6 +12,7 @@ mod common;
 mod bristle_scaling;
 mod chord;
 mod cli_bad_input;
+mod compare_designs;
 mod core_physics;
 mod determinism;
 mod docs_tables;
