@@ -473,16 +473,28 @@ pub fn optimise(p: &Params, verify: bool) -> Result<Out> {
 }
 
 /// `report`: the design-review report (figures, tables, CSV, summary.json) written to `out`.
-pub fn report(p: &Params, out: &std::path::Path, quiet: bool, frf_branches: bool) -> Result<Out> {
+pub fn report(
+    p: &Params,
+    out: &std::path::Path,
+    quiet: bool,
+    frf_branches: bool,
+    use_cache: bool,
+) -> Result<Out> {
     let pb = progress(1, quiet);
     pb.set_message("report");
     let settings = crate::review::Settings {
         frf_branches,
         ..crate::review::Settings::for_params(p)
     };
-    let r = crate::report::generate(p, &settings, out, &pb);
+    let r = crate::report::generate_cached(p, &settings, out, &pb, use_cache);
     pb.finish_and_clear();
-    let summary = r?;
+    let (summary, hit) = r?;
+    if hit {
+        eprintln!(
+            "rollerscrew: report from the result cache ({}; --no-cache recomputes)",
+            crate::report::cache::dir().map_or(String::new(), |d| d.display().to_string())
+        );
+    }
     // One stderr line per analysis that did not settle; the report is written all the same.
     if let Some(list) = summary["warnings"].as_array() {
         for w in list {

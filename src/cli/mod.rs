@@ -166,6 +166,10 @@ enum Command {
         /// flags apply to both.
         #[arg(long, num_args = 2, value_names = ["A", "B"])]
         compare: Option<Vec<std::path::PathBuf>>,
+        /// Compute every study even when the result cache holds a report of the same inputs and
+        /// program (src/report/cache.rs), and store nothing there.
+        #[arg(long)]
+        no_cache: bool,
         /// No progress bar.
         #[arg(long)]
         quiet: bool,
@@ -592,6 +596,7 @@ fn dispatch(cli: &Cli, params: &Params) -> Result<commands::Out> {
             quiet,
             frf_branches,
             compare,
+            no_cache,
         } => match compare {
             Some(paths) => {
                 let designs = paths
@@ -614,6 +619,7 @@ fn dispatch(cli: &Cli, params: &Params) -> Result<commands::Out> {
                     .unwrap_or_else(|| std::path::Path::new("reports")),
                 *quiet,
                 *frf_branches,
+                !*no_cache,
             )?,
         },
         Command::Errors {

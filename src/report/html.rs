@@ -360,7 +360,15 @@ fn design_summary(o: &mut String, s: &Study) {
                 .map(|a| a.iter().filter_map(|x| x.as_str()).collect())
                 .unwrap_or_default();
             let design = if f("preload") > 0.0 {
-                format!("preload {} N", n(f("preload"), 4))
+                format!(
+                    "preload {} N by the configured {}",
+                    n(f("preload"), 4),
+                    match s.params.inputs.preload_method {
+                        crate::params::PreloadMethod::DoubleNut => "double nut",
+                        crate::params::PreloadMethod::Interference =>
+                            "interference (oversize rollers)",
+                    }
+                )
             } else {
                 format!("clearance {} mm", n(f("clearance") * 1e3, 3))
             };
@@ -444,7 +452,7 @@ pub fn index(s: &Study, params: &[ParamRow], runtime_s: f64) -> String {
              v = L omega_in / 2pi. Steady mean velocity {} m/s against {} m/s kinematic (relative difference {}); \
              10-90 % rise time {} s. The lower panel zooms on the first {} ms: the nut velocity rings{}.",
             st.omega,
-            st.load * 1e-3,
+            sig4(st.load * 1e-3),
             n(st.full.steady_mean_velocity, 6),
             n(st.full.kinematic_velocity, 6),
             n(st.full.rel_error, 2),
@@ -459,7 +467,7 @@ pub fn index(s: &Study, params: &[ParamRow], runtime_s: f64) -> String {
                 .map_or(String::new(), |(m, _)| format!(
                     " (the modal table's torsion mode, mostly screw rotation, is at {} Hz under {} kN)",
                     short(m.f, 4),
-                    s.modal.mean_load * 1e-3
+                    sig4(s.modal.mean_load * 1e-3)
                 ))
         ),
         &["step_response.csv", "step_zoom.csv"],
@@ -529,7 +537,7 @@ pub fn index(s: &Study, params: &[ParamRow], runtime_s: f64) -> String {
         .map(|l| {
             format!(
                 "{} kN (static stiffness {} N/µm; largest difference between the clearances {})",
-                l.mean_load * 1e-3,
+                sig4(l.mean_load * 1e-3),
                 n(l.static_stiffness * 1e-6, 4),
                 n(l.spread, 2)
             )
@@ -622,7 +630,7 @@ pub fn index(s: &Study, params: &[ParamRow], runtime_s: f64) -> String {
             "Linear model about the held-screw equilibrium under a mean load of {} kN (same clearance and errors as \
              the run settings), {} log-spaced frequencies. Static compliance G(0) = {} m/N (zero modes projected \
              out), i.e. {} N/µm. Rings: natural frequencies of the modal table.",
-            b.mean_load * 1e-3,
+            sig4(b.mean_load * 1e-3),
             b.f.len(),
             n(b.static_gain, 4),
             n(1e-6 / b.static_gain, 4)
@@ -639,7 +647,7 @@ pub fn index(s: &Study, params: &[ParamRow], runtime_s: f64) -> String {
             "Eigenvalues of the linear model at {} kN; a mode counts as rotational when more than half of its kinetic \
              energy is in the screw rotation J_eq. {} zero eigenvalues (bristle invariants, motor angle) are listed \
              apart in eigenvalues.csv.",
-            m.mean_load * 1e-3,
+            sig4(m.mean_load * 1e-3),
             m.modal.zero_eigenvalues.len()
         ),
         &["modes.csv", "eigenvalues.csv"],
@@ -673,7 +681,7 @@ pub fn index(s: &Study, params: &[ParamRow], runtime_s: f64) -> String {
             "Elastic axial load of every thread at the static equilibrium under {} kN with the errors of stream 0 \
              (S_d = {} µm), threads ordered by their gap (the model has no axial position of a thread, only its gap). \
              The legend gives each roller's total.",
-            l.load * 1e-3,
+            sig4(l.load * 1e-3),
             short(l.sd * 1e6, 3)
         ),
         &["load_sharing.csv"],
@@ -744,7 +752,7 @@ pub fn index(s: &Study, params: &[ParamRow], runtime_s: f64) -> String {
         o,
         "<p>Linearised about the held-screw equilibrium under {} kN. Static stiffness {} N/µm (1/G(0)) and {} \
          N/µm (equilibrium solver).{}</p>",
-        m.mean_load * 1e-3,
+        sig4(m.mean_load * 1e-3),
         n(m.static_stiffness * 1e-6, 5),
         n(m.static_stiffness_equilibrium * 1e-6, 5),
         if m.kinks.is_empty() {

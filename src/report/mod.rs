@@ -5,6 +5,7 @@
 //! [`Study`] of plain result structs; [`figures`], [`html`] and [`csv`] only format it; [`io`]
 //! writes the directory whole or not at all. Nothing here simulates or solves.
 
+pub mod cache;
 pub mod compare;
 pub mod csv;
 pub mod figures;
@@ -402,6 +403,60 @@ pub fn generate(
         }
     }
     write(&st, staging, t0, pb)
+}
+
+/// [`generate`] through the result cache ([`cache`]): with `use_cache`, a report of the same
+/// inputs and program is copied from the cache (its run time replaced by this run's) instead of
+/// computed, and a computed one is stored there. Returns the summary and whether it was a hit.
+pub fn generate_cached(
+    params: &Params,
+    settings: &Settings,
+    out: &Path,
+    pb: &ProgressBar,
+    use_cache: bool,
+) -> Result<(Value, bool)> {
+    let t0 = Instant::now();
+    let key = if use_cache {
+        cache::key(params, settings)
+    } else {
+        None
+    };
+    if let Some((files, old_runtime)) = key.as_deref().and_then(cache::load) {
+        let staging = io::Staging::new(out)?;
+        let runtime = t0.elapsed().as_secs_f64();
+        let mut sum = Value::Null;
+        for (name, bytes) in files {
+            match name.as_str() {
+                "index.html" => {
+                    let text = String::from_utf8_lossy(&bytes).replacen(
+                        &old_runtime,
+                        &cache::runtime_text(runtime),
+                        1,
+                    );
+                    staging.write(&name, text.as_bytes())?;
+                }
+                "summary.json" => {
+                    sum = serde_json::from_slice(&bytes)
+                        .map_err(|e| Error::bad("report cache", e.to_string()))?;
+                    sum["runtime_s"] = Value::from(runtime);
+                    let text = serde_json::to_string_pretty(&sum)
+                        .map_err(|e| Error::bad("report", e.to_string()))?;
+                    staging.write(&name, format!("{text}\n").as_bytes())?;
+                }
+                _ => staging.write(&name, &bytes)?,
+            }
+        }
+        staging.commit()?;
+        return Ok((sum, true));
+    }
+    let sum = generate(params, settings, out, pb)?;
+    if let Some(k) = key {
+        let rt = cache::runtime_text(sum["runtime_s"].as_f64().unwrap_or(f64::NAN));
+        if let Err(e) = cache::store(&k, out, &rt) {
+            eprintln!("rollerscrew: warning: report cache: not stored ({e})");
+        }
+    }
+    Ok((sum, false))
 }
 
 /// Renders a finished study into `staging` and swaps it in: figures, CSV, index.html and

@@ -169,7 +169,7 @@ fn report_with_config(
     let o = Command::new(BIN)
         .arg("--config")
         .arg(&cfg)
-        .args(["report", "--quiet", "--out"])
+        .args(["report", "--quiet", "--no-cache", "--out"])
         .arg(&out)
         .output()
         .unwrap();

@@ -22,7 +22,12 @@ fn report(out: &Path, config: Option<&Path>) -> std::process::Output {
     if let Some(c) = config {
         cmd.arg("--config").arg(c);
     }
-    cmd.arg("report").arg("--out").arg(out).arg("--quiet");
+    // --no-cache: each test computes what it checks (src/report/cache.rs).
+    cmd.arg("report")
+        .arg("--out")
+        .arg(out)
+        .arg("--quiet")
+        .arg("--no-cache");
     cmd.output().expect("the binary runs")
 }
 

@@ -19,7 +19,12 @@ fn scratch(tag: &str) -> PathBuf {
 
 fn report_cmd(out: &Path, threads: usize) -> Command {
     let mut cmd = Command::new(env!("CARGO_BIN_EXE_rollerscrew"));
-    cmd.arg("report").arg("--out").arg(out).arg("--quiet");
+    // --no-cache: a one-thread run must compute, not read the two-thread run's result.
+    cmd.arg("report")
+        .arg("--out")
+        .arg(out)
+        .arg("--quiet")
+        .arg("--no-cache");
     cmd.env("RAYON_NUM_THREADS", threads.to_string());
     cmd
 }
@@ -221,4 +226,62 @@ fn index_renders_in_headless_chromium_with_every_image_and_table() {
     assert_eq!(loaded, imgs, "images that failed to load: {line}");
     assert_eq!(dom_tables, tables, "tables in the DOM: {line}");
     let _ = std::fs::remove_dir_all(&root);
+}
+
+/// The page's run time "in X s (wall)" with X written out as `X`.
+fn without_runtime(html: &str) -> String {
+    let end = html
+        .find(" s (wall)")
+        .expect("the page states its run time");
+    let start = html[..end].rfind("in ").expect("\"in X s (wall)\"") + 3;
+    format!("{}X{}", &html[..start], &html[end..])
+}
+
+/// The result cache (issue 27 item 5): the shared default report was computed and stored in a
+/// fresh cache; a second report of the same inputs and program comes from there, says so, and
+/// is byte-identical apart from its own run time, including the figures and every CSV.
+#[test]
+fn a_repeated_report_comes_from_the_cache_byte_identical_but_for_its_run_time() {
+    let computed = crate::common::default_report::path();
+    let out = scratch("cached");
+    let o = Command::new(env!("CARGO_BIN_EXE_rollerscrew"))
+        .arg("report")
+        .arg("--out")
+        .arg(&out)
+        .arg("--quiet")
+        .env("RAYON_NUM_THREADS", "2")
+        .env(
+            "ROLLERSCREW_CACHE_DIR",
+            crate::common::default_report::cache_dir(),
+        )
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{stderr}");
+    assert!(stderr.contains("report from the result cache"), "{stderr}");
+    let (a, b) = (raw_files(computed), raw_files(&out));
+    assert_eq!(
+        a.keys().collect::<Vec<_>>(),
+        b.keys().collect::<Vec<_>>(),
+        "the same files"
+    );
+    for (name, bytes) in &a {
+        match name.as_str() {
+            "summary.json" => {
+                let strip = |x: &[u8]| {
+                    let mut v: serde_json::Value = serde_json::from_slice(x).unwrap();
+                    assert!(v["runtime_s"].as_f64().is_some());
+                    v.as_object_mut().unwrap().remove("runtime_s");
+                    v
+                };
+                assert_eq!(strip(bytes), strip(&b[name]));
+            }
+            "index.html" => assert_eq!(
+                without_runtime(&String::from_utf8_lossy(bytes)),
+                without_runtime(&String::from_utf8_lossy(&b[name]))
+            ),
+            _ => assert!(bytes == &b[name], "{name} differs"),
+        }
+    }
+    std::fs::remove_dir_all(&out).ok();
 }

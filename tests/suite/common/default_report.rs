@@ -56,12 +56,15 @@ pub fn path() -> &'static Path {
         }
         let staging = base.join(format!("staging-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&staging);
+        // Computed (a fresh result cache), and stored in that cache for the test of the cache.
+        let _ = std::fs::remove_dir_all(cache_dir());
         let o = Command::new(BIN)
             .arg("report")
             .arg("--out")
             .arg(&staging)
             .arg("--quiet")
             .env("RAYON_NUM_THREADS", THREADS.to_string())
+            .env("ROLLERSCREW_CACHE_DIR", cache_dir())
             .output()
             .expect("the binary runs");
         assert!(
@@ -76,6 +79,16 @@ pub fn path() -> &'static Path {
         }
         dir
     })
+}
+
+/// The result cache the shared report was stored in when it was computed
+/// (`ROLLERSCREW_CACHE_DIR`, src/report/cache.rs).
+pub fn cache_dir() -> PathBuf {
+    Path::new(BIN)
+        .parent()
+        .expect("the binary has a directory")
+        .join("test-fixtures")
+        .join("report-cache")
 }
 
 /// `summary.json` of the shared report.
