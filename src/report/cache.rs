@@ -73,9 +73,12 @@ pub fn key(p: &Params, settings: &Settings) -> Option<String> {
     Some(format!("report-{a:016x}{b:016x}"))
 }
 
+/// A cached report: its files (name, bytes) and the page's run-time text.
+pub type Entry = (Vec<(String, Vec<u8>)>, String);
+
 /// The files of a cached report under `key`, with the page's run-time text, if an entry
 /// is there whole.
-pub fn load(key: &str) -> Option<(Vec<(String, Vec<u8>)>, String)> {
+pub fn load(key: &str) -> Option<Entry> {
     let entry = dir()?.join(key);
     let runtime = std::fs::read_to_string(entry.join(RUNTIME_FILE)).ok()?;
     let mut files = Vec::new();
@@ -139,7 +142,7 @@ fn prune(base: &Path) {
             Some((t, e.path()))
         })
         .collect();
-    entries.sort_by(|a, b| b.0.cmp(&a.0));
+    entries.sort_by_key(|e| std::cmp::Reverse(e.0));
     for (_, p) in entries.into_iter().skip(KEEP) {
         let _ = std::fs::remove_dir_all(p);
     }
