@@ -271,7 +271,7 @@ pub fn table_range(p: &Params) -> f64 {
 
 /// Builds the condensed law of roller position `k` of `p` with machining errors `errors`.
 pub fn roller_law(p: &Params, errors: &MachiningErrors, k: usize) -> Result<RollerLaw> {
-    roller_law_with(p, errors, k, true)
+    roller_law_with(p, errors, k, true, None)
 }
 
 /// Whether the network's potential is even, Pi(-u; -F) = Pi(u; F): no spacer (its
@@ -309,6 +309,7 @@ pub(crate) fn roller_law_with(
     errors: &MachiningErrors,
     k: usize,
     mirror: bool,
+    offsets: Option<(f64, f64)>,
 ) -> Result<RollerLaw> {
     let net = Network::from_params(p, errors, Some(k))?;
     let mirror = mirror && is_even(&net);
@@ -452,7 +453,10 @@ pub(crate) fn roller_law_with(
     // is taken out of every roller's table (one offset for all rollers, so that the machining
     // errors' own offsets, which set the load sharing among rollers, stay).
     if net.springs.iter().any(|s| s.rest != 0.0) {
-        let (off_s, off_n) = zero_load_offsets(p, k)?;
+        let (off_s, off_n) = match offsets {
+            Some(o) => o,
+            None => zero_load_offsets(p, k)?,
+        };
         for r in rows.iter_mut() {
             r.1 -= off_s;
             r.3 -= off_n;
@@ -578,9 +582,18 @@ pub fn roller_laws(p: &Params, errors: &MachiningErrors) -> Result<Vec<RollerLaw
         return Ok(vec![one; nr]);
     }
     use rayon::prelude::*;
+    // The error-free network's zero-load offsets (A58), the same for every roller position:
+    // solved once here, not once per roller.
+    let offsets = if p.inputs.preload > 0.0
+        && p.inputs.preload_method == crate::params::PreloadMethod::DoubleNut
+    {
+        Some(zero_load_offsets(p, 0)?)
+    } else {
+        None
+    };
     (0..nr)
         .into_par_iter()
-        .map(|k| roller_law(p, errors, k))
+        .map(|k| roller_law_with(p, errors, k, true, offsets))
         .collect()
 }
 
@@ -611,8 +624,8 @@ mod tests {
             for k in [0, 3] {
                 let net = Network::from_params(&p, &e, Some(k)).unwrap();
                 assert!(is_even(&net));
-                let a = roller_law_with(&p, &e, k, true).unwrap();
-                let b = roller_law_with(&p, &e, k, false).unwrap();
+                let a = roller_law_with(&p, &e, k, true, None).unwrap();
+                let b = roller_law_with(&p, &e, k, false, None).unwrap();
                 for (ta, tb) in [(&a.screw, &b.screw), (&a.nut, &b.nut)] {
                     assert_eq!(ta.delta.len(), tb.delta.len());
                     let scale = tb.delta.iter().fold(0.0f64, |m, d| m.max(d.abs()));
