@@ -23,7 +23,10 @@
 //!    fraction of draws that meet each limit.
 
 use super::failed::{enough_draws, note_failures, solved_everywhere, FailedDraw};
-use super::{stats, try_band_draws, try_draws, try_limit_draws, RobustStudy, Setup};
+use super::{
+    stats, try_band_draws, try_band_on, try_draws, try_limit_draws_keeping_models, RobustStudy,
+    Setup,
+};
 use crate::error::{Error, Result};
 use crate::optimise::conic::{BranchProblem, Constraint};
 use crate::optimise::limits::BranchChoice;
@@ -469,9 +472,19 @@ fn solve_branch(
     let all: Vec<u64> = (0..m as u64).collect();
     let mut raw = Vec::with_capacity(grid.len());
     let mut designs = Vec::with_capacity(grid.len());
+    // Each draw's model at each grid design, kept for the band runs of phase 2.
+    let mut models: Vec<Vec<Option<crate::model::Model>>> = Vec::with_capacity(grid.len());
     for &x in &grid {
         let sk = setup.with_design(design_of(branch, x))?;
-        raw.push(try_limit_draws(&sk, seed, &all)?);
+        let (metrics, built): (Vec<_>, Vec<_>) = try_limit_draws_keeping_models(&sk, seed, &all)?
+            .into_iter()
+            .map(|r| match r {
+                Ok((m, model)) => (Ok(m), Some(model)),
+                Err(f) => (Err(f), None),
+            })
+            .unzip();
+        raw.push(metrics);
+        models.push(built);
         designs.push(sk);
     }
     note_failures(&raw, &mut failed);
@@ -533,9 +546,12 @@ fn solve_branch(
     // the draws left (the same fits when none failed).
     let js: Vec<u64> = keep.iter().map(|&j| j as u64).collect();
     let mut bands = Vec::with_capacity(designs.len());
-    for sk in &designs {
-        bands.push(try_band_draws(sk, seed, &js)?);
+    for (sk, built) in designs.iter().zip(&models) {
+        bands.push(try_band_on(sk, seed, &js, |j| {
+            built.get(j as usize).and_then(Option::as_ref)
+        })?);
     }
+    drop(models);
     note_failures(&bands, &mut failed);
     let keep_band = solved_everywhere(&bands);
     enough_draws(st, keep_band.len(), &failed)?;

@@ -225,6 +225,35 @@ pub fn try_limit_draws(
     })
 }
 
+/// [`try_limit_draws`] with each draw's model kept beside its metrics, so that the band runs of
+/// the same draws build none again ([`try_band_on`]; issue 27 item 3: a third of the robust
+/// section's model builds were repeats).
+pub fn try_limit_draws_keeping_models(
+    setup: &Setup,
+    seed: u64,
+    js: &[u64],
+) -> Result<Vec<std::result::Result<(DrawMetrics, Model), FailedDraw>>> {
+    par_try(setup, seed, js, |j| {
+        let (errors, model) = model_of(setup, seed, j);
+        Ok((limits_on(setup, &errors, &model)?, model))
+    })
+}
+
+/// [`try_band_draws`] on the draws' models where `model_of_draw` has them (built by
+/// [`try_limit_draws_keeping_models`] for the same setup and seed), built anew where not: the
+/// same models, so the same numbers.
+pub fn try_band_on<'m>(
+    setup: &Setup,
+    seed: u64,
+    js: &[u64],
+    model_of_draw: impl Fn(u64) -> Option<&'m Model> + Sync + Send,
+) -> Result<Vec<std::result::Result<f64, FailedDraw>>> {
+    par_try(setup, seed, js, |j| match model_of_draw(j) {
+        Some(m) => band_on(setup, m),
+        None => band_on(setup, &model_of(setup, seed, j).1),
+    })
+}
+
 /// [`draws`] of the draws `js` (any order of streams), a draw whose solve fails returned as its
 /// [`FailedDraw`].
 pub fn try_draws(
