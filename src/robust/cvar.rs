@@ -686,11 +686,18 @@ pub const PRUNE_MARGIN: f64 = 1e-3;
 /// deterministic interval (the smallest clearance, the largest preload), below which no design
 /// of the branch can go, since every draw's compliance is monotone in the variable there (A43).
 /// `None` when the interval is empty.
+///
+/// With `prune_above` (the compliance above which the branch is pruned), the draws run in two
+/// batches (issue 27 item 3, the exact early stop): the first ceil(q M) draws, whose tail mean
+/// [`tail_lower_bound`] bounds the CVaR of all M from below, and the rest only when that bound
+/// does not already exceed `prune_above`. The prune decision is the one the full run gives;
+/// the returned flag says whether the value is the full CVaR (`true`) or that lower bound.
 fn best_case(
     setup: &Setup,
     problem: &BranchProblem,
     st: &RobustSettings,
-) -> Result<Option<(f64, f64)>> {
+    prune_above: Option<f64>,
+) -> Result<Option<(f64, f64, bool)>> {
     let Some((lo, hi)) = interval(&kept(problem)) else {
         return Ok(None);
     };
@@ -699,16 +706,44 @@ fn best_case(
         Branch::Preloaded => hi,
     };
     let sk = setup.with_design(design_of(problem.branch, x))?;
+    let seed = setup.params.inputs.seed;
     // A draw whose band run fails is left out of the bound (the solved branch reports the
     // failures of its own draws).
-    let all: Vec<u64> = (0..st.samples as u64).collect();
-    let k = try_band_draws(&sk, setup.params.inputs.seed, &all)?;
-    let mut c: Vec<f64> = k
+    let compliances = |js: &[u64]| -> Result<Vec<f64>> {
+        Ok(try_band_draws(&sk, seed, js)?
+            .iter()
+            .filter_map(|r| r.as_ref().ok())
+            .map(|k| 1.0 / k)
+            .collect())
+    };
+    let m = st.samples as u64;
+    let first = ((st.quantile * st.samples as f64).ceil() as u64).clamp(1, m);
+    let mut c = compliances(&(0..first).collect::<Vec<u64>>())?;
+    if let Some(limit) = prune_above {
+        let bound = tail_lower_bound(&c, st.samples, st.quantile);
+        if first < m && bound > limit {
+            return Ok(Some((x, bound, false)));
+        }
+    }
+    c.extend(compliances(&(first..m).collect::<Vec<u64>>())?);
+    Ok(Some((x, stats::cvar_of(&mut c, st.quantile), true)))
+}
+
+/// A lower bound of the CVaR at quantile `q` of `m` samples from `part`, some of them: the
+/// j-th largest of a subset is at most the j-th largest of the whole, and the tail mean of a
+/// sorted sample falls as its weight q m grows, so [`stats::cvar_of`]'s weights at q m over
+/// the subset's values (missing ones counted as 0; compliances are positive) never exceed the
+/// CVaR of the whole, nor of the whole less any failed draws.
+pub fn tail_lower_bound(part: &[f64], m: usize, q: f64) -> f64 {
+    let mut c = part.to_vec();
+    c.sort_by(|a, b| b.total_cmp(a));
+    let qm = q * m as f64;
+    let sum: f64 = c
         .iter()
-        .filter_map(|r| r.as_ref().ok())
-        .map(|k| 1.0 / k)
-        .collect();
-    Ok(Some((x, stats::cvar_of(&mut c, st.quantile))))
+        .enumerate()
+        .map(|(j, v)| (qm - j as f64).clamp(0.0, 1.0) * v)
+        .sum();
+    sum / qm
 }
 
 /// The robust optimum of the assembly `base` (its sd, seed and `[design_limits]`), with the
@@ -761,14 +796,21 @@ pub fn optimise_with(
         unsolved(second, false)
     } else {
         let bound = match a.cvar_compliance {
-            Some(ca) => best_case(&setup, &problem(second), st)?.map(|(x, cb)| (x, cb, ca)),
+            Some(ca) => best_case(
+                &setup,
+                &problem(second),
+                st,
+                Some(ca * (1.0 + PRUNE_MARGIN)),
+            )?
+            .map(|(x, cb, full)| (x, cb, full, ca)),
             None => None,
         };
         match bound {
-            Some((x, cb, ca)) if cb > ca * (1.0 + PRUNE_MARGIN) => {
+            Some((x, cb, full, ca)) if cb > ca * (1.0 + PRUNE_MARGIN) => {
                 let mut r = unsolved(second, true);
                 r.status = format!(
-                    "pruned: its best case (x = {x:e}) has CVaR compliance {cb:.6e} m/N above the {} branch's optimum {ca:.6e} m/N",
+                    "pruned: its best case (x = {x:e}) has CVaR compliance {}{cb:.6e} m/N above the {} branch's optimum {ca:.6e} m/N",
+                    if full { "" } else { "at least " },
                     first.name()
                 );
                 r
@@ -823,6 +865,33 @@ pub use super::grades::{grades, robust_design, GradeRow, GradeTable, MethodRow, 
 mod tests {
     use super::*;
     use crate::optimise::limits_of;
+
+    /// The early stop's bound never exceeds the CVaR it bounds: any first part of 100 random
+    /// compliances, against the CVaR of all of them and of all less some failed draws; and it
+    /// is the CVaR itself when the part is the whole.
+    #[test]
+    fn the_tail_bound_of_a_part_is_below_the_cvar_of_the_whole() {
+        use rand::SeedableRng;
+        use rand_distr::{Distribution, Uniform};
+        let mut g = rand::rngs::ChaCha8Rng::seed_from_u64(3);
+        let u = Uniform::new(1.0, 2.0).unwrap();
+        let cuts = Uniform::new(1usize, 100).unwrap();
+        for q in [0.05, 0.1, 0.23] {
+            for _ in 0..200 {
+                let c: Vec<f64> = (0..100).map(|_| u.sample(&mut g)).collect();
+                let whole = stats::cvar_of(&mut c.clone(), q);
+                // measured 0 (the same sum), tolerance 1e-14 (the round-off floor)
+                assert!((tail_lower_bound(&c, 100, q) / whole - 1.0).abs() < 1e-14);
+                let cut = cuts.sample(&mut g);
+                let b = tail_lower_bound(&c[..cut], 100, q);
+                assert!(b <= whole, "{b} > {whole} (first {cut})");
+                // Draws that fail after the part are left out of the whole.
+                let mut less: Vec<f64> = c[..cut].to_vec();
+                less.extend(c[cut..].iter().skip(3));
+                assert!(b <= stats::cvar_of(&mut less, q) * (1.0 + 1e-14));
+            }
+        }
+    }
 
     /// Feasibility of the limits alone against the full program, on hand-made fits of one
     /// chance constraint h_j(x) = gam_j + del_j x over 100 draws at q = 0.05 (CVaR over the
