@@ -5,6 +5,7 @@
 
 use crate::common::agreement::agrees;
 use crate::common::cli::json as cli;
+use crate::common::csv::rows;
 use std::collections::HashMap;
 
 fn example(name: &str) -> String {
@@ -12,24 +13,6 @@ fn example(name: &str) -> String {
         "{}/examples/configs/{name}.toml",
         env!("CARGO_MANIFEST_DIR")
     )
-}
-
-fn rows(text: &str) -> Vec<HashMap<String, String>> {
-    let mut lines = text.lines();
-    let head: Vec<String> = lines
-        .next()
-        .unwrap()
-        .split(',')
-        .map(str::to_string)
-        .collect();
-    lines
-        .map(|l| {
-            head.iter()
-                .cloned()
-                .zip(l.split(',').map(str::to_string))
-                .collect()
-        })
-        .collect()
 }
 
 #[test]

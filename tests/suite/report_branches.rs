@@ -19,6 +19,7 @@
 //!   within 2 % of a fold or at an end of a piece, and at least one branch has folds;
 //! - some branch points are unstable, and the figure marks the folds.
 
+use crate::common::csv::rows;
 use std::collections::HashMap;
 use std::path::PathBuf;
 
@@ -27,25 +28,6 @@ fn scratch() -> PathBuf {
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).expect("scratch directory");
     d
-}
-
-/// Rows of a CSV as maps from the header's names.
-fn rows(text: &str) -> Vec<HashMap<String, String>> {
-    let mut lines = text.lines();
-    let head: Vec<String> = lines
-        .next()
-        .expect("header")
-        .split(',')
-        .map(str::to_string)
-        .collect();
-    lines
-        .map(|l| {
-            head.iter()
-                .cloned()
-                .zip(l.split(',').map(str::to_string))
-                .collect()
-        })
-        .collect()
 }
 
 fn num(r: &HashMap<String, String>, k: &str) -> f64 {

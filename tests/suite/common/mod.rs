@@ -7,6 +7,7 @@
 pub mod agreement;
 pub mod cli;
 pub mod configs;
+pub mod csv;
 pub mod default_report;
 pub mod limits;
 pub mod page_settings;
