@@ -605,7 +605,18 @@ fn dispatch(cli: &Cli, params: &Params) -> Result<commands::Out> {
                         let name = path
                             .file_stem()
                             .map_or("design".into(), |s| s.to_string_lossy().into_owned());
-                        Ok((name, resolve_config(Some(path), &cli.common)?))
+                        // A design's config errors name `--compare` and the file.
+                        let p = resolve_config(Some(path), &cli.common).map_err(|e| match e {
+                            Error::BadInput { field, reason } if field == "--config" => {
+                                Error::bad("--compare", reason)
+                            }
+                            Error::BadInput { field, reason } => Error::bad(
+                                "--compare",
+                                format!("{}: {field}: {reason}", path.display()),
+                            ),
+                            other => other,
+                        })?;
+                        Ok((name, p))
                     })
                     .collect::<Result<Vec<_>>>()?;
                 let out = out

@@ -87,3 +87,30 @@ fn two_designs_side_by_side_agree_with_their_own_commands_on_common_axes() {
         }
     }
 }
+
+/// A bad design config exits 2 with one line naming `--compare`, the file and the field, and
+/// writes nothing.
+#[test]
+fn a_bad_design_config_names_compare_the_file_and_the_field() {
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("compare-bad");
+    std::fs::create_dir_all(&dir).unwrap();
+    let bad = dir.join("bad.toml");
+    std::fs::write(&bad, "d_s = -1.0\n").unwrap();
+    let out = dir.join("out");
+    let _ = std::fs::remove_dir_all(&out);
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_rollerscrew"))
+        .args(["report", "--compare", &example("clearance_16mm")])
+        .arg(&bad)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    assert!(
+        err.contains("--compare") && err.contains("bad.toml") && err.contains("d_s"),
+        "{err}"
+    );
+    assert!(!out.exists());
+}
