@@ -317,10 +317,7 @@ pub(crate) fn roller_law_with(
     // A gap separates the two branches when nothing is loaded at zero force.
     let has_gap = p.inputs.preload <= 0.0 && net.contacts.iter().all(|c| c.gap > 0.0);
     let loads = ladder(table_range(p), NODES_PER_SIDE, !has_gap);
-    let attach = match p.inputs.mounting {
-        crate::params::Mounting::SameEnd => 0,
-        crate::params::Mounting::OppositeEnds => n - 1,
-    };
+    let attach = attach_thread(p, n);
     let roller_nodes: Vec<usize> = (0..n).map(|i| super::node_roller(n, 0, i)).collect();
     let mean_of = |net: &Network, u: &[f64], d: Option<&[f64]>| -> f64 {
         let s: f64 = roller_nodes
@@ -551,6 +548,15 @@ pub(crate) fn roller_law_with(
     Ok(RollerLaw { screw, nut })
 }
 
+/// The thread (of `n`) where the screw's load leaves the threaded zone: the nut's load end
+/// (`same_end`) or the other end.
+fn attach_thread(p: &Params, n: usize) -> usize {
+    match p.inputs.mounting {
+        crate::params::Mounting::SameEnd => 0,
+        crate::params::Mounting::OppositeEnds => n - 1,
+    }
+}
+
 /// The zero-load deflections (screw-roller, roller-nut; m) of roller position `k`'s error-free
 /// network: the mean roller node against the screw's attachment, and the nut's load node
 /// against the mean roller node, the quantities the tables tabulate.
@@ -558,10 +564,7 @@ fn zero_load_offsets(p: &Params, k: usize) -> Result<(f64, f64)> {
     let none = MachiningErrors::draw(0, 0, 0.0, p.rollers(), p.threads());
     let net = Network::from_params(p, &none, Some(k))?;
     let n = p.threads();
-    let attach = match p.inputs.mounting {
-        crate::params::Mounting::SameEnd => 0,
-        crate::params::Mounting::OppositeEnds => n - 1,
-    };
+    let attach = attach_thread(p, n);
     let s = solve::solve(&net, 0.0, None)?;
     let rbar = (0..n)
         .map(|i| net.x(&s.u, super::node_roller(n, 0, i)))

@@ -13,17 +13,11 @@ use std::fmt::Write;
 
 fn design_words(d: &DesignSummary) -> String {
     let i = &d.params.inputs;
+    let label = super::design_label(i.clearance, i.preload);
     if i.preload > 0.0 {
-        format!(
-            "preload {} kN ({})",
-            sig4(i.preload * 1e-3),
-            serde_json::to_value(i.preload_method)
-                .ok()
-                .and_then(|v| v.as_str().map(str::to_string))
-                .unwrap_or_default()
-        )
+        format!("{label} ({})", i.preload_method.name())
     } else {
-        format!("clearance {} µm", sig4(i.clearance * 1e6))
+        label
     }
 }
 
@@ -140,7 +134,7 @@ fn csvs(c: &DesignComparison) -> Vec<(String, String)> {
             n(o.band_low),
             n(o.band_high),
             n(d.static_stiffness),
-            d.first_mode_hz.map_or(String::new(), n),
+            d.operating.first_mode.map_or(String::new(), n),
             d.lift_off_n.map_or(String::new(), n),
             n(d.dynamic_load_rating),
             d.life_rev.as_ref().map_or(String::new(), |l| n(*l)),
@@ -243,7 +237,7 @@ fn page(c: &DesignComparison, runtime_s: f64) -> String {
                     op.band_source.describe()
                 ),
                 num(d.static_stiffness * 1e-6, 4),
-                d.first_mode_hz.map_or("–".into(), |f| num(f, 4)),
+                d.operating.first_mode.map_or("–".into(), |f| num(f, 4)),
                 d.lift_off_n
                     .map_or("no preload".into(), |l| num(l * 1e-3, 4)),
                 format!(
@@ -321,7 +315,7 @@ pub fn write(c: &DesignComparison, staging: Staging, runtime_s: f64) -> Result<V
                 "preload": d.params.inputs.preload,
                 "operating_point": d.operating,
                 "static_stiffness": d.static_stiffness,
-                "first_mode_hz": d.first_mode_hz,
+                "first_mode_hz": d.operating.first_mode,
                 "lift_off_n": d.lift_off_n,
                 "dynamic_load_rating": d.dynamic_load_rating,
                 "life_rev": d.life_rev.as_ref().ok(),

@@ -361,13 +361,9 @@ fn design_summary(o: &mut String, s: &Study) {
                 .unwrap_or_default();
             let design = if f("preload") > 0.0 {
                 format!(
-                    "preload {} N by the configured {}",
+                    "preload {} N by the configured method {}",
                     n(f("preload"), 4),
-                    match s.params.inputs.preload_method {
-                        crate::params::PreloadMethod::DoubleNut => "double nut",
-                        crate::params::PreloadMethod::Interference =>
-                            "interference (oversize rollers)",
-                    }
+                    s.params.inputs.preload_method.name()
                 )
             } else {
                 format!("clearance {} mm", n(f("clearance") * 1e3, 3))

@@ -30,12 +30,10 @@ pub struct DesignSummary {
     pub name: String,
     /// The resolved parameters.
     pub params: Params,
-    /// Its operating point (A56).
+    /// Its operating point (A56), with the first mode at the peak load (`first_mode`).
     pub operating: OperatingPoint,
     /// Static stiffness dF/dx at the peak load of the operating point (N/m).
     pub static_stiffness: f64,
-    /// First oscillatory mode at the peak load (Hz), when the linear model has one.
-    pub first_mode_hz: Option<f64>,
     /// External load at which a preload is lost (N), `None` without a preload.
     pub lift_off_n: Option<f64>,
     /// Dynamic load rating C_a of the design limits (N).
@@ -161,7 +159,6 @@ fn design(
         params: p.clone(),
         operating: op.clone(),
         static_stiffness,
-        first_mode_hz: op.first_mode,
         lift_off_n,
         dynamic_load_rating: c_a,
         life_rev,

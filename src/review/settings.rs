@@ -1,6 +1,5 @@
 //! Sizes and operating points of the design-review campaign's analyses.
 
-use super::tornado::TORNADO_PARAMETERS;
 use crate::params::{Params, GRADES};
 
 /// Sizes and operating points of the report's analyses. Run lengths are not settings: every
@@ -262,10 +261,7 @@ impl Settings {
     pub fn work_units(&self, params: &Params) -> u64 {
         let sweep = self.stiffness_freqs.2 + 1;
         let friction = 2 * (self.friction_speeds.len() + self.slide_rolls.len());
-        let varied = TORNADO_PARAMETERS
-            .iter()
-            .filter(|&&name| super::tornado::parameter_value(params, name) != 0.0)
-            .count();
+        let varied = super::tornado::varied_parameters(params).0.len();
         let tornado = 1 + 2 * varied + 1;
         let frf = usize::from(self.frf_max_points > 0)
             + if self.hysteresis_sweeps { 2 * sweep } else { 0 };

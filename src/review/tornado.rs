@@ -101,10 +101,16 @@ pub fn metrics(p: &Params, s: &Settings) -> Result<Metrics> {
     })
 }
 
-pub(super) fn tornado(p: &Params, s: &Settings, pb: &ProgressBar) -> Result<Tornado> {
-    let (varied, zero): (Vec<&'static str>, Vec<&'static str>) = TORNADO_PARAMETERS
+/// The tornado parameters of `p` that are varied and those left out (zero: a relative change
+/// keeps them zero), each in [`TORNADO_PARAMETERS`] order.
+pub fn varied_parameters(p: &Params) -> (Vec<&'static str>, Vec<&'static str>) {
+    TORNADO_PARAMETERS
         .iter()
-        .partition(|&&name| parameter_value(p, name) != 0.0);
+        .partition(|&&name| parameter_value(p, name) != 0.0)
+}
+
+pub(super) fn tornado(p: &Params, s: &Settings, pb: &ProgressBar) -> Result<Tornado> {
+    let (varied, zero) = varied_parameters(p);
     let mut jobs: Vec<(Option<&'static str>, f64)> = vec![(None, 1.0)];
     for &name in varied.iter() {
         jobs.push((Some(name), 1.0 - s.tornado_factor));

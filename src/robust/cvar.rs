@@ -737,13 +737,7 @@ fn best_case(
 pub fn tail_lower_bound(part: &[f64], m: usize, q: f64) -> f64 {
     let mut c = part.to_vec();
     c.sort_by(|a, b| b.total_cmp(a));
-    let qm = q * m as f64;
-    let sum: f64 = c
-        .iter()
-        .enumerate()
-        .map(|(j, v)| (qm - j as f64).clamp(0.0, 1.0) * v)
-        .sum();
-    sum / qm
+    stats::tail_mean(&c, q * m as f64)
 }
 
 /// The robust optimum of the assembly `base` (its sd, seed and `[design_limits]`), with the

@@ -155,13 +155,18 @@ impl Summary {
 /// minimising order statistic overstates it when qM is not an integer.)
 pub fn cvar_of(c: &mut [f64], q: f64) -> f64 {
     c.sort_by(|a, b| b.total_cmp(a));
-    let qm = q * c.len() as f64;
-    let sum: f64 = c
+    tail_mean(c, q * c.len() as f64)
+}
+
+/// The tail mean (1/w) sum_j min(1, max(0, w - j)) c_j of `sorted_desc` (sorted descending)
+/// at the weight `w` (q M for [`cvar_of`]); values beyond the slice count as 0.
+pub fn tail_mean(sorted_desc: &[f64], w: f64) -> f64 {
+    let sum: f64 = sorted_desc
         .iter()
         .enumerate()
-        .map(|(j, v)| (qm - j as f64).clamp(0.0, 1.0) * v)
+        .map(|(j, v)| (w - j as f64).clamp(0.0, 1.0) * v)
         .sum();
-    sum / qm
+    sum / w
 }
 
 #[cfg(test)]
