@@ -35,38 +35,90 @@ pub struct ThreadSetForce {
     pub elastic_sum: f64,
 }
 
+/// Partial derivatives of a [`ThreadSetForce`] in the interface displacement z and its rate.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ForcePartials {
+    /// d axial / dz (N/m).
+    pub axial_z: f64,
+    /// d axial / d(dz/dt) (N s/m).
+    pub axial_zdot: f64,
+    /// d elastic_sum / dz (N/m).
+    pub elastic_z: f64,
+}
+
 impl FlankLaw {
     /// Axial force of the threads whose gaps are `gaps_sorted` (ascending, m) at interface
     /// displacement `z` (m) and rate `zdot` (m/s).
     #[inline]
     pub fn force(&self, gaps_sorted: &[f64], z: f64, zdot: f64) -> ThreadSetForce {
+        self.force_partials::<false>(gaps_sorted, z, zdot).0
+    }
+
+    /// [`Self::force`] with its partial derivatives (the model's exact Jacobian,
+    /// `model::jacobian`); `PARTIALS` false leaves them zero and costs nothing more.
+    #[inline]
+    pub fn force_partials<const PARTIALS: bool>(
+        &self,
+        gaps_sorted: &[f64],
+        z: f64,
+        zdot: f64,
+    ) -> (ThreadSetForce, ForcePartials) {
         let reach = z.abs();
         let inv_ramp = 1.0 / self.ramp_m;
         let mut axial = 0.0;
         let mut elastic = 0.0;
+        let mut d = ForcePartials::default();
         for &e in gaps_sorted {
             if e >= reach {
                 break; // sorted: no later thread is in contact on either flank
             }
             let dp = z - e;
             if dp > 0.0 {
-                let el = self.k * dp * dp.sqrt();
-                let damp = self.c * (dp * inv_ramp).min(1.0) * zdot;
-                axial += (el + damp).max(0.0);
+                let s = dp.sqrt();
+                let el = self.k * dp * s;
+                let ramp = (dp * inv_ramp).min(1.0);
+                let damp = self.c * ramp * zdot;
+                if el + damp > 0.0 {
+                    axial += el + damp;
+                    if PARTIALS {
+                        let dramp = if dp * inv_ramp < 1.0 { inv_ramp } else { 0.0 };
+                        d.axial_z += 1.5 * self.k * s + self.c * dramp * zdot;
+                        d.axial_zdot += self.c * ramp;
+                    }
+                }
                 elastic += el;
+                if PARTIALS {
+                    d.elastic_z += 1.5 * self.k * s;
+                }
             }
             let dm = -z - e;
             if dm > 0.0 {
-                let el = self.k * dm * dm.sqrt();
-                let damp = self.c * (dm * inv_ramp).min(1.0) * zdot;
-                axial -= (el - damp).max(0.0);
+                let s = dm.sqrt();
+                let el = self.k * dm * s;
+                let ramp = (dm * inv_ramp).min(1.0);
+                let damp = self.c * ramp * zdot;
+                if el - damp > 0.0 {
+                    axial -= el - damp;
+                    if PARTIALS {
+                        // d(dm)/dz = -1.
+                        let dramp = if dm * inv_ramp < 1.0 { inv_ramp } else { 0.0 };
+                        d.axial_z += 1.5 * self.k * s - self.c * dramp * zdot;
+                        d.axial_zdot += self.c * ramp;
+                    }
+                }
                 elastic += el;
+                if PARTIALS {
+                    d.elastic_z -= 1.5 * self.k * s;
+                }
             }
         }
-        ThreadSetForce {
-            axial,
-            elastic_sum: elastic,
-        }
+        (
+            ThreadSetForce {
+                axial,
+                elastic_sum: elastic,
+            },
+            d,
+        )
     }
 
     /// Elastic force only (no damping) and its tangent stiffness dF/dz (N, N/m).

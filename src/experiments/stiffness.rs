@@ -655,16 +655,35 @@ pub fn sweep_marked(
     opts: &Options,
     progress: Option<&indicatif::ProgressBar>,
 ) -> Vec<PointOutcome> {
+    sweep_marked_with_states(model, freqs, setup, opts, progress)
+        .into_iter()
+        .map(|(o, _)| o)
+        .collect()
+}
+
+/// [`sweep_marked`] with each run's final state (at forcing phase 0; `None` where it failed):
+/// the states from which `hb::vibro` shoots its orbits at the same frequencies, so that the
+/// frequency-domain study does not repeat these runs (issue 27 item 3).
+pub fn sweep_marked_with_states(
+    model: &Model,
+    freqs: &[f64],
+    setup: &StiffnessSetup,
+    opts: &Options,
+    progress: Option<&indicatif::ProgressBar>,
+) -> Vec<(PointOutcome, Option<Vec<f64>>)> {
     use rayon::prelude::*;
     freqs
         .par_iter()
         .map(|&f| {
-            let r = match point(model, f, setup, opts) {
-                Ok(p) => PointOutcome::Done(p),
-                Err(e) => PointOutcome::Failed {
-                    f,
-                    reason: e.to_string(),
-                },
+            let r = match point_from(model, f, setup, opts, None) {
+                Ok((p, y)) => (PointOutcome::Done(p), Some(y)),
+                Err(e) => (
+                    PointOutcome::Failed {
+                        f,
+                        reason: e.to_string(),
+                    },
+                    None,
+                ),
             };
             if let Some(pb) = progress {
                 pb.inc(1);

@@ -57,6 +57,38 @@ impl LuGre {
         }
     }
 
+    /// d mu / d v_r of [`LuGre::stribeck`] (s/m).
+    #[inline]
+    pub fn stribeck_slope(&self, v_r: f64) -> f64 {
+        let q = v_r / self.v_s;
+        -2.0 * q / self.v_s * (self.mu_s - self.mu_c) * (-q * q).exp()
+    }
+
+    /// Partial derivatives of [`LuGre::evaluate`]'s bristle rate in (beta, v_r, f_n, mu), with
+    /// d|v_r|/dv_r taken as 0 at v_r = 0 (the one-sided slopes there are +-1): for the model's
+    /// exact Jacobian. The force's follow as k0 d beta + k1 d(rate) + k2 d v_r.
+    #[inline]
+    pub fn rate_partials(&self, beta: f64, v_r: f64, f_n: f64, mu: f64) -> [f64; 4] {
+        let root = (f_n * f_n + self.floor_n * self.floor_n).sqrt();
+        let g = root * mu;
+        let a = v_r.abs();
+        let sgn = if v_r > 0.0 {
+            1.0
+        } else if v_r < 0.0 {
+            -1.0
+        } else {
+            0.0
+        };
+        // rate = v - k0 |v| beta / g.
+        let q = self.k0 * a * beta / (g * g);
+        [
+            -self.k0 * a / g,
+            1.0 - self.k0 * sgn * beta / g,
+            q * f_n / root * mu,
+            q * root,
+        ]
+    }
+
     /// Bristle dynamics for deflection `beta` (m), sliding speed `v_r` (m/s), normal force
     /// `f_n` (N) and the precomputed Stribeck coefficient `mu` (see [`LuGre::stribeck`]).
     #[inline]

@@ -169,10 +169,16 @@ pub fn product_averaged<S: Periodic + ?Sized>(
 /// scaled difference from the solution, w_c = (y_c - y) / eps (eps_i = 1e-7 of state i's
 /// scale, w_c = e_c at the start), so that the integrator's error control acts on the
 /// differences, i.e. on the variational solution itself, and not only on the copies' states.
+///
+/// With an exact Jacobian ([`Periodic::exact_jacobian_pattern`]) the differences follow the
+/// variational equation itself, w_c' = D^-1 J D w_c (D = diag eps), over the Jacobian's
+/// pattern: one right-hand side and one Jacobian per stage instead of n + 1 right-hand sides
+/// (issue 27 item 2).
 struct Variational<'a, S: ?Sized> {
     base: AtFrequency<'a, S>,
     n: usize,
     eps: Vec<f64>,
+    pattern: Option<Vec<(usize, usize)>>,
 }
 
 impl<S: Periodic + ?Sized> OdeSystem for Variational<'_, S> {
@@ -184,6 +190,19 @@ impl<S: Periodic + ?Sized> OdeSystem for Variational<'_, S> {
         let (y0, w) = y.split_at(n);
         let (f0, dw) = dy.split_at_mut(n);
         self.base.rhs(t, y0, f0);
+        if let Some(pattern) = &self.pattern {
+            let mut jac = vec![0.0; n * n];
+            self.base.sys.jacobian(y0, self.base.omega * t, &mut jac);
+            // (D^-1 J D)_il = J_il eps_l / eps_i.
+            for r in 0..n {
+                for l in 0..n {
+                    jac[r * n + l] *= self.eps[l] / self.eps[r];
+                }
+            }
+            dw.fill(0.0);
+            super::sparse_product(pattern, &jac, n, w, 1.0, dw);
+            return;
+        }
         let mut yp = vec![0.0; n];
         let mut fp = vec![0.0; n];
         for c in 0..n {
@@ -221,6 +240,7 @@ pub fn integrated_monodromy<S: Periodic + ?Sized>(
         base: AtFrequency { sys, omega },
         n,
         eps,
+        pattern: sys.exact_jacobian_pattern(),
     };
     let mut y = vec![0.0; n * (n + 1)];
     y[..n].copy_from_slice(y0);

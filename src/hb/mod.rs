@@ -10,6 +10,7 @@
 //! oscillator with a dead zone.
 
 pub mod aft;
+pub mod band;
 pub mod continuation;
 pub mod floquet;
 pub mod prs;
@@ -27,6 +28,14 @@ pub trait Periodic: Sync {
     /// Typical magnitude of state `i` (state units): it sets the difference steps of the sample
     /// Jacobians and the floor of the unknowns' scaling.
     fn scale(&self, i: usize) -> f64;
+    /// The structurally non-zero entries (row, column) of [`Periodic::jacobian`] when it is
+    /// exact (analytic), each once; `None` (the default) when it is a difference approximation.
+    /// With a pattern, the variational equations of shooting and of the Floquet multipliers
+    /// integrate J w over it ([`shooting::period_map`], [`floquet::integrated_monodromy`]);
+    /// without one they fall back to differences of perturbed copies.
+    fn exact_jacobian_pattern(&self) -> Option<Vec<(usize, usize)>> {
+        None
+    }
     /// Means (harmonic 0) pinned to a value instead of balanced: the zero modes that make the
     /// mean block singular or nearly so (docs/model.md A35).
     fn pinned(&self) -> Vec<Pin> {
@@ -73,6 +82,29 @@ pub struct Pin {
 /// Largest harmonic count accepted (docs/hb.md): above it the dense Jacobian of
 /// (2H + 1) n unknowns of the 21-state model passes 1300 rows and a point costs seconds.
 pub const MAX_HARMONICS: usize = 32;
+
+/// `out[c * n + r] += sum over the pattern's (r, l) of jac[r * n + l] * w[c * n + l] * scale`
+/// for every column c of `w` (columns of length n, `w.len() / n` of them): the sparse product
+/// J W of the variational equations.
+pub fn sparse_product(
+    pattern: &[(usize, usize)],
+    jac: &[f64],
+    n: usize,
+    w: &[f64],
+    scale: f64,
+    out: &mut [f64],
+) {
+    let cols = w.len() / n;
+    for &(r, l) in pattern {
+        let a = jac[r * n + l] * scale;
+        if a == 0.0 {
+            continue;
+        }
+        for c in 0..cols {
+            out[c * n + r] += a * w[c * n + l];
+        }
+    }
+}
 
 /// A time-domain view of a [`Periodic`] system at frequency `omega` (rad/s), for the
 /// integrators: y' = g(y, omega t).

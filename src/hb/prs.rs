@@ -93,26 +93,12 @@ impl Periodic for HeldScrew<'_> {
     fn scale(&self, i: usize) -> f64 {
         crate::linear::jacobian::typical(self.model, i)
     }
-    /// One-sided differences with steps sqrt(eps) max(|y_i|, scale_i): n + 1 evaluations per
-    /// sample instead of the default's 2n. Newton's rate and the product monodromy (A37) do not
-    /// need more than their relative error of about 1e-8.
+    /// The model's exact Jacobian (`model::jacobian`, docs/model.md A60).
     fn jacobian(&self, y: &[f64], tau: f64, jac: &mut [f64]) {
-        let n = self.dim();
-        let src = self.sources(tau);
-        let mut f0 = vec![0.0; n];
-        let mut fp = vec![0.0; n];
-        self.model.derivatives(y, &src, &mut f0);
-        let mut yp = y.to_vec();
-        let eps = f64::EPSILON.sqrt();
-        for c in 0..n {
-            yp[c] = y[c] + eps * y[c].abs().max(self.scale(c));
-            let h = yp[c] - y[c];
-            self.model.derivatives(&yp, &src, &mut fp);
-            yp[c] = y[c];
-            for r in 0..n {
-                jac[r * n + c] = (fp[r] - f0[r]) / h;
-            }
-        }
+        self.model.jacobian(y, &self.sources(tau), jac);
+    }
+    fn exact_jacobian_pattern(&self) -> Option<Vec<(usize, usize)>> {
+        Some(self.model.jacobian_pattern())
     }
     fn pinned(&self) -> Vec<Pin> {
         let eq = &self.equilibrium;

@@ -20,9 +20,10 @@
 //! as the model's right-hand side, Newton converges at its proper rate to the discrete orbit,
 //! and its accuracy is that of the adaptive run that chose the mesh.
 //!
-//! The map's derivatives come from one integration of the solution, n copies offset along each
-//! state and one copy at w (1 + eps), all on the same mesh (internal numerical
-//! differentiation).
+//! The map's derivatives come from one integration of the solution with its variational
+//! equation on the same mesh where the system's Jacobian is exact (the model's, docs/model.md
+//! A60), else from n copies offset along each state and one copy at w (1 + eps), all on the
+//! same mesh (internal numerical differentiation).
 
 use super::Periodic;
 use crate::solver::{dopri5, Control, OdeSystem, Options, SolverError};
@@ -135,8 +136,95 @@ pub struct PeriodMap {
 }
 
 /// The map over one period at `omega` (rad/s) from `y0` (the state at tau = 0) on the phase
-/// mesh `mesh`, with its derivatives.
+/// mesh `mesh`, with its derivatives: by the variational equation where the system's Jacobian
+/// is exact ([`Periodic::exact_jacobian_pattern`], [`variational_period_map`]), else by
+/// differences of perturbed copies ([`difference_period_map`]).
 pub fn period_map<S: Periodic + ?Sized>(
+    sys: &S,
+    y0: &[f64],
+    omega: f64,
+    mesh: &[f64],
+) -> Result<PeriodMap, SolverError> {
+    match sys.exact_jacobian_pattern() {
+        Some(pattern) => variational_period_map(sys, &pattern, y0, omega, mesh),
+        None => difference_period_map(sys, y0, omega, mesh),
+    }
+}
+
+/// The solution with its sensitivities in the phase: y' = g / w, W' = J W / w (W = dy/dy0,
+/// W(0) = I) and s' = (J s - g) / w (s = dy/d ln w, s(0) = 0), J over its `pattern`.
+struct VariationalInPhase<'a, S: ?Sized> {
+    sys: &'a S,
+    omega: f64,
+    pattern: &'a [(usize, usize)],
+}
+
+impl<S: Periodic + ?Sized> OdeSystem for VariationalInPhase<'_, S> {
+    fn dim(&self) -> usize {
+        let n = self.sys.dim();
+        n * (n + 2)
+    }
+    fn rhs(&self, tau: f64, y: &[f64], dy: &mut [f64]) {
+        let n = self.sys.dim();
+        let (y0, w) = y.split_at(n);
+        let (g, dw) = dy.split_at_mut(n);
+        self.sys.rhs(y0, tau, g);
+        let mut jac = vec![0.0; n * n];
+        self.sys.jacobian(y0, tau, &mut jac);
+        let inv = 1.0 / self.omega;
+        dw.fill(0.0);
+        super::sparse_product(self.pattern, &jac, n, w, inv, dw);
+        let s = &mut dw[n * n..];
+        for i in 0..n {
+            s[i] -= g[i] * inv;
+            g[i] *= inv;
+        }
+    }
+}
+
+/// [`period_map`] by the variational equation on the mesh (issue 27 item 2): the solution, its
+/// n x n sensitivity to the start and its sensitivity to ln w in one integration. An explicit
+/// Runge-Kutta step applied to the variational equation is the derivative of the same step
+/// applied to the solution, so on a fixed mesh this is the exact derivative of the discrete
+/// map that [`end_on_mesh`] evaluates (the differences approximate it to about 1e-7).
+pub fn variational_period_map<S: Periodic + ?Sized>(
+    sys: &S,
+    pattern: &[(usize, usize)],
+    y0: &[f64],
+    omega: f64,
+    mesh: &[f64],
+) -> Result<PeriodMap, SolverError> {
+    let n = sys.dim();
+    let mut y = vec![0.0; n * (n + 2)];
+    y[..n].copy_from_slice(y0);
+    for c in 0..n {
+        y[n + c * n + c] = 1.0;
+    }
+    let ode = VariationalInPhase {
+        sys,
+        omega,
+        pattern,
+    };
+    dopri5::integrate_mesh(&ode, &mut y, mesh)?;
+    // W is stored column by column: W[c * n + r] = d y_r / d y0_c.
+    let w = &y[n..n + n * n];
+    let monodromy = (0..n * n)
+        .map(|rc| {
+            let (r, c) = (rc / n, rc % n);
+            w[c * n + r]
+        })
+        .collect();
+    Ok(PeriodMap {
+        end: y[..n].to_vec(),
+        monodromy,
+        d_log_omega: y[n + n * n..].to_vec(),
+    })
+}
+
+/// [`period_map`] by internal numerical differentiation: n copies offset along each state and
+/// one at w (1 + eps), all on the same mesh (the method for systems without an exact
+/// Jacobian, and the reference of the tests).
+pub fn difference_period_map<S: Periodic + ?Sized>(
     sys: &S,
     y0: &[f64],
     omega: f64,

@@ -105,7 +105,24 @@ fn shoot_after_time_run(
     opts: &Options,
     setup: &StiffnessSetup,
 ) -> std::result::Result<Orbit, String> {
-    let mut y = time_run(sys, f_hz, y0, opts, setup)?;
+    shoot_after(
+        sys,
+        f_hz,
+        time_run(sys, f_hz, y0, opts, setup)?,
+        opts,
+        setup,
+    )
+}
+
+/// [`shoot_after_time_run`] from `y`, the final state of that time run (run here or by the
+/// `stiffness` study with the same model, setup and options).
+fn shoot_after(
+    sys: &HeldScrew,
+    f_hz: f64,
+    mut y: Vec<f64>,
+    opts: &Options,
+    setup: &StiffnessSetup,
+) -> std::result::Result<Orbit, String> {
     let set = ShootSettings {
         tol: SHOOT_TOL,
         ..ShootSettings::default()
@@ -428,13 +445,25 @@ fn discretisation_check(
 /// every frequency has an orbit, else `reason` names those without one (no orbit of one period,
 /// as above the nut resonance where the time runs reach their cycle limit).
 pub fn at_frequencies(sys: &HeldScrew, freqs: &[f64]) -> Frf {
+    at_frequencies_from(sys, freqs, &[])
+}
+
+/// [`at_frequencies`] with the final states of `stiffness` time runs already made at some of
+/// the frequencies (Hz, state at forcing phase 0) on the same model and forcing, from the
+/// static equilibrium with the time-domain points' setup and options (`review`'s stiffness
+/// study): there Newton starts from that state instead of repeating the run (issue 27 item 3;
+/// the run is deterministic, so the orbits are the same).
+pub fn at_frequencies_from(sys: &HeldScrew, freqs: &[f64], ran: &[(f64, Vec<f64>)]) -> Frf {
     let opts = options(sys);
     let setup = time_setup(sys);
     let found: Vec<Option<Orbit>> = freqs
         .par_iter()
         .map(|&f| {
             let setup = setup.as_ref().ok()?;
-            shoot_after_time_run(sys, f, None, &opts, setup).ok()
+            match ran.iter().find(|(fr, _)| (fr - f).abs() <= 1e-9 * f) {
+                Some((_, y)) => shoot_after(sys, f, y.clone(), &opts, setup).ok(),
+                None => shoot_after_time_run(sys, f, None, &opts, setup).ok(),
+            }
         })
         .collect();
     // In frequency order; an orbit after a frequency without one does not continue the one

@@ -5,6 +5,7 @@
 
 pub mod bond_graph;
 pub mod drive;
+pub mod jacobian;
 pub mod region_a;
 pub mod region_b;
 pub mod region_c;

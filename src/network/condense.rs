@@ -17,7 +17,7 @@
 use super::solve;
 use super::Network;
 use crate::contact::errors::MachiningErrors;
-use crate::contact::flank::ThreadSetForce;
+use crate::contact::flank::{ForcePartials, ThreadSetForce};
 use crate::error::Result;
 use crate::params::Params;
 
@@ -175,24 +175,82 @@ impl InterfaceTable {
     /// pulling, as the per-flank law of `contact::flank`.
     #[inline]
     pub fn force(&self, d: f64, dd: f64) -> ThreadSetForce {
+        self.force_partials::<false>(d, dd).0
+    }
+
+    /// [`Self::force`] with its partial derivatives in `d` and `dd` (the model's exact
+    /// Jacobian); `PARTIALS` false leaves them zero.
+    #[inline]
+    pub fn force_partials<const PARTIALS: bool>(
+        &self,
+        d: f64,
+        dd: f64,
+    ) -> (ThreadSetForce, ForcePartials) {
         let seg = self.segment(d);
-        let (f, _) = self.elastic_in(seg);
-        let e = f.abs() + self.column_in(&self.elastic_excess, seg, d).max(0.0);
+        let (f, kt) = self.elastic_in(seg);
+        let excess = self.column_in(&self.elastic_excess, seg, d);
+        let e = f.abs() + excess.max(0.0);
         let front = 0.5 * (e + f);
         let back = 0.5 * (e - f);
         let full = self.flanks * self.ramp_force;
         let cf = self.c * self.flanks * (front / full).min(1.0);
         let cb = self.c * self.flanks * (back / full).min(1.0);
         let mut axial = 0.0;
-        if front > 0.0 {
-            axial += (front + cf * dd).max(0.0);
+        let mut p = ForcePartials::default();
+        // d e / d d, d front / d d, d back / d d.
+        let (de, dfront, dback) = if PARTIALS {
+            let dex = if excess > 0.0 {
+                self.column_slope(&self.elastic_excess, seg)
+            } else {
+                0.0
+            };
+            let de = f.signum() * kt * f64::from(u8::from(f != 0.0)) + dex;
+            (de, 0.5 * (de + kt), 0.5 * (de - kt))
+        } else {
+            (0.0, 0.0, 0.0)
+        };
+        if front > 0.0 && front + cf * dd > 0.0 {
+            axial += front + cf * dd;
+            if PARTIALS {
+                let dcf = if front < full {
+                    self.c * self.flanks / full * dfront
+                } else {
+                    0.0
+                };
+                p.axial_z += dfront + dcf * dd;
+                p.axial_zdot += cf;
+            }
         }
-        if back > 0.0 {
-            axial -= (back - cb * dd).max(0.0);
+        if back > 0.0 && back - cb * dd > 0.0 {
+            axial -= back - cb * dd;
+            if PARTIALS {
+                let dcb = if back < full {
+                    self.c * self.flanks / full * dback
+                } else {
+                    0.0
+                };
+                p.axial_z -= dback - dcb * dd;
+                p.axial_zdot += cb;
+            }
         }
-        ThreadSetForce {
-            axial,
-            elastic_sum: e,
+        p.elastic_z = de;
+        (
+            ThreadSetForce {
+                axial,
+                elastic_sum: e,
+            },
+            p,
+        )
+    }
+
+    /// Slope of the linear interpolation of `col` in the segment `seg` (per m of deflection);
+    /// 0 beyond the ends, where the column is held.
+    #[inline]
+    fn column_slope(&self, col: &[f64], seg: Segment) -> f64 {
+        match seg {
+            Segment::Inside { j, h, .. } => (col[j + 1] - col[j]) / h,
+            Segment::Gap(j) => (col[j + 1] - col[j]) / (self.delta[j + 1] - self.delta[j]),
+            Segment::Beyond { .. } => 0.0,
         }
     }
 

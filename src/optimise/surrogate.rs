@@ -19,6 +19,7 @@ use super::limits::DesignLimits;
 use super::Design;
 use crate::error::{Error, Result};
 use crate::experiments::{default_options, stiffness as st};
+use crate::hb::band::BandStart;
 use crate::model::drive::Sources;
 use crate::model::{state, Model};
 use crate::params::Params;
@@ -109,6 +110,20 @@ pub struct BandStiffness {
     pub k: Vec<f64>,
     /// Whether every point reached its periodic steady state.
     pub converged: bool,
+    /// How many of the points harmonic balance solved (the others ran in time).
+    #[serde(skip)]
+    pub balanced: usize,
+}
+
+/// How the band points are solved.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BandMethod {
+    /// Harmonic balance where the load cycle keeps its loaded flanks (`hb::band`), each point
+    /// that it cannot solve by a time run; time runs elsewhere. The robust draws' method.
+    Balance,
+    /// Time runs to the periodic steady state at every point (`experiments::stiffness::point`),
+    /// the reference method of the fidelity tests.
+    Time,
 }
 
 /// Dynamic stiffness of `design` over the band of `load` (machining errors of stream 0).
@@ -119,13 +134,88 @@ pub fn band_stiffness(base: &Params, load: &DesignLoad, design: Design) -> Resul
 
 /// Dynamic stiffness over the band of `load` of an already built `model` of `design` (any
 /// machining errors): the one definition of the band stiffness, used by the optimiser and by
-/// the tolerance Monte Carlo (`crate::robust`). Points whose cycle crosses a gap use
-/// [`GAP_POINT_TOL`], the others [`POINT_TOL`].
+/// the tolerance Monte Carlo (`crate::robust`). A single model's band runs in time: its
+/// harmonic-balance start (the harmonic count's doubling test with full Newton at each count)
+/// costs more than the time runs' chord steps on one model (measured: the default report's
+/// optimiser 5.1 s with it, 1.8 s without, docs/performance.md); harmonic balance pays where
+/// many draws share one start ([`band_stiffness_from`]).
 pub fn band_stiffness_of(
     model: &Model,
     load: &DesignLoad,
     design: Design,
 ) -> Result<BandStiffness> {
+    band_stiffness_from(model, load, design, None)
+}
+
+/// The harmonic-balance start of the band of `load` on the reference `model`
+/// (`hb::band::BandStart`): `None` where the load cycle changes its loaded flanks.
+pub fn band_start(model: &Model, load: &DesignLoad) -> Result<Option<BandStart>> {
+    BandStart::new(model, load.mean, load.amplitude, &load.freqs)
+}
+
+/// [`band_stiffness_of`] with the harmonic-balance points started from `start` (solved on a
+/// reference model of the same design, for example its error-free assembly; `None` runs every
+/// point in time).
+pub fn band_stiffness_from(
+    model: &Model,
+    load: &DesignLoad,
+    design: Design,
+    start: Option<&BandStart>,
+) -> Result<BandStiffness> {
+    let held = match start {
+        Some(_) => Some(crate::hb::band::held(model, load.mean, load.amplitude)?),
+        None => None,
+    };
+    let mut k = Vec::with_capacity(load.freqs.len());
+    let mut balanced = 0;
+    let mut time = None;
+    let mut converged = true;
+    for (i, &f) in load.freqs.iter().enumerate() {
+        if let Some(kb) = start.zip(held.as_ref()).and_then(|(s, h)| s.k_at(h, i)) {
+            balanced += 1;
+            k.push(kb);
+            continue;
+        }
+        if time.is_none() {
+            time = Some(time_setup(model, load)?);
+        }
+        let (setup, opts) = time.as_ref().expect("set");
+        let pt = st::point(model, f, setup, opts)?;
+        converged &= pt.converged;
+        k.push(pt.k);
+    }
+    Ok(BandStiffness {
+        design,
+        k_mean: k.iter().sum::<f64>() / k.len() as f64,
+        k,
+        converged,
+        balanced,
+    })
+}
+
+/// Dynamic stiffness over the band of `load` of `model` by `method`: harmonic balance started
+/// on the model itself, or time runs alone.
+pub fn band_stiffness_by(
+    model: &Model,
+    load: &DesignLoad,
+    design: Design,
+    method: BandMethod,
+) -> Result<BandStiffness> {
+    match method {
+        BandMethod::Balance => {
+            let start = band_start(model, load)?;
+            band_stiffness_from(model, load, design, start.as_ref())
+        }
+        BandMethod::Time => band_stiffness_from(model, load, design, None),
+    }
+}
+
+/// The time runs' setup and integrator options: points whose cycle crosses a gap use
+/// [`GAP_POINT_TOL`], the others [`POINT_TOL`].
+fn time_setup(
+    model: &Model,
+    load: &DesignLoad,
+) -> Result<(st::StiffnessSetup, crate::solver::Options)> {
     let setup = st::StiffnessSetup {
         amplitude_n: load.amplitude,
         mean_n: load.mean,
@@ -140,20 +230,7 @@ pub fn band_stiffness_of(
         },
         ..st::with_physics_bounds(model, &setup)?
     };
-    let opts = default_options(model);
-    let mut k = Vec::with_capacity(load.freqs.len());
-    let mut converged = true;
-    for &f in &load.freqs {
-        let pt = st::point(model, f, &setup, &opts)?;
-        converged &= pt.converged;
-        k.push(pt.k);
-    }
-    Ok(BandStiffness {
-        design,
-        k_mean: k.iter().sum::<f64>() / k.len() as f64,
-        k,
-        converged,
-    })
+    Ok((setup, default_options(model)))
 }
 
 /// [`band_stiffness`] of many designs in parallel; the result keeps the input order.

@@ -183,6 +183,12 @@ pub fn study(
                 }
             };
             let model = Model::new(&q, 0);
+            // The stiffness study's final states of this design, the orbits' starts.
+            let ran: &[(f64, Vec<f64>)] = stiffness
+                .curves
+                .iter()
+                .find(|c| c.clearance == b && c.preload == pre)
+                .map_or(&[], |c| &c.final_states);
             let base = StiffnessSetup {
                 amplitude_n: s.amplitude,
                 mean_n: s.stiffness_mean,
@@ -232,14 +238,14 @@ pub fn study(
                             let mut r = match traced {
                                 Some(Ok(r)) => r,
                                 Some(Err(e)) => {
-                                    let mut r = crate::hb::vibro::at_frequencies(&h, &shot);
+                                    let mut r = crate::hb::vibro::at_frequencies_from(&h, &shot, ran);
                                     r.reason = Some(format!(
                                         "no branch ({e}); {}",
                                         r.reason.unwrap_or_default()
                                     ));
                                     r
                                 }
-                                None => crate::hb::vibro::at_frequencies(&h, &shot),
+                                None => crate::hb::vibro::at_frequencies_from(&h, &shot, ran),
                             };
                             if shot.len() < freqs.len() {
                                 let qs = format!(

@@ -144,6 +144,10 @@ pub struct StiffnessCurve {
     /// Frequencies (Hz) whose run failed, with the solver's message; marked in the figure and
     /// the page, never dropped silently or invented.
     pub failed: Vec<(f64, String)>,
+    /// Each converged or cycle-limit run's final state (at forcing phase 0) by frequency
+    /// (Hz): the starts of the frequency-domain study's orbits at the same frequencies, which
+    /// would otherwise repeat these runs (issue 27 item 3). Not part of any output.
+    pub final_states: Vec<(f64, Vec<f64>)>,
 }
 
 /// Linearised dynamic stiffness 1/|G(j w)| of x / F_a.

@@ -216,12 +216,24 @@ pub(super) fn stiffness_study(
             setup.ringing_s.unwrap_or(0.0),
             setup.min_cycles,
         ));
-        let outcomes = st::sweep_marked(&model, &freqs, &setup, &default_options(&model), Some(pb));
+        let outcomes = st::sweep_marked_with_states(
+            &model,
+            &freqs,
+            &setup,
+            &default_options(&model),
+            Some(pb),
+        );
         let mut pts = Vec::new();
         let mut failed = Vec::new();
-        for o in outcomes {
+        let mut final_states = Vec::new();
+        for (o, y) in outcomes {
             match o {
-                st::PointOutcome::Done(q) => pts.push(q),
+                st::PointOutcome::Done(q) => {
+                    if let Some(y) = y {
+                        final_states.push((q.f, y));
+                    }
+                    pts.push(q)
+                }
                 st::PointOutcome::Failed { f, reason } => failed.push((f, reason)),
             }
         }
@@ -260,6 +272,7 @@ pub(super) fn stiffness_study(
             k_at,
             failed,
             points: pts,
+            final_states,
         });
     }
     // Linearised curves: the clearance-free operating points under each mean load.

@@ -14,6 +14,7 @@ pub mod stats;
 
 use crate::contact::errors::MachiningErrors;
 use crate::error::{Error, Result};
+use crate::hb::band::BandStart;
 use crate::model::Model;
 use crate::network::{self, Network};
 use crate::optimise::limits::{self, DesignLimits};
@@ -125,9 +126,14 @@ impl Setup {
 
 /// The metrics of draw `j` (generator stream j) of `setup`, on errors of seed `seed`.
 pub fn draw(setup: &Setup, seed: u64, j: u64) -> Result<DrawMetrics> {
+    draw_from(setup, seed, j, nominal_start(setup)?.as_ref())
+}
+
+/// [`draw`] with the band's harmonic-balance start given ([`nominal_start`] of `setup`).
+fn draw_from(setup: &Setup, seed: u64, j: u64, start: Option<&BandStart>) -> Result<DrawMetrics> {
     let (errors, model) = model_of(setup, seed, j);
     Ok(DrawMetrics {
-        band_stiffness: band_on(setup, &model)?,
+        band_stiffness: band_on(setup, &model, start)?,
         ..limits_on(setup, &errors, &model)?
     })
 }
@@ -141,10 +147,24 @@ fn model_of(setup: &Setup, seed: u64, j: u64) -> (MachiningErrors, Model) {
     (errors, model)
 }
 
-/// The band stiffness of a draw's model (N/m), `optimise::surrogate::band_stiffness_of` at the
-/// design of `setup`: the draw's nonlinear periodic responses, nearly all of its cost.
-fn band_on(setup: &Setup, model: &Model) -> Result<f64> {
-    Ok(surrogate::band_stiffness_of(model, &setup.load, setup.design())?.k_mean)
+/// The band stiffness of a draw's model (N/m), `optimise::surrogate::band_stiffness_from` at the
+/// design of `setup`: the draw's nonlinear periodic responses, nearly all of its cost. The
+/// harmonic-balance points start from `start`, the design's error-free solution
+/// ([`nominal_start`]); without one, every point runs in time.
+fn band_on(setup: &Setup, model: &Model, start: Option<&BandStart>) -> Result<f64> {
+    Ok(surrogate::band_stiffness_from(model, &setup.load, setup.design(), start)?.k_mean)
+}
+
+/// The harmonic-balance start of the band of `setup`'s design on its error-free assembly
+/// (`hb::band::BandStart`, docs/model.md A59): every draw of the design starts its chord Newton
+/// there. `None` where the load cycle changes its loaded flanks, or where the error-free
+/// assembly has no static equilibrium under the mean load: those draws run in time, and their
+/// own runs say where and why they fail.
+pub fn nominal_start(setup: &Setup) -> Result<Option<BandStart>> {
+    let p = &setup.params;
+    let errors = MachiningErrors::draw(p.inputs.seed, 0, 0.0, p.rollers(), p.threads());
+    let model = Model::with_errors(p, &errors);
+    Ok(surrogate::band_start(&model, &setup.load).unwrap_or(None))
 }
 
 /// The metrics of a draw (its errors and model, [`model_of`]) that the limits need, the band
@@ -185,7 +205,8 @@ fn limits_on(setup: &Setup, errors: &MachiningErrors, model: &Model) -> Result<D
 /// The metrics of the draws `draws` of `setup` with seed `seed`, in order (in parallel; the
 /// result does not depend on the thread count).
 pub fn draws(setup: &Setup, seed: u64, draws: Range<usize>) -> Result<Vec<DrawMetrics>> {
-    par_draws(draws, |j| draw(setup, seed, j))
+    let start = nominal_start(setup)?;
+    par_draws(draws, |j| draw_from(setup, seed, j, start.as_ref()))
 }
 
 /// Draws `js` of `setup` by `f` in parallel, in order: each its value or, when its own solve
@@ -248,9 +269,11 @@ pub fn try_band_on<'m>(
     js: &[u64],
     model_of_draw: impl Fn(u64) -> Option<&'m Model> + Sync + Send,
 ) -> Result<Vec<std::result::Result<f64, FailedDraw>>> {
+    let start = nominal_start(setup)?;
+    let start = start.as_ref();
     par_try(setup, seed, js, |j| match model_of_draw(j) {
-        Some(m) => band_on(setup, m),
-        None => band_on(setup, &model_of(setup, seed, j).1),
+        Some(m) => band_on(setup, m, start),
+        None => band_on(setup, &model_of(setup, seed, j).1, start),
     })
 }
 
@@ -261,7 +284,10 @@ pub fn try_draws(
     seed: u64,
     js: &[u64],
 ) -> Result<Vec<std::result::Result<DrawMetrics, FailedDraw>>> {
-    par_try(setup, seed, js, |j| draw(setup, seed, j))
+    let start = nominal_start(setup)?;
+    par_try(setup, seed, js, |j| {
+        draw_from(setup, seed, j, start.as_ref())
+    })
 }
 
 /// The band stiffness (N/m) of the draws `js` alone, in order and in parallel; a draw whose
@@ -271,8 +297,9 @@ pub fn try_band_draws(
     seed: u64,
     js: &[u64],
 ) -> Result<Vec<std::result::Result<f64, FailedDraw>>> {
+    let start = nominal_start(setup)?;
     par_try(setup, seed, js, |j| {
-        band_on(setup, &model_of(setup, seed, j).1)
+        band_on(setup, &model_of(setup, seed, j).1, start.as_ref())
     })
 }
 

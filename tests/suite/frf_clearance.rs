@@ -317,3 +317,107 @@ fn a_branch_without_stability_has_the_same_orbits_and_no_multipliers() {
         assert!(b.stable.is_none() && b.max_multiplier.is_nan(), "{b:?}");
     }
 }
+
+/// The held screw seen without its exact Jacobian: the difference methods' view (the
+/// reference of issue 27 item 2's variational monodromies).
+struct WithoutExactJacobian<'a>(&'a HeldScrew<'a>);
+
+impl Periodic for WithoutExactJacobian<'_> {
+    fn dim(&self) -> usize {
+        self.0.dim()
+    }
+    fn rhs(&self, y: &[f64], tau: f64, dy: &mut [f64]) {
+        self.0.rhs(y, tau, dy);
+    }
+    fn scale(&self, i: usize) -> f64 {
+        self.0.scale(i)
+    }
+    fn pinned(&self) -> Vec<rollerscrew::hb::Pin> {
+        self.0.pinned()
+    }
+}
+
+/// The variational monodromy (exact Jacobian, one integration on the frozen mesh) against the
+/// monodromy from n + 2 perturbed copies on the same mesh, and the error-controlled
+/// variational monodromy of the Floquet check against its difference form, on orbits across
+/// a 20 um clearance (45 deg, 500 Hz) and a 10 um clearance at 40 deg (300 Hz). Mesh maps entry
+/// by entry in the scaled states (d y_r / d y_c times scale_c / scale_r) relative to the largest
+/// entry: measured 3.7e-5 and 2.3e-5, tolerance 4e-4 (the copies' 1e-7 offsets straddle the
+/// contact laws' kinks at a few mesh points: the exact Jacobian matches central differences
+/// to 1e-9 away from them, `model::jacobian` tests); d/d ln w 5.4e-5 and 3.3e-4, tolerance
+/// 3.3e-3. The largest Floquet multiplier of the error-controlled monodromies: measured within
+/// 1.3e-6 and 3.2e-4, tolerance the issue's 1e-3, with the same stability mark.
+#[test]
+fn variational_monodromies_match_the_difference_ones() {
+    let m40 = {
+        let inp = Inputs {
+            clearance: 1e-5,
+            contact_angle: 40f64.to_radians(),
+            ..Inputs::default()
+        };
+        Model::new(&Params::resolve(inp).expect("valid"), 0)
+    };
+    let m45 = model(2e-5);
+    let setup = FrfSetup::default();
+    for (m, f) in [(&m45, 500.0), (&m40, 300.0)] {
+        let sys = HeldScrew::new(m, &setup).expect("held");
+        let reference = WithoutExactJacobian(&sys);
+        let opts = default_options(m);
+        let (orbit, _) = vibro::orbit_at(&sys, f).expect("orbit");
+        let w = TAU * f;
+        let rf = shooting::reference(&sys, &orbit.y0, w, &opts).expect("period");
+        let n = sys.dim();
+        let scale: Vec<f64> = (0..n).map(|i| rf.half_range[i].max(sys.scale(i))).collect();
+        let exact = shooting::period_map(&sys, &orbit.y0, w, &rf.mesh).expect("variational");
+        let diff = shooting::period_map(&reference, &orbit.y0, w, &rf.mesh).expect("differences");
+        let scaled = |mm: &[f64], r: usize, c: usize| mm[r * n + c] * scale[c] / scale[r];
+        let big = (0..n * n)
+            .map(|rc| scaled(&diff.monodromy, rc / n, rc % n).abs())
+            .fold(0.0, f64::max);
+        let worst = (0..n * n)
+            .map(|rc| {
+                let (r, c) = (rc / n, rc % n);
+                (scaled(&exact.monodromy, r, c) - scaled(&diff.monodromy, r, c)).abs() / big
+            })
+            .fold(0.0, f64::max);
+        let end = (0..n)
+            .map(|i| (exact.end[i] - diff.end[i]).abs() / scale[i])
+            .fold(0.0, f64::max);
+        let dw_big = (0..n)
+            .map(|i| (diff.d_log_omega[i] / scale[i]).abs())
+            .fold(0.0, f64::max);
+        let dw = (0..n)
+            .map(|i| ((exact.d_log_omega[i] - diff.d_log_omega[i]) / scale[i]).abs() / dw_big)
+            .fold(0.0, f64::max);
+        let mi = rollerscrew::hb::floquet::integrated_monodromy(&sys, &orbit.y0, w, &opts)
+            .expect("exact");
+        let md = rollerscrew::hb::floquet::integrated_monodromy(&reference, &orbit.y0, w, &opts)
+            .expect("differences");
+        let ibig = (0..n * n)
+            .map(|rc| (md[(rc / n, rc % n)] * scale[rc % n] / scale[rc / n]).abs())
+            .fold(0.0, f64::max);
+        let iworst = (0..n * n)
+            .map(|rc| {
+                let (r, c) = (rc / n, rc % n);
+                ((mi[(r, c)] - md[(r, c)]) * scale[c] / scale[r]).abs() / ibig
+            })
+            .fold(0.0, f64::max);
+        let si = rollerscrew::hb::floquet::integrated(&sys, &orbit.y0, w, &opts).expect("exact");
+        let sd =
+            rollerscrew::hb::floquet::integrated(&reference, &orbit.y0, w, &opts).expect("diff");
+        eprintln!(
+            "{f} Hz: mesh map {worst:.2e} (end {end:.1e}, d/d ln w {dw:.2e}), integrated {iworst:.2e}; max multiplier {} vs {}",
+            si.max_multiplier, sd.max_multiplier
+        );
+        assert!(
+            (si.max_multiplier - sd.max_multiplier).abs() < 1e-3,
+            "{f} Hz: multipliers {} and {}",
+            si.max_multiplier,
+            sd.max_multiplier
+        );
+        assert_eq!(si.max_multiplier < 1.0, sd.max_multiplier < 1.0);
+        assert!(end < 1e-12, "{f} Hz: the solution itself moved by {end:e}");
+        assert!(worst < 4e-4, "{f} Hz: mesh monodromy {worst:e}");
+        assert!(dw < 3.3e-3, "{f} Hz: d/d ln w {dw:e}");
+    }
+}
