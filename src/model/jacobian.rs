@@ -195,8 +195,9 @@ mod tests {
 
     /// The Jacobian against central differences of `derivatives` at states drawn around the
     /// static equilibrium (contacts loaded, rates of a vibrating screw), entry by entry relative
-    /// to the column's scale. Measured worst 1.4e-9 (friction on; the default, a 40 deg rigid-law and
-    /// a 50 deg preloaded screw); tolerance 1e-6 (issue 27 item 2).
+    /// to the column's scale. Measured worst 1.9e-8 on the default, 5.8e-10 on a 40 deg rigid-law and
+    /// 6.8e-10 on a 50 deg preloaded screw (friction on); tolerance 1.9e-7, ten times the worst
+    /// (the issue asks 1e-6).
     fn check(p: &Params, force: f64) {
         let model = Model::new(p, 0);
         let n = model.dim();
@@ -255,7 +256,7 @@ mod tests {
                 }
             }
         }
-        assert!(worst < 1e-6, "worst relative Jacobian error {worst:e}");
+        assert!(worst < 1.9e-7, "worst relative Jacobian error {worst:e}");
     }
 
     #[test]
@@ -291,7 +292,7 @@ mod tests {
 
     /// The flank law's partials inside the 1 nm damping ramp and beyond it, on both flanks and
     /// both directions of motion, against central differences (random states rarely land in
-    /// the ramp). Measured worst 2e-9 relative; tolerance 1e-6.
+    /// the ramp). Measured worst 6.2e-10 relative; tolerance 6.2e-9.
     #[test]
     fn flank_partials_hold_inside_the_damping_ramp() {
         let law = crate::contact::flank::FlankLaw {
@@ -312,12 +313,12 @@ mod tests {
                 }
             }
         }
-        assert!(worst < 1e-6, "worst {worst:e}");
+        assert!(worst < 6.2e-9, "worst {worst:e}");
     }
 
     /// The bristle rate's partials where the Stribeck curve bends (v near v_s) and at low
-    /// normal force (near the floor), against central differences. Measured worst 1e-9
-    /// relative; tolerance 1e-6.
+    /// normal force (near the floor), against central differences. Measured worst 1.6e-7
+    /// relative (the differences' own error); tolerance 1.6e-6.
     #[test]
     fn lugre_partials_hold_on_the_stribeck_bend() {
         let lg = crate::friction::lugre::LuGre {
@@ -350,6 +351,128 @@ mod tests {
             let slope = diff(|x| lg.stribeck(x), v, 1e-9);
             worst = worst.max((lg.stribeck_slope(v) - slope).abs() / slope.abs().max(1e-3));
         }
-        assert!(worst < 1e-6, "worst {worst:e}");
+        assert!(worst < 1.6e-6, "worst {worst:e}");
+    }
+
+    /// The per-flank law of `contact::flank` as the module doc states it, written here again over
+    /// dual numbers: F+ = max(0, K d+^(3/2) + c min(1, d+/ramp) dz/dt) on d+ = z - e,
+    /// F- = max(0, K d-^(3/2) - c min(1, d-/ramp) dz/dt) on d- = -z - e, axial F+ - F-.
+    fn flank_law_dual(
+        law: &crate::contact::flank::FlankLaw,
+        gaps: &[f64],
+        z: num_dual::Dual64,
+        zd: num_dual::Dual64,
+    ) -> (num_dual::Dual64, num_dual::Dual64) {
+        use num_dual::{Dual64, DualNum};
+        let zero = Dual64::from_re(0.0);
+        let (mut axial, mut elastic) = (zero, zero);
+        for &e in gaps {
+            for sign in [1.0, -1.0] {
+                let d = z * sign - e;
+                if d.re <= 0.0 {
+                    continue;
+                }
+                let el = d.powf(1.5) * law.k;
+                let ramp = if d.re < law.ramp_m {
+                    d / law.ramp_m
+                } else {
+                    Dual64::from_re(1.0)
+                };
+                let push = el + ramp * zd * (law.c * sign);
+                if push.re > 0.0 {
+                    axial += push * sign;
+                }
+                elastic += el;
+            }
+        }
+        (axial, elastic)
+    }
+
+    /// The flank law's hand-written partials against forward-mode dual numbers (num-dual) of
+    /// the law written in the test, at 45 and 40 deg stiffnesses, inside and beyond the damping
+    /// ramp, on both flanks: exact to rounding. Measured worst 2.6e-16 relative; tolerance 2.6e-15.
+    #[test]
+    fn flank_partials_equal_dual_numbers() {
+        use num_dual::Dual64;
+        let mut worst = 0.0f64;
+        for k in [1.2e10, 0.9e10] {
+            let law = crate::contact::flank::FlankLaw {
+                k,
+                c: 300.0,
+                ramp_m: 1e-9,
+            };
+            let gaps = [-2e-9, 1e-8, 3e-8];
+            for z in [1.05e-8, 3.04e-8, -1.03e-8, 5e-8, -4e-8, 1e-10] {
+                for zd in [2e-3, -2e-3] {
+                    let (_, d) = law.force_partials::<true>(&gaps, z, zd);
+                    let dz = flank_law_dual(
+                        &law,
+                        &gaps,
+                        Dual64::from_re(z).derivative(),
+                        Dual64::from_re(zd),
+                    );
+                    let dzd = flank_law_dual(
+                        &law,
+                        &gaps,
+                        Dual64::from_re(z),
+                        Dual64::from_re(zd).derivative(),
+                    );
+                    for (a, b) in [
+                        (d.axial_z, dz.0.eps),
+                        (d.elastic_z, dz.1.eps),
+                        (d.axial_zdot, dzd.0.eps),
+                    ] {
+                        worst = worst.max((a - b).abs() / b.abs().max(1.0));
+                    }
+                }
+            }
+        }
+        assert!(worst < 2.6e-15, "worst {worst:e}");
+    }
+
+    /// The bristle rate of the LuGre law, rate = v - k0 |v| beta / (sqrt(F_n^2 + F_floor^2) mu(v))
+    /// with mu(v) = mu_c + (mu_s - mu_c) exp(-(v/v_s)^2) (docs/model.md), over dual numbers in each
+    /// of beta, v and F_n against `rate_partials` with the Stribeck slope: exact to rounding.
+    /// Measured worst 2.2e-16 relative; tolerance 2.2e-15.
+    #[test]
+    fn lugre_partials_equal_dual_numbers() {
+        use num_dual::{Dual64, DualNum};
+        let lg = crate::friction::lugre::LuGre {
+            k0: 1e5,
+            k1: 316.0,
+            k2: 0.4,
+            mu_c: 0.1,
+            mu_s: 0.15,
+            v_s: 1e-3,
+            floor_n: 1.0,
+        };
+        let rate = |b: Dual64, v: Dual64, f: Dual64| {
+            let q = v / lg.v_s;
+            let mu = (-(q * q)).exp() * (lg.mu_s - lg.mu_c) + lg.mu_c;
+            let g = (f * f + lg.floor_n * lg.floor_n).sqrt() * mu;
+            let abs = if v.re < 0.0 { -v } else { v };
+            v - abs * b * lg.k0 / g
+        };
+        let mut worst = 0.0f64;
+        for (beta, v, fnn) in [
+            (2e-6, 1e-3, 500.0),
+            (-1e-6, -0.7e-3, 2.0),
+            (5e-7, 3e-3, 50.0),
+        ] {
+            let mu = lg.stribeck(v);
+            let [r_beta, r_v, r_n, r_mu] = lg.rate_partials(beta, v, fnn, mu);
+            let x = Dual64::from_re;
+            let d_beta = rate(x(beta).derivative(), x(v), x(fnn)).eps;
+            let d_v = rate(x(beta), x(v).derivative(), x(fnn)).eps;
+            let d_n = rate(x(beta), x(v), x(fnn).derivative()).eps;
+            for (a, b) in [
+                (r_beta, d_beta),
+                (r_v + r_mu * lg.stribeck_slope(v), d_v),
+                (r_n, d_n),
+            ] {
+                worst = worst.max((a - b).abs() / b.abs().max(1e-3));
+            }
+        }
+        assert!(worst < 2.2e-15, "worst {worst:e}");
     }
 }

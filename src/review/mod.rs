@@ -269,6 +269,7 @@ fn robust_study(
     let st = crate::robust::cvar::RobustSettings {
         quantile: 0.05,
         samples: s.robust_draws,
+        ..Default::default()
     };
     let full = crate::optimise::limits_of(params);
     let run = |band_points: u32| {

@@ -30,6 +30,7 @@ use super::{
 use crate::error::{Error, Result};
 use crate::optimise::conic::{BranchProblem, Constraint};
 use crate::optimise::limits::BranchChoice;
+use crate::optimise::surrogate::BandMethod;
 use crate::optimise::surrogate::{self, Surrogates};
 use crate::optimise::{self as opt, Branch, Design};
 use crate::params::Params;
@@ -62,6 +63,10 @@ pub struct RobustSettings {
     pub quantile: f64,
     /// Draws M of the optimisation, and of the verification.
     pub samples: usize,
+    /// How the draws' band points are solved: harmonic balance where held (the default), or
+    /// time runs alone (the reference method of the fidelity tests). Not part of any output.
+    #[serde(skip)]
+    pub band_method: BandMethod,
 }
 
 impl Default for RobustSettings {
@@ -69,6 +74,7 @@ impl Default for RobustSettings {
         RobustSettings {
             quantile: 0.05,
             samples: stats::MIN_CLAIM_SAMPLES,
+            band_method: BandMethod::Balance,
         }
     }
 }
@@ -757,7 +763,10 @@ pub fn optimise_with(
 ) -> Result<RobustOptimum> {
     let t0 = Instant::now();
     stats::check_claim(st.quantile, st.samples)?;
-    let setup = Setup::new(base)?;
+    let setup = Setup {
+        band_method: st.band_method,
+        ..Setup::new(base)?
+    };
     let lim = &setup.limits;
     let s = surrogate::fit(base, lim)?;
     let (nominal, _) = opt::solve_branches(&s, lim)?;

@@ -18,7 +18,7 @@ use crate::hb::band::BandStart;
 use crate::model::Model;
 use crate::network::{self, Network};
 use crate::optimise::limits::{self, DesignLimits};
-use crate::optimise::surrogate::{self, DesignLoad};
+use crate::optimise::surrogate::{self, BandMethod, DesignLoad};
 use crate::optimise::{limits_of, Design};
 use crate::params::Params;
 pub use failed::{is_draw_failure, FailedDraw};
@@ -92,6 +92,8 @@ pub struct Setup {
     pub limits: DesignLimits,
     /// The design load and band.
     pub load: DesignLoad,
+    /// How the band points are solved ([`nominal_start`]).
+    pub band_method: BandMethod,
 }
 
 impl Setup {
@@ -103,6 +105,7 @@ impl Setup {
             load: DesignLoad::new(p, &lim),
             params: p.clone(),
             limits: lim,
+            band_method: BandMethod::Balance,
         })
     }
 
@@ -112,6 +115,7 @@ impl Setup {
             params: surrogate::design_params(&self.params, design)?,
             limits: self.limits.clone(),
             load: self.load.clone(),
+            band_method: self.band_method,
         })
     }
 
@@ -157,10 +161,13 @@ fn band_on(setup: &Setup, model: &Model, start: Option<&BandStart>) -> Result<f6
 
 /// The harmonic-balance start of the band of `setup`'s design on its error-free assembly
 /// (`hb::band::BandStart`, docs/model.md A59): every draw of the design starts its chord Newton
-/// there. `None` where the load cycle changes its loaded flanks, or where the error-free
+/// there. `None` with [`BandMethod::Time`], where the load cycle changes its loaded flanks, or where the error-free
 /// assembly has no static equilibrium under the mean load: those draws run in time, and their
 /// own runs say where and why they fail.
 pub fn nominal_start(setup: &Setup) -> Result<Option<BandStart>> {
+    if setup.band_method == BandMethod::Time {
+        return Ok(None);
+    }
     let p = &setup.params;
     let errors = MachiningErrors::draw(p.inputs.seed, 0, 0.0, p.rollers(), p.threads());
     let model = Model::with_errors(p, &errors);

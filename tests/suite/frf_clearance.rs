@@ -342,7 +342,7 @@ impl Periodic for WithoutExactJacobian<'_> {
 /// variational monodromy of the Floquet check against its difference form, on orbits across
 /// a 20 um clearance (45 deg, 500 Hz) and a 10 um clearance at 40 deg (300 Hz). Mesh maps entry
 /// by entry in the scaled states (d y_r / d y_c times scale_c / scale_r) relative to the largest
-/// entry: measured 3.7e-5 and 2.3e-5, tolerance 4e-4 (the copies' 1e-7 offsets straddle the
+/// entry: measured 3.7e-5 and 2.3e-5, tolerance 3.7e-4 (the copies' 1e-7 offsets straddle the
 /// contact laws' kinks at a few mesh points: the exact Jacobian matches central differences
 /// to 1e-9 away from them, `model::jacobian` tests); d/d ln w 5.4e-5 and 3.3e-4, tolerance
 /// 3.3e-3. The largest Floquet multiplier of the error-controlled monodromies: measured within
@@ -417,7 +417,7 @@ fn variational_monodromies_match_the_difference_ones() {
         );
         assert_eq!(si.max_multiplier < 1.0, sd.max_multiplier < 1.0);
         assert!(end < 1e-12, "{f} Hz: the solution itself moved by {end:e}");
-        assert!(worst < 4e-4, "{f} Hz: mesh monodromy {worst:e}");
+        assert!(worst < 3.7e-4, "{f} Hz: mesh monodromy {worst:e}");
         assert!(dw < 3.3e-3, "{f} Hz: d/d ln w {dw:e}");
     }
 }

@@ -209,3 +209,134 @@ fn double_nut_24mm_draws_all_solve_at_the_robust_optimum() {
         assert!(m.life.is_finite() && m.life > 0.0, "{m:?}");
     }
 }
+
+/// Issue 27 item 1: the band points of held machining-error draws by harmonic balance (chord
+/// Newton from the design's error-free solution, `hb::band`) against the time runs kept as the
+/// reference method (`BandMethod::Time`), on the first three draws of two preloads above the
+/// Hertz lift-off floor (1.5 and 4 times it, both held) of the default and of the robot and
+/// industrial example screws, every band frequency whose time run converged. A time run at its
+/// cycle limit is no reference (at 500 Hz on the 24 mm double nut, tightening its tolerance
+/// from 1e-5 to 1e-9 moves it from 5.6e-4 to 4.3e-6 of the balance, examples/band_probe2.rs).
+/// Measured worst 8.5e-6 (the robot screw at 4 times the floor); tolerance 8.5e-5, within the
+/// issue's 1e-4.
+#[test]
+fn held_band_points_by_harmonic_balance_agree_with_the_time_runs() {
+    use rollerscrew::contact::errors::MachiningErrors;
+    use rollerscrew::model::Model;
+    use rollerscrew::optimise::surrogate;
+    let screws = [
+        ("default", Inputs::default()),
+        ("robot_joint", crate::common::configs::inputs("robot_joint")),
+        (
+            "industrial_30mm",
+            crate::common::configs::inputs("industrial_30mm"),
+        ),
+    ];
+    let mut worst = 0.0f64;
+    for (name, inp) in screws {
+        let p = Params::resolve(inp).expect("params");
+        let setup = Setup::new(&p).expect("setup");
+        for factor in [1.5, 4.0] {
+            let d = Design {
+                clearance: 0.0,
+                preload: factor * setup.load.lift_off_preload,
+            };
+            let sd = setup.with_design(d).expect("design");
+            let start = robust::nominal_start(&sd).expect("start");
+            assert!(start.is_some(), "{name} x{factor}: the cycle is held");
+            let pp = &sd.params;
+            let mut compared = 0;
+            for j in 0..3 {
+                let e = MachiningErrors::draw(
+                    pp.inputs.seed,
+                    j,
+                    pp.inputs.sd,
+                    pp.rollers(),
+                    pp.threads(),
+                );
+                let m = Model::with_errors(pp, &e);
+                let hb =
+                    surrogate::band_stiffness_from(&m, &sd.load, d, start.as_ref()).expect("hb");
+                assert!(
+                    hb.balanced > 0,
+                    "{name} x{factor}: no point by harmonic balance"
+                );
+                let setup_t = {
+                    let s = rollerscrew::experiments::stiffness::StiffnessSetup {
+                        amplitude_n: sd.load.amplitude,
+                        mean_n: sd.load.mean,
+                        tol: surrogate::POINT_TOL,
+                        ..Default::default()
+                    };
+                    rollerscrew::experiments::stiffness::with_physics_bounds(&m, &s)
+                        .expect("bounds")
+                };
+                let opts = rollerscrew::experiments::default_options(&m);
+                for (i, &f) in sd.load.freqs.iter().enumerate() {
+                    // The time run of `BandMethod::Time` at this point.
+                    let pt = rollerscrew::experiments::stiffness::point(&m, f, &setup_t, &opts)
+                        .expect("point");
+                    if !pt.converged {
+                        continue;
+                    }
+                    compared += 1;
+                    worst = worst.max(((hb.k[i] - pt.k) / pt.k).abs());
+                }
+            }
+            eprintln!("{name} x{factor}: {compared} points compared, worst so far {worst:.2e}");
+            assert!(
+                compared >= 6,
+                "{name} x{factor}: too few converged time points"
+            );
+        }
+    }
+    assert!(worst < 8.5e-5, "worst relative difference {worst:e}");
+}
+
+/// Issue 27 item 1, the grade table on harmonic-balance band points against the same table on
+/// time runs alone (`BandMethod::Time`, the reference method), on the default with a two-point
+/// design band: the same grade, the same branch and the same active constraints at every
+/// grade, every reason of an infeasible grade word for word, and the verified quantiles within
+/// the measured 2.0e-6 times ten (the issue's bound is 1e-4).
+#[test]
+fn the_grade_table_on_harmonic_balance_matches_the_one_on_time_runs() {
+    use rollerscrew::optimise::surrogate::BandMethod;
+    let p = {
+        let inp = Inputs::from_toml("[design_limits]\nband_points = 2\n").expect("config");
+        Params::resolve(inp).expect("params")
+    };
+    let target = rollerscrew::optimise::limits_of(&p).target_stiffness;
+    let table = |band_method| {
+        let st = cvar::RobustSettings {
+            band_method,
+            ..Default::default()
+        };
+        cvar::grades(&p, &st, target).expect("grade table")
+    };
+    let (hb, time) = (table(BandMethod::Balance), table(BandMethod::Time));
+    assert_eq!(hb.grade, time.grade);
+    let mut worst = 0.0f64;
+    for ((a, b), (oa, ob)) in hb
+        .rows
+        .iter()
+        .zip(&time.rows)
+        .zip(hb.optima.iter().zip(&time.optima))
+    {
+        assert_eq!(a.grade, b.grade);
+        assert_eq!(a.reason, b.reason, "{}", a.grade);
+        assert_eq!(oa.is_some(), ob.is_some(), "{}", a.grade);
+        if let (Some(oa), Some(ob)) = (oa, ob) {
+            assert_eq!(oa.best.branch, ob.best.branch, "{}: branch", a.grade);
+            assert_eq!(
+                oa.best.active_constraints, ob.best.active_constraints,
+                "{}: active constraints",
+                a.grade
+            );
+        }
+        if let (Some(x), Some(y)) = (a.quantile_stiffness, b.quantile_stiffness) {
+            worst = worst.max(((x - y) / y).abs());
+        }
+    }
+    eprintln!("quantiles within {worst:.2e}");
+    assert!(worst < 2.0e-5, "quantiles differ by {worst:e}");
+}
