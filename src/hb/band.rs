@@ -95,8 +95,15 @@ fn frf_setup(mean_n: f64, amplitude_n: f64) -> FrfSetup {
 }
 
 /// Whether harmonic balance serves the band of `model` under F_m = `mean_n`, F0 =
-/// `amplitude_n`: the load cycle keeps its set of loaded flanks.
+/// `amplitude_n`: the load cycle keeps its set of loaded flanks, or it crosses the lift-off of
+/// a preload without a clearance (the flanks unload and reload smoothly, no impact: the
+/// harmonic count's own test decides, with [`CROSSING_H_TOL`]).
 pub fn applies(model: &Model, mean_n: f64, amplitude_n: f64) -> bool {
+    held_cycle(model, mean_n, amplitude_n) || crosses_lift_off(model, mean_n, amplitude_n)
+}
+
+/// Whether the cycle keeps its loaded flanks ([`linear_start_holds`]).
+fn held_cycle(model: &Model, mean_n: f64, amplitude_n: f64) -> bool {
     let st = StiffnessSetup {
         mean_n,
         amplitude_n,
@@ -105,12 +112,36 @@ pub fn applies(model: &Model, mean_n: f64, amplitude_n: f64) -> bool {
     linear_start_holds(model, &st)
 }
 
-/// Newton settings of the band points.
-fn settings() -> Settings {
+/// Whether the cycle crosses the lift-off of a preload with no clearance.
+fn crosses_lift_off(model: &Model, mean_n: f64, amplitude_n: f64) -> bool {
+    let inp = &model.params.inputs;
+    inp.clearance == 0.0 && inp.preload > 0.0 && !held_cycle(model, mean_n, amplitude_n)
+}
+
+/// The doubling test's tolerance across a lift-off: the flanks' unloading makes the Fourier
+/// series converge algebraically, and the time runs there hold their first harmonic to 1e-3 a
+/// cycle (`surrogate::GAP_POINT_TOL`); ten times tighter than that.
+pub const CROSSING_H_TOL: f64 = 1e-4;
+
+/// Newton tolerance of the band points across a lift-off: the frf's own (`prs::TOL`), since a
+/// flank unloading between residual samples leaves the AFT residual a floor (A36).
+pub const CROSSING_TOL: f64 = super::prs::TOL;
+
+/// Newton settings of the band points of `sys`.
+fn settings(sys: &HeldScrew) -> Settings {
     Settings {
-        tol: BAND_TOL,
+        tol: tol_of(sys),
         max_iter: 25,
         ..Settings::default()
+    }
+}
+
+/// [`BAND_TOL`], or [`CROSSING_TOL`] across a lift-off.
+fn tol_of(sys: &HeldScrew) -> f64 {
+    if crosses_lift_off(sys.model, sys.mean_n, sys.amplitude_n) {
+        CROSSING_TOL
+    } else {
+        BAND_TOL
     }
 }
 
@@ -153,26 +184,40 @@ fn linear_guess(sys: &HeldScrew, grid: &Grid, f_hz: f64) -> Vec<f64> {
 
 /// One band frequency on the reference system: Newton at H = 4, 8, ... until doubling H changes
 /// k by at most [`BAND_H_TOL`]; `None` when no H up to [`BAND_H_MAX`] passes (or Newton fails).
+/// Each count is solved by a chord iteration with the Jacobian of its start (the linear
+/// response, or the smaller count's solution), a full Newton where that stalls; the kept count's
+/// Jacobian is then factored once more at its solution for the draws.
 fn start_point(sys: &HeldScrew, f_hz: f64) -> Option<StartPoint> {
+    let crossing = crosses_lift_off(sys.model, sys.mean_n, sys.amplitude_n);
+    let (h_tol, h_max) = if crossing {
+        (CROSSING_H_TOL, 2 * BAND_H_MAX)
+    } else {
+        (BAND_H_TOL, BAND_H_MAX)
+    };
     let n = sys.model.dim();
     let omega = TAU * f_hz;
-    let set = settings();
+    let set = settings(sys);
     let solve = |h: usize, guess: Option<&[f64]>| -> Option<(Grid, Vec<f64>, f64)> {
         let grid = Grid::new(h, samples_for(h));
         let y0 = match guess {
             Some(g) => grid.resize(g, n),
             None => linear_guess(sys, &grid, f_hz),
         };
-        let (y, _) = continuation::solve_fixed(sys, &grid, &y0, omega, &set).ok()?;
+        let lu0 = aft::linearise(sys, &grid, &y0, omega).j.partial_piv_lu();
+        let y = chord(sys, &grid, &lu0, &y0, omega).or_else(|| {
+            continuation::solve_fixed(sys, &grid, &y0, omega, &set)
+                .ok()
+                .map(|(y, _)| y)
+        })?;
         let k = k_of(sys, &y, h);
         k.is_finite().then_some((grid, y, k))
     };
     let mut h = BAND_H_START;
     let mut cur = solve(h, None)?;
-    while 2 * h <= BAND_H_MAX {
+    while 2 * h <= h_max {
         let next = solve(2 * h, Some(&cur.1))?;
         let change = ((next.2 - cur.2) / next.2).abs();
-        if change <= BAND_H_TOL {
+        if change <= h_tol {
             let (grid, y, k) = cur;
             let lu = aft::linearise(sys, &grid, &y, omega).j.partial_piv_lu();
             return Some(StartPoint {
@@ -225,7 +270,7 @@ impl BandStart {
         }
         let omega = TAU * sp.f_hz;
         let y = chord(sys, &sp.grid, &sp.lu, &y0, omega).or_else(|| {
-            continuation::solve_fixed(sys, &sp.grid, &y0, omega, &settings())
+            continuation::solve_fixed(sys, &sp.grid, &y0, omega, &settings(sys))
                 .ok()
                 .map(|(y, _)| y)
         })?;
@@ -240,7 +285,7 @@ pub fn held(model: &Model, mean_n: f64, amplitude_n: f64) -> Result<HeldScrew<'_
 }
 
 /// Chord Newton with the fixed factors `lu`: y <- y - J0^-1 R(y) from `y0` until the scaled step
-/// is below [`BAND_TOL`] with a residual below 1e3 times it (the tests of
+/// is below [`BAND_TOL`] ([`CROSSING_TOL`] across a lift-off) with a residual below 1e3 times it (the tests of
 /// `continuation::solve_fixed`); `None` when it stops contracting (a step not below 0.9 times
 /// the previous one after the third) or runs out of iterations.
 pub fn chord(
@@ -251,6 +296,7 @@ pub fn chord(
     omega: f64,
 ) -> Option<Vec<f64>> {
     let n = sys.model.dim();
+    let tol = tol_of(sys);
     let sc = continuation::state_scales(sys, y0);
     let mut y = y0.to_vec();
     let m = y.len();
@@ -270,7 +316,7 @@ pub fn chord(
         if !step.is_finite() {
             return None;
         }
-        if step < BAND_TOL && rn < 1e3 * BAND_TOL {
+        if step < tol && rn < 1e3 * tol {
             return Some(y);
         }
         if it > 3 && step > 0.9 * prev {

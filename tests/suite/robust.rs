@@ -210,15 +210,19 @@ fn double_nut_24mm_draws_all_solve_at_the_robust_optimum() {
     }
 }
 
-/// Issue 27 item 1: the band points of held machining-error draws by harmonic balance (chord
-/// Newton from the design's error-free solution, `hb::band`) against the time runs kept as the
+/// Issue 27 item 1: the band points of machining-error draws by harmonic balance (chord Newton
+/// from the design's error-free solution, `hb::band`) against the time runs kept as the
 /// reference method (`BandMethod::Time`), on the first three draws of two preloads above the
-/// Hertz lift-off floor (1.5 and 4 times it, both held) of the default and of the robot and
-/// industrial example screws, every band frequency whose time run converged. A time run at its
+/// Hertz lift-off floor (1.5 and 4 times it, both held) and one below it (half of it, the cycle
+/// crossing the lift-off) of the default and of the robot and industrial example screws, every
+/// band frequency whose time run converged. A time run at its
 /// cycle limit is no reference (at 500 Hz on the 24 mm double nut, tightening its tolerance
 /// from 1e-5 to 1e-9 moves it from 5.6e-4 to 4.3e-6 of the balance, examples/band_probe2.rs).
-/// Measured worst 8.5e-6 (the robot screw at 4 times the floor); tolerance 8.5e-5, within the
-/// issue's 1e-4.
+/// Measured worst, held: 8.5e-6 (the robot screw at 4 times the floor), tolerance 8.5e-5 (the
+/// issue's bound is 1e-4); across the lift-off: 1.8e-4 (the robot screw), tolerance the issue's
+/// 1e-3. The reference runs hold their first harmonic to `surrogate::POINT_TOL` (1e-5 a cycle)
+/// everywhere: across the lift-off the band's own time runs stop at `GAP_POINT_TOL` (1e-3), which
+/// leaves them 1.6e-3 from the balance on the robot screw, the balance being the closer one.
 #[test]
 fn held_band_points_by_harmonic_balance_agree_with_the_time_runs() {
     use rollerscrew::contact::errors::MachiningErrors;
@@ -233,17 +237,21 @@ fn held_band_points_by_harmonic_balance_agree_with_the_time_runs() {
         ),
     ];
     let mut worst = 0.0f64;
+    let mut worst_crossing = 0.0f64;
     for (name, inp) in screws {
         let p = Params::resolve(inp).expect("params");
         let setup = Setup::new(&p).expect("setup");
-        for factor in [1.5, 4.0] {
+        for factor in [0.5, 1.5, 4.0] {
             let d = Design {
                 clearance: 0.0,
                 preload: factor * setup.load.lift_off_preload,
             };
             let sd = setup.with_design(d).expect("design");
             let start = robust::nominal_start(&sd).expect("start");
-            assert!(start.is_some(), "{name} x{factor}: the cycle is held");
+            assert!(
+                start.is_some(),
+                "{name} x{factor}: harmonic balance applies"
+            );
             let pp = &sd.params;
             let mut compared = 0;
             for j in 0..3 {
@@ -280,10 +288,17 @@ fn held_band_points_by_harmonic_balance_agree_with_the_time_runs() {
                         continue;
                     }
                     compared += 1;
-                    worst = worst.max(((hb.k[i] - pt.k) / pt.k).abs());
+                    let d = ((hb.k[i] - pt.k) / pt.k).abs();
+                    if factor < 1.0 {
+                        worst_crossing = worst_crossing.max(d);
+                    } else {
+                        worst = worst.max(d);
+                    }
                 }
             }
-            eprintln!("{name} x{factor}: {compared} points compared, worst so far {worst:.2e}");
+            eprintln!(
+                "{name} x{factor}: {compared} points compared, worst so far {worst:.2e}, across the lift-off {worst_crossing:.2e}"
+            );
             assert!(
                 compared >= 6,
                 "{name} x{factor}: too few converged time points"
@@ -291,6 +306,10 @@ fn held_band_points_by_harmonic_balance_agree_with_the_time_runs() {
         }
     }
     assert!(worst < 8.5e-5, "worst relative difference {worst:e}");
+    assert!(
+        worst_crossing < 1e-3,
+        "worst relative difference across the lift-off {worst_crossing:e}"
+    );
 }
 
 /// Issue 27 item 1, the grade table on harmonic-balance band points against the same table on
