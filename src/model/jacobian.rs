@@ -285,6 +285,30 @@ mod tests {
         check(&Params::resolve(inp).expect("params"), 3_000.0);
     }
 
+    /// A LuGre law with a Stribeck bend at 1 mm/s and a 1 N normal-force floor.
+    const STRIBECK_LUGRE: crate::friction::lugre::LuGre = crate::friction::lugre::LuGre {
+        k0: 1e5,
+        k1: 316.0,
+        k2: 0.4,
+        mu_c: 0.1,
+        mu_s: 0.15,
+        v_s: 1e-3,
+        floor_n: 1.0,
+    };
+
+    /// (beta, v, F_n): on the bend, near the floor and beyond the bend.
+    const LUGRE_CASES: [(f64, f64, f64); 3] = [
+        (2e-6, 1e-3, 500.0),
+        (-1e-6, -0.7e-3, 2.0),
+        (5e-7, 3e-3, 50.0),
+    ];
+
+    /// Gaps of a flank-law test (one preloaded thread), and displacements inside the 1 nm ramp,
+    /// beyond it and on the back flanks, with both directions of motion.
+    const RAMP_GAPS: [f64; 3] = [-2e-9, 1e-8, 3e-8];
+    const RAMP_Z: [f64; 6] = [1.05e-8, 3.04e-8, -1.03e-8, 5e-8, -4e-8, 1e-10];
+    const RAMP_ZDOT: [f64; 2] = [2e-3, -2e-3];
+
     /// Central difference of `f` at `x` with step `h`.
     fn diff(f: impl Fn(f64) -> f64, x: f64, h: f64) -> f64 {
         (f(x + h) - f(x - h)) / (2.0 * h)
@@ -300,10 +324,10 @@ mod tests {
             c: 300.0,
             ramp_m: 1e-9,
         };
-        let gaps = [-2e-9, 1e-8, 3e-8];
+        let gaps = RAMP_GAPS;
         let mut worst = 0.0f64;
-        for z in [1.05e-8, 3.04e-8, -1.03e-8, 5e-8, -4e-8, 1e-10] {
-            for zd in [2e-3, -2e-3] {
+        for z in RAMP_Z {
+            for zd in RAMP_ZDOT {
                 let (_, d) = law.force_partials::<true>(&gaps, z, zd);
                 let fz = diff(|x| law.force(&gaps, x, zd).axial, z, 1e-13);
                 let fzd = diff(|v| law.force(&gaps, z, v).axial, zd, 1e-7);
@@ -321,21 +345,9 @@ mod tests {
     /// relative (the differences' own error); tolerance 1.6e-6.
     #[test]
     fn lugre_partials_hold_on_the_stribeck_bend() {
-        let lg = crate::friction::lugre::LuGre {
-            k0: 1e5,
-            k1: 316.0,
-            k2: 0.4,
-            mu_c: 0.1,
-            mu_s: 0.15,
-            v_s: 1e-3,
-            floor_n: 1.0,
-        };
+        let lg = STRIBECK_LUGRE;
         let mut worst = 0.0f64;
-        for (beta, v, fnn) in [
-            (2e-6, 1e-3, 500.0),
-            (-1e-6, -0.7e-3, 2.0),
-            (5e-7, 3e-3, 50.0),
-        ] {
+        for (beta, v, fnn) in LUGRE_CASES {
             let mu = lg.stribeck(v);
             let p = lg.rate_partials(beta, v, fnn, mu);
             let rate = |b: f64, v: f64, f: f64, m: f64| lg.evaluate(b, v, f, m).beta_rate;
@@ -401,9 +413,9 @@ mod tests {
                 c: 300.0,
                 ramp_m: 1e-9,
             };
-            let gaps = [-2e-9, 1e-8, 3e-8];
-            for z in [1.05e-8, 3.04e-8, -1.03e-8, 5e-8, -4e-8, 1e-10] {
-                for zd in [2e-3, -2e-3] {
+            let gaps = RAMP_GAPS;
+            for z in RAMP_Z {
+                for zd in RAMP_ZDOT {
                     let (_, d) = law.force_partials::<true>(&gaps, z, zd);
                     let dz = flank_law_dual(
                         &law,
@@ -437,15 +449,7 @@ mod tests {
     #[test]
     fn lugre_partials_equal_dual_numbers() {
         use num_dual::{Dual64, DualNum};
-        let lg = crate::friction::lugre::LuGre {
-            k0: 1e5,
-            k1: 316.0,
-            k2: 0.4,
-            mu_c: 0.1,
-            mu_s: 0.15,
-            v_s: 1e-3,
-            floor_n: 1.0,
-        };
+        let lg = STRIBECK_LUGRE;
         let rate = |b: Dual64, v: Dual64, f: Dual64| {
             let q = v / lg.v_s;
             let mu = (-(q * q)).exp() * (lg.mu_s - lg.mu_c) + lg.mu_c;
@@ -454,11 +458,7 @@ mod tests {
             v - abs * b * lg.k0 / g
         };
         let mut worst = 0.0f64;
-        for (beta, v, fnn) in [
-            (2e-6, 1e-3, 500.0),
-            (-1e-6, -0.7e-3, 2.0),
-            (5e-7, 3e-3, 50.0),
-        ] {
+        for (beta, v, fnn) in LUGRE_CASES {
             let mu = lg.stribeck(v);
             let [r_beta, r_v, r_n, r_mu] = lg.rate_partials(beta, v, fnn, mu);
             let x = Dual64::from_re;

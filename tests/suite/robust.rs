@@ -217,7 +217,8 @@ fn double_nut_24mm_draws_all_solve_at_the_robust_optimum() {
 /// crossing the lift-off) of the default and of the robot and industrial example screws, every
 /// band frequency whose time run converged. A time run at its
 /// cycle limit is no reference (at 500 Hz on the 24 mm double nut, tightening its tolerance
-/// from 1e-5 to 1e-9 moves it from 5.6e-4 to 4.3e-6 of the balance, examples/band_probe2.rs).
+/// from 1e-5 to 1e-9 moves it from 5.6e-4 to 4.3e-6 of the balance, measured with 20 000 cycles
+/// allowed).
 /// Measured worst, held: 8.5e-6 (the robot screw at 4 times the floor), tolerance 8.5e-5 (the
 /// issue's bound is 1e-4); across the lift-off: 1.8e-4 (the robot screw), tolerance the issue's
 /// 1e-3. The reference runs hold their first harmonic to `surrogate::POINT_TOL` (1e-5 a cycle)
