@@ -6,7 +6,7 @@
 
 use rollerscrew::contact::errors::MachiningErrors;
 use rollerscrew::model::Model;
-use rollerscrew::optimise::surrogate::{self, BandMethod};
+use rollerscrew::optimise::surrogate;
 use rollerscrew::optimise::Design;
 use rollerscrew::params::{Inputs, Params};
 use rollerscrew::robust::{self, Setup};
@@ -80,7 +80,7 @@ fn main() {
                 surrogate::band_stiffness_from(&m, &sd.load, d, start.as_ref()).expect("balance");
             tb += t.elapsed().as_secs_f64();
             let t = Instant::now();
-            let r = surrogate::band_stiffness_by(&m, &sd.load, d, BandMethod::Time).expect("time");
+            let r = surrogate::band_stiffness_from(&m, &sd.load, d, None).expect("time");
             tt += t.elapsed().as_secs_f64();
             bal += b.balanced;
             for (x, y) in b.k.iter().zip(&r.k) {

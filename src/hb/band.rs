@@ -21,11 +21,10 @@ use super::aft::{self, Grid};
 use super::continuation::{self, Settings};
 use super::prs::{FrfSetup, HeldScrew};
 use crate::error::Result;
-use crate::experiments::stiffness::{first_harmonic, linear_start_holds, StiffnessSetup};
+use crate::experiments::stiffness::{linear_start_holds, StiffnessSetup};
 use crate::model::Model;
 use faer::linalg::solvers::Solve;
 use faer::Mat;
-use num_complex::Complex64;
 use std::f64::consts::TAU;
 
 /// Largest relative change of k = F0 / |X1| when the harmonic count doubles that lets the band
@@ -64,10 +63,10 @@ pub struct StartPoint {
     pub f_hz: f64,
     /// The grid of the chosen harmonic count.
     pub grid: Grid,
+    /// The output grid of the same harmonic count (its trig tables planned once for every draw).
+    out: Grid,
     /// The Fourier coefficients of the solution (`aft` layout).
     pub y: Vec<f64>,
-    /// k = F0 / |X1| of the solution (N/m).
-    pub k: f64,
     /// The relative change of k when H doubled.
     pub h_change: f64,
     /// LU factors of the residual's Jacobian at the solution.
@@ -145,41 +144,15 @@ fn tol_of(sys: &HeldScrew) -> f64 {
     }
 }
 
-/// k = F0 / |X1| of coefficients `y` (any grid of harmonic count `h`), x the deformation.
-fn k_of(sys: &HeldScrew, y: &[f64], h: usize) -> f64 {
-    let m = sys.model;
-    let n = m.dim();
-    let out = Grid::new(h, OUTPUT_SAMPLES.max(4 * h + 1));
-    let ys = out.synthesise(&out.resize(y, n), n);
-    let ns = OUTPUT_SAMPLES.max(4 * h + 1);
-    let x: Vec<f64> = (0..ns)
-        .map(|j| {
-            let tau = TAU * j as f64 / ns as f64;
-            let src = crate::model::drive::Sources {
-                omega_in: 0.0,
-                theta_in: 0.0,
-                force: sys.mean_n + sys.amplitude_n * tau.sin(),
-            };
-            m.deformation(&ys[j * n..(j + 1) * n], &src)
-        })
-        .collect();
-    let x1: Complex64 = first_harmonic(&x);
-    sys.amplitude_n / x1.norm()
+/// k = F0 / |X1| of coefficients `y` on `grid`, x the deformation, by the frf's own outputs
+/// (`prs::outputs`) on the output grid `out` of the same harmonic count.
+fn k_of(sys: &HeldScrew, y: &[f64], grid: &Grid, out: &Grid) -> f64 {
+    super::prs::outputs(sys, y, grid.harmonics, out).k
 }
 
-/// The linear periodic response about the equilibrium at `f_hz` as coefficients of `grid`.
-fn linear_guess(sys: &HeldScrew, grid: &Grid, f_hz: f64) -> Vec<f64> {
-    let model = sys.model;
-    let n = model.dim();
-    let mut y0 = vec![0.0; grid.rows() * n];
-    y0[..n].copy_from_slice(&sys.equilibrium);
-    let lin = crate::linear::jacobian::linearise(model, &sys.equilibrium, 0.0, [sys.mean_n, 0.0]);
-    let x = crate::linear::transfer::state_response(&lin, crate::linear::IN_FORCE, f_hz);
-    for i in 0..n {
-        y0[n + i] = sys.amplitude_n * x[i].im;
-        y0[2 * n + i] = sys.amplitude_n * x[i].re;
-    }
-    y0
+/// The output grid of harmonic count `h` ([`OUTPUT_SAMPLES`] phases).
+fn output_grid(h: usize) -> Grid {
+    Grid::new(h, OUTPUT_SAMPLES.max(4 * h + 1))
 }
 
 /// One band frequency on the reference system: Newton at H = 4, 8, ... until doubling H changes
@@ -201,7 +174,7 @@ fn start_point(sys: &HeldScrew, f_hz: f64) -> Option<StartPoint> {
         let grid = Grid::new(h, samples_for(h));
         let y0 = match guess {
             Some(g) => grid.resize(g, n),
-            None => linear_guess(sys, &grid, f_hz),
+            None => super::prs::linear_response(sys, &grid, f_hz),
         };
         let lu0 = aft::linearise(sys, &grid, &y0, omega).j.partial_piv_lu();
         let y = chord(sys, &grid, &lu0, &y0, omega).or_else(|| {
@@ -209,7 +182,7 @@ fn start_point(sys: &HeldScrew, f_hz: f64) -> Option<StartPoint> {
                 .ok()
                 .map(|(y, _)| y)
         })?;
-        let k = k_of(sys, &y, h);
+        let k = k_of(sys, &y, &grid, &output_grid(h));
         k.is_finite().then_some((grid, y, k))
     };
     let mut h = BAND_H_START;
@@ -218,13 +191,13 @@ fn start_point(sys: &HeldScrew, f_hz: f64) -> Option<StartPoint> {
         let next = solve(2 * h, Some(&cur.1))?;
         let change = ((next.2 - cur.2) / next.2).abs();
         if change <= h_tol {
-            let (grid, y, k) = cur;
+            let (grid, y, _) = cur;
             let lu = aft::linearise(sys, &grid, &y, omega).j.partial_piv_lu();
             return Some(StartPoint {
                 f_hz,
+                out: output_grid(grid.harmonics),
                 grid,
                 y,
-                k,
                 h_change: change,
                 lu,
             });
@@ -274,7 +247,7 @@ impl BandStart {
                 .ok()
                 .map(|(y, _)| y)
         })?;
-        let k = k_of(sys, &y, sp.grid.harmonics);
+        let k = k_of(sys, &y, &sp.grid, &sp.out);
         k.is_finite().then_some(k)
     }
 }

@@ -179,6 +179,8 @@ struct Variational<'a, S: ?Sized> {
     n: usize,
     eps: Vec<f64>,
     pattern: Option<Vec<(usize, usize)>>,
+    /// The Jacobian's buffer, n x n, reused by every stage (no allocation in the RHS).
+    jac: std::cell::RefCell<Vec<f64>>,
 }
 
 impl<S: Periodic + ?Sized> OdeSystem for Variational<'_, S> {
@@ -191,13 +193,11 @@ impl<S: Periodic + ?Sized> OdeSystem for Variational<'_, S> {
         let (f0, dw) = dy.split_at_mut(n);
         self.base.rhs(t, y0, f0);
         if let Some(pattern) = &self.pattern {
-            let mut jac = vec![0.0; n * n];
+            let mut jac = self.jac.borrow_mut();
             self.base.sys.jacobian(y0, self.base.omega * t, &mut jac);
-            // (D^-1 J D)_il = J_il eps_l / eps_i.
-            for r in 0..n {
-                for l in 0..n {
-                    jac[r * n + l] *= self.eps[l] / self.eps[r];
-                }
+            // (D^-1 J D)_il = J_il eps_l / eps_i, over the pattern alone.
+            for &(r, l) in pattern {
+                jac[r * n + l] *= self.eps[l] / self.eps[r];
             }
             dw.fill(0.0);
             super::sparse_product(pattern, &jac, n, w, 1.0, dw);
@@ -241,6 +241,7 @@ pub fn integrated_monodromy<S: Periodic + ?Sized>(
         n,
         eps,
         pattern: sys.exact_jacobian_pattern(),
+        jac: std::cell::RefCell::new(vec![0.0; n * n]),
     };
     let mut y = vec![0.0; n * (n + 1)];
     y[..n].copy_from_slice(y0);

@@ -70,6 +70,8 @@ pub struct HeldScrew<'a> {
     /// their play ([`crate::experiments::stiffness::crosses_gap`]): then `frf` finds the
     /// periodic orbits by shooting ([`super::vibro`], A38), not by harmonic balance.
     pub crosses_gap: bool,
+    /// The structural pattern of the model's Jacobian (`Model::jacobian_pattern`), found once.
+    pattern: Vec<(usize, usize)>,
 }
 
 impl HeldScrew<'_> {
@@ -98,7 +100,7 @@ impl Periodic for HeldScrew<'_> {
         self.model.jacobian(y, &self.sources(tau), jac);
     }
     fn exact_jacobian_pattern(&self) -> Option<Vec<(usize, usize)>> {
-        Some(self.model.jacobian_pattern())
+        Some(self.pattern.clone())
     }
     fn pinned(&self) -> Vec<Pin> {
         let eq = &self.equilibrium;
@@ -280,7 +282,7 @@ impl Frf {
 }
 
 /// The first-harmonic stiffness of a solution and the other outputs.
-fn outputs(sys: &HeldScrew, y: &[f64], harmonics: usize, out: &Grid) -> FrfPoint {
+pub(crate) fn outputs(sys: &HeldScrew, y: &[f64], harmonics: usize, out: &Grid) -> FrfPoint {
     let n = sys.model.dim();
     let ys = out.synthesise(&out.resize(y, n), n);
     outputs_of_samples(sys, &ys, harmonics)
@@ -357,6 +359,24 @@ pub fn stability_of(sys: &HeldScrew, grid: &Grid, y: &[f64], omega: f64) -> floq
     floquet::product_averaged(sys, &samples, omega, group)
 }
 
+/// The linear periodic response about the equilibrium of `sys` at `f_hz` (Hz) as coefficients
+/// of `grid`: the means at the equilibrium, the first harmonic F0 Im(X e^(i tau)) with X the
+/// linearisation's state response to the force, the higher harmonics zero.
+pub(crate) fn linear_response(sys: &HeldScrew, grid: &Grid, f_hz: f64) -> Vec<f64> {
+    let model = sys.model;
+    let n = model.dim();
+    let mut y0 = vec![0.0; grid.rows() * n];
+    y0[..n].copy_from_slice(&sys.equilibrium);
+    let lin = crate::linear::jacobian::linearise(model, &sys.equilibrium, 0.0, [sys.mean_n, 0.0]);
+    let x = crate::linear::transfer::state_response(&lin, crate::linear::IN_FORCE, f_hz);
+    // F0 Im(X e^(i tau)) = F0 (Im X cos tau + Re X sin tau).
+    for i in 0..n {
+        y0[n + i] = sys.amplitude_n * x[i].im;
+        y0[2 * n + i] = sys.amplitude_n * x[i].re;
+    }
+    y0
+}
+
 /// The start coefficients at `f_hz`: the linear periodic response where it holds, else the
 /// last cycle of a time run from the static equilibrium (at most 60 cycles, stopping when the
 /// first harmonic of u_N changes by less than 1e-6 between cycles).
@@ -371,15 +391,7 @@ fn start_guess(sys: &HeldScrew, grid: &Grid, f_hz: f64) -> Result<Vec<f64>> {
         ..StiffnessSetup::default()
     };
     if linear_start_holds(model, &setup) {
-        let lin =
-            crate::linear::jacobian::linearise(model, &sys.equilibrium, 0.0, [sys.mean_n, 0.0]);
-        let x = crate::linear::transfer::state_response(&lin, crate::linear::IN_FORCE, f_hz);
-        // F0 Im(X e^(i tau)) = F0 (Im X cos tau + Re X sin tau).
-        for i in 0..n {
-            y0[n + i] = sys.amplitude_n * x[i].im;
-            y0[2 * n + i] = sys.amplitude_n * x[i].re;
-        }
-        return Ok(y0);
+        return Ok(linear_response(sys, grid, f_hz));
     }
     let omega = TAU * f_hz;
     let ode = super::AtFrequency { sys, omega };
@@ -509,6 +521,7 @@ impl<'a> HeldScrew<'a> {
             amplitude_n: setup.amplitude_n,
             equilibrium: eq.y,
             crosses_gap: crosses_gap(model, &st),
+            pattern: model.jacobian_pattern(),
         })
     }
 }

@@ -157,6 +157,8 @@ struct VariationalInPhase<'a, S: ?Sized> {
     sys: &'a S,
     omega: f64,
     pattern: &'a [(usize, usize)],
+    /// The Jacobian's buffer, n x n, reused by every stage (no allocation in the RHS).
+    jac: std::cell::RefCell<Vec<f64>>,
 }
 
 impl<S: Periodic + ?Sized> OdeSystem for VariationalInPhase<'_, S> {
@@ -169,7 +171,7 @@ impl<S: Periodic + ?Sized> OdeSystem for VariationalInPhase<'_, S> {
         let (y0, w) = y.split_at(n);
         let (g, dw) = dy.split_at_mut(n);
         self.sys.rhs(y0, tau, g);
-        let mut jac = vec![0.0; n * n];
+        let mut jac = self.jac.borrow_mut();
         self.sys.jacobian(y0, tau, &mut jac);
         let inv = 1.0 / self.omega;
         dw.fill(0.0);
@@ -204,6 +206,7 @@ pub fn variational_period_map<S: Periodic + ?Sized>(
         sys,
         omega,
         pattern,
+        jac: std::cell::RefCell::new(vec![0.0; n * n]),
     };
     dopri5::integrate_mesh(&ode, &mut y, mesh)?;
     // W is stored column by column: W[c * n + r] = d y_r / d y0_c.

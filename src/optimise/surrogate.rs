@@ -193,23 +193,6 @@ pub fn band_stiffness_from(
     })
 }
 
-/// Dynamic stiffness over the band of `load` of `model` by `method`: harmonic balance started
-/// on the model itself, or time runs alone.
-pub fn band_stiffness_by(
-    model: &Model,
-    load: &DesignLoad,
-    design: Design,
-    method: BandMethod,
-) -> Result<BandStiffness> {
-    match method {
-        BandMethod::Balance => {
-            let start = band_start(model, load)?;
-            band_stiffness_from(model, load, design, start.as_ref())
-        }
-        BandMethod::Time => band_stiffness_from(model, load, design, None),
-    }
-}
-
 /// The time runs' setup and integrator options: points whose cycle crosses a gap use
 /// [`GAP_POINT_TOL`], the others [`POINT_TOL`].
 fn time_setup(

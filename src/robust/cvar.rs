@@ -715,8 +715,10 @@ fn best_case(
     let seed = setup.params.inputs.seed;
     // A draw whose band run fails is left out of the bound (the solved branch reports the
     // failures of its own draws).
+    // One harmonic-balance start for both batches of the same design.
+    let start = super::nominal_start(&sk)?;
     let compliances = |js: &[u64]| -> Result<Vec<f64>> {
-        Ok(try_band_draws(&sk, seed, js)?
+        Ok(try_band_draws(&sk, seed, js, start.as_ref())?
             .iter()
             .filter_map(|r| r.as_ref().ok())
             .map(|k| 1.0 / k)

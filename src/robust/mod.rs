@@ -298,15 +298,17 @@ pub fn try_draws(
 }
 
 /// The band stiffness (N/m) of the draws `js` alone, in order and in parallel; a draw whose
-/// solve fails is returned as its [`FailedDraw`].
+/// solve fails is returned as its [`FailedDraw`]. The band's harmonic-balance points start from
+/// `start`, the design's [`nominal_start`]
+/// (solved once by the caller for every batch of the same design).
 pub fn try_band_draws(
     setup: &Setup,
     seed: u64,
     js: &[u64],
+    start: Option<&BandStart>,
 ) -> Result<Vec<std::result::Result<f64, FailedDraw>>> {
-    let start = nominal_start(setup)?;
     par_try(setup, seed, js, |j| {
-        band_on(setup, &model_of(setup, seed, j).1, start.as_ref())
+        band_on(setup, &model_of(setup, seed, j).1, start)
     })
 }
 
