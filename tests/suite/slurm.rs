@@ -1,7 +1,7 @@
 //! A real single-node Slurm (issue 14, docs/cluster.md): scripts/start-slurm starts munged,
 //! slurmctld and slurmd; the job array of examples/slurm runs one shard per task; the merged
 //! parts are byte-identical to the unsharded run; the daemons are stopped by their process ids.
-//! scripts/test installs slurm-wlm and munge first (scripts/install-slurm). Under CI (`CI`
+//! scripts/test installs slurm-wlm and munge first (scripts/install-system). Under CI (`CI`
 //! set) a missing or unstartable Slurm fails the test; elsewhere the test says so and passes.
 
 use std::path::{Path, PathBuf};
@@ -58,7 +58,7 @@ fn job_array_on_a_real_slurm_merges_to_the_unsharded_run() {
         .is_ok_and(|o| String::from_utf8_lossy(&o.stdout).trim() == "0");
     if !have_slurm() || !is_root {
         let why = format!(
-            "Slurm test: slurm-wlm/munge installed: {}, root: {is_root} (scripts/install-slurm)",
+            "Slurm test: slurm-wlm/munge installed: {}, root: {is_root} (scripts/install-system)",
             have_slurm()
         );
         assert!(!under_ci(), "{why}: under CI the Slurm test must run");
