@@ -23,6 +23,7 @@ pub mod linear;
 pub mod model;
 pub mod network;
 pub mod optimise;
+pub mod ratings;
 pub mod report;
 pub mod review;
 pub mod robust;

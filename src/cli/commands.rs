@@ -543,3 +543,98 @@ pub fn fmu(p: &Params, out: &std::path::Path, library: Option<&std::path::Path>)
     let v = serde_json::to_value(&e).map_err(|err| Error::bad("fmu", err.to_string()))?;
     Ok((object(v), text))
 }
+
+/// `ratings`: the contract's keys (SI apart from `life_hours` and `critical_speed_rpm`) and the
+/// figures behind them.
+pub fn ratings(p: &Params, duty: &crate::ratings::duty::Duty) -> Result<Out> {
+    let r = crate::ratings::ratings(p, duty)?;
+    let e = &r.efficiency;
+    let m = object(json!({
+        "dynamic_load_rating": r.dynamic_load_rating,
+        "computed_dynamic_load_rating": r.computed_dynamic_load_rating,
+        "catalogue_dynamic_load_rating": r.catalogue_dynamic_load_rating,
+        "static_load_rating": r.static_load_rating,
+        "computed_static_load_rating": r.computed_static_load_rating,
+        "catalogue_static_load_rating": r.catalogue_static_load_rating,
+        "rating_ratio": r.rating_ratio,
+        "equivalent_load": r.equivalent_load,
+        "catalogue_life_rev": r.catalogue_life_rev,
+        "life_rev": r.life_rev,
+        "life_hours": r.life_hours,
+        "life_km": r.life_km,
+        "reliability": r.reliability,
+        "reliability_factor": r.reliability_factor,
+        "max_load": r.max_load,
+        "max_contact_pressure": r.max_contact_pressure,
+        "max_contact_location": r.max_contact_location,
+        "max_contact_ellipse": {"semi_major": r.max_contact_ellipse.0, "semi_minor": r.max_contact_ellipse.1},
+        "contact_pressures": r.contact_pressures,
+        "static_safety": r.static_safety,
+        "buckling_load": r.buckling_load,
+        "buckling_margin": r.buckling_margin,
+        "critical_speed_rpm": r.critical_speed_rpm,
+        "dn_speed_rpm": r.shaft.dn_speed_rpm,
+        "speed_margin": r.speed_margin,
+        "max_speed_rpm": r.max_speed_rpm,
+        "root_diameter": r.shaft.root_diameter_m,
+        "unsupported_length": r.shaft.length_m,
+        "shaft_fixity": r.shaft.fixity.name(),
+        "efficiency_forward": e.forward,
+        "efficiency_backward": e.backward,
+        "lead_angle": e.lead_angle_rad,
+        "friction_angle": e.friction_angle_rad,
+        "efficiency_backward_lead_angle": e.lead_angle_backward,
+        "back_drives": e.back_drives,
+        "duty": duty.steps.iter().map(|s| json!({"load_n": s.load_n, "share": s.share, "speed_rpm": s.speed_rpm})).collect::<Vec<_>>(),
+        "checks": r.checks,
+    }));
+    let mut text = format!(
+        "C_a {:.1} kN ({}), C_0a {:.1} kN ({}), C_a/C_0a {:.3}\n\
+         equivalent load {:.3} kN: life {:.3e} rev, {:.0} h, {:.0} km at {:.0} % reliability \
+         (catalogue formula {:.3e} rev)\n\
+         peak contact pressure {:.3} GPa at the {} interface, roller {}, thread {}; s0 = {:.2}\n\
+         buckling {:.1} kN (margin {:.2}), critical speed {:.0} rpm (speed margin {:.2})\n\
+         efficiency forward {:.3}, backward {:.3} ({}back-drives)\n",
+        r.dynamic_load_rating * 1e-3,
+        if r.catalogue_dynamic_load_rating.is_some() {
+            "catalogue"
+        } else {
+            "computed"
+        },
+        r.static_load_rating * 1e-3,
+        if r.catalogue_static_load_rating.is_some() {
+            "catalogue"
+        } else {
+            "computed"
+        },
+        r.rating_ratio,
+        r.equivalent_load * 1e-3,
+        r.life_rev,
+        r.life_hours,
+        r.life_km,
+        r.reliability * 100.0,
+        r.catalogue_life_rev,
+        r.max_contact_pressure * 1e-9,
+        r.max_contact_location.interface,
+        r.max_contact_location.roller,
+        r.max_contact_location.thread,
+        r.static_safety,
+        r.buckling_load * 1e-3,
+        r.buckling_margin,
+        r.critical_speed_rpm,
+        r.speed_margin,
+        e.forward,
+        e.backward,
+        if e.back_drives { "" } else { "does not " },
+    );
+    for c in &r.checks {
+        text.push_str(&format!(
+            "  {:<22} {:>12.4e}  limit {:>12.4e}  {}\n",
+            c.name,
+            c.value,
+            c.limit,
+            if c.pass { "pass" } else { "FAIL" }
+        ));
+    }
+    Ok((m, text))
+}

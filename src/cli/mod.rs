@@ -235,6 +235,19 @@ enum Command {
         #[arg(long, allow_hyphen_values = true)]
         curve: Option<String>,
     },
+    /// Ratings and checks a design review signs: life under a duty cycle, load ratings, peak
+    /// contact pressure, static safety, buckling, critical speed and efficiency.
+    Ratings {
+        /// Axial load (N; suffix N, kN): a duty cycle of one step (with --speed).
+        #[arg(long, allow_hyphen_values = true)]
+        load: Option<String>,
+        /// Duty cycle: a TOML file of [[step]] tables with load_n, share, speed_rpm.
+        #[arg(long)]
+        duty: Option<std::path::PathBuf>,
+        /// Screw speed (rpm) of the one-step duty; [design_limits] speed when absent.
+        #[arg(long, allow_hyphen_values = true)]
+        speed: Option<String>,
+    },
     /// Stiffest clearance or preload under the config's [design_limits] (Clarabel), verified on
     /// the nonlinear model.
     Optimise {
@@ -662,6 +675,42 @@ fn dispatch(cli: &Cli, params: &Params) -> Result<commands::Out> {
             force_flag("--load", load)?,
             curve.as_deref().map(load_curve).transpose()?,
         )?,
+        Command::Ratings { load, duty, speed } => {
+            let duty = match (duty, load) {
+                (Some(path), None) => {
+                    let text = std::fs::read_to_string(path).map_err(|e| {
+                        Error::bad("--duty", format!("cannot read {}: {e}", path.display()))
+                    })?;
+                    crate::ratings::duty::Duty::from_toml(&text)?
+                }
+                (Some(_), Some(_)) => {
+                    return Err(Error::bad(
+                        "--load",
+                        "give either --load (one step) or --duty (a cycle), not both",
+                    ))
+                }
+                (None, Some(l)) => {
+                    let rpm = match speed {
+                        Some(v) => {
+                            let v = crate::units::parse_plain("--speed", v)?;
+                            if !(v.is_finite() && v > 0.0 && v <= 1e6) {
+                                return Err(Error::bad(
+                                    "--speed",
+                                    format!("{v} rpm must lie in (0, 1e6]"),
+                                ));
+                            }
+                            v
+                        }
+                        None => {
+                            crate::optimise::limits_of(&params).speed * 60.0 / std::f64::consts::TAU
+                        }
+                    };
+                    crate::ratings::duty::Duty::single(force_flag("--load", l)?, rpm)?
+                }
+                (None, None) => return Err(Error::bad("--load", "ratings needs --load or --duty")),
+            };
+            commands::ratings(&params, &duty)?
+        }
         Command::Optimise {
             no_verify,
             robust,

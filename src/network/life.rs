@@ -1,27 +1,60 @@
 //! System life over the thread contacts and the preload's lift-off, on the thread network
-//! (docs/model.md assumptions A28, A29).
+//! (docs/model.md assumptions A28, A29, A61).
 //!
-//! Lundberg-Palmgren: a contact i under load Q_i lives L_i = (C_c / Q_i)^p 1e6 rev (p = 10/3 the
-//! load-life exponent of the catalogue rating), and the M contacts in series (the screw fails
-//! when any contact does, two-parameter Weibull with slope e) live
-//! L = (sum_i L_i^(-e))^(-1/e). The per-contact rating C_c is derived from the catalogue rating
-//! C_a for uniform sharing, so the load factor is not counted twice: under F = C_a every one of
-//! the M = 2 N n contacts carries C_a / (N n) and the system lives 1e6 rev, which gives
-//! C_c = C_a / (N n) M^(1/(p e)). Then L = 1e6 C_c^p (sum_i Q_i^(p e))^(-1/e), equal to the
-//! catalogue (C_a / F)^p 1e6 for uniform sharing. A contact's load is its more loaded flank
-//! (a preload loads both). Sources: G. Lundberg & A. Palmgren, "Dynamic capacity of rolling
-//! bearings", Acta Polytechnica 1947; ISO 281 and ISO 3408-5 (ball screw ratings, the same
-//! exponents); e = 10/9 for point contact (Harris & Kotzalas, Rolling Bearing Analysis).
+//! Lundberg-Palmgren: a flank surface j under the normal load Q_j lives
+//! L_j = (Q_cj / Q_j)^p 10^6 rev (p = 3, point contact, `contact::capacity`), and the screw,
+//! which fails when any surface does (two-parameter Weibull, slope e = 10/9), lives
+//! L = (sum_j L_j^(-e))^(-1/e) = 10^6 (sum_j (Q_j / Q_cj)^(p e))^(-1/e). Every flank of every
+//! contact counts on its own: under a preload both flanks are stressed surfaces that fail on
+//! their own. The contact capacities Q_cj come from the geometry (`contact::capacity`); when the
+//! rating used is a catalogue C_a, they are scaled by C_a over the computed rating, so that
+//! uniform sharing gives the catalogue (C_a / F)^3 10^6 exactly and the elastic distribution
+//! lowers the life by itself. Sources: G. Lundberg & A. Palmgren, "Dynamic capacity of rolling
+//! bearings", Acta Polytechnica 1947; ISO 281 and ISO 3408-5 (the same exponents).
 
 use super::{solve, Network};
+use crate::contact::capacity::{self, InterfaceCapacity, LIFE_EXPONENT, WEIBULL_SLOPE};
 use crate::contact::errors::MachiningErrors;
 use crate::error::Result;
 use crate::params::Params;
 
-/// Load-life exponent p of point contact.
-pub const LIFE_EXPONENT: f64 = 10.0 / 3.0;
-/// Weibull slope e of point contact.
-pub const WEIBULL_SLOPE: f64 = 10.0 / 9.0;
+/// The contact ratings of a screw: both interfaces' capacities and the rating they give.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ContactRatings {
+    /// The screw-roller interface.
+    pub screw: InterfaceCapacity,
+    /// The roller-nut interface.
+    pub nut: InterfaceCapacity,
+    /// The dynamic axial rating C_a computed from them (N).
+    pub computed_rating_n: f64,
+}
+
+impl ContactRatings {
+    /// The ratings of `p`'s geometry.
+    pub fn of(p: &Params) -> Result<ContactRatings> {
+        Ok(ContactRatings {
+            screw: capacity::interface_capacity(p, false)?,
+            nut: capacity::interface_capacity(p, true)?,
+            computed_rating_n: capacity::dynamic_rating(p)?,
+        })
+    }
+}
+
+/// Axial flank loads (N) of every contact of a solution, both flanks:
+/// `(screw-roller, roller-nut)`, each `[2 (k n + i)]` the front flank (along the load) and
+/// `[2 (k n + i) + 1]` the back one.
+pub fn flank_loads(sol: &solve::Solution) -> (Vec<f64>, Vec<f64>) {
+    let both = |net: &[f64], el: &[f64]| -> Vec<f64> {
+        net.iter()
+            .zip(el)
+            .flat_map(|(n, e)| [(0.5 * (e + n)).max(0.0), (0.5 * (e - n)).max(0.0)])
+            .collect()
+    };
+    (
+        both(&sol.screw_force, &sol.screw_elastic),
+        both(&sol.nut_force, &sol.nut_elastic),
+    )
+}
 
 /// Flank loads of every contact in a solution (N): its more loaded flank.
 pub fn contact_loads(sol: &solve::Solution) -> Vec<f64> {
@@ -34,17 +67,21 @@ pub fn contact_loads(sol: &solve::Solution) -> Vec<f64> {
         .collect()
 }
 
-/// Lundberg-Palmgren system life (rev) of contact loads `q` (N) for the catalogue dynamic
-/// rating `c_a` (N) of `rollers` x `threads` threads (two contacts each).
-pub fn system_life(q: &[f64], c_a: f64, rollers: usize, threads: usize) -> f64 {
-    let (p, e) = (LIFE_EXPONENT, WEIBULL_SLOPE);
-    let m = (2 * rollers * threads) as f64;
-    let c_c = c_a / (rollers * threads) as f64 * m.powf(1.0 / (p * e));
-    let sum: f64 = q.iter().map(|&qi| qi.max(0.0).powf(p * e)).sum();
+/// Lundberg-Palmgren system life (rev) of a solution's flank loads for the contact ratings
+/// `r` and the dynamic rating used `c_a` (N; the computed one or a catalogue's).
+pub fn system_life(sol: &solve::Solution, r: &ContactRatings, c_a: f64) -> f64 {
+    let scale = c_a / r.computed_rating_n;
+    let x = LIFE_EXPONENT * WEIBULL_SLOPE;
+    let (screw, nut) = flank_loads(sol);
+    let sum_of = |loads: &[f64], c: &InterfaceCapacity| -> f64 {
+        let q_c = scale * c.contact_n * c.axial_per_normal;
+        loads.iter().map(|&f| (f / q_c).powf(x)).sum::<f64>()
+    };
+    let sum = sum_of(&screw, &r.screw) + sum_of(&nut, &r.nut);
     if sum <= 0.0 {
         return f64::INFINITY;
     }
-    1e6 * c_c.powf(p) * sum.powf(-1.0 / e)
+    1e6 * sum.powf(-1.0 / WEIBULL_SLOPE)
 }
 
 /// The network of `p` with the errors of stream 0.
@@ -56,19 +93,14 @@ fn network(p: &Params) -> Result<Network> {
 
 /// System life (rev) of `p` under the axial load `load_n` (N) for the rating `c_a` (N).
 pub fn life(p: &Params, load_n: f64, c_a: f64) -> Result<f64> {
-    life_on(&network(p)?, load_n, c_a)
+    life_on(&network(p)?, &ContactRatings::of(p)?, load_n, c_a)
 }
 
-/// System life (rev) of the built network `net` (any machining errors) under the axial load
-/// `load_n` (N) for the catalogue rating `c_a` (N).
-pub fn life_on(net: &Network, load_n: f64, c_a: f64) -> Result<f64> {
+/// System life (rev) of the built network `net` (any machining errors) with the contact
+/// ratings `r` under the axial load `load_n` (N) for the rating used `c_a` (N).
+pub fn life_on(net: &Network, r: &ContactRatings, load_n: f64, c_a: f64) -> Result<f64> {
     let sol = solve::solve(net, load_n, None)?;
-    Ok(system_life(
-        &contact_loads(&sol),
-        c_a,
-        net.spec.rollers,
-        net.spec.threads,
-    ))
+    Ok(system_life(&sol, r, c_a))
 }
 
 /// Reverse-flank load (N) of a solution: the sum over every contact of the flank load opposing

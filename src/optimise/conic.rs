@@ -185,7 +185,7 @@ impl BranchProblem {
                 rhs: p_life - 0.5 * f_eq,
                 unit: "N",
                 meaning: format!(
-                    "P + F_eq/2 <= C_a (1e6/L_min)^0.3 = {p_life:.1} N (F_eq = {f_eq:.1} N), i.e. P <= {:.1} N",
+                    "P + F_eq/2 <= C_a (1e6/L_min)^(1/3) = {p_life:.1} N (F_eq = {f_eq:.1} N), i.e. P <= {:.1} N",
                     p_life - 0.5 * f_eq
                 ),
             },
@@ -532,13 +532,13 @@ fn is_infeasible(s: SolverStatus) -> bool {
     )
 }
 
-/// The largest equivalent load the life limit admits, C_a (1e6 / L_min)^(3/10) (N).
+/// The largest equivalent load the life limit admits, C_a (1e6 / L_min)^(1/3) (N).
 pub fn life_load_ceiling(lim: &DesignLimits) -> f64 {
-    lim.dynamic_load_rating * (1e6 / lim.min_life).powf(0.3)
+    lim.dynamic_load_rating * (1e6 / lim.min_life).cbrt()
 }
 
 /// The L10 life limit on the design load alone, which no design variable changes: the
-/// equivalent load F_eq (N) must not exceed the life load C_a (1e6/L_min)^0.3 = `p_life` (N).
+/// equivalent load F_eq (N) must not exceed the life load C_a (1e6/L_min)^(1/3) = `p_life` (N).
 /// Both branches carry it so that an infeasible load is named in either.
 fn life_load_constraint(p_life: f64, f_eq: f64) -> Constraint {
     Constraint {
@@ -546,6 +546,6 @@ fn life_load_constraint(p_life: f64, f_eq: f64) -> Constraint {
         coef: 0.0,
         rhs: p_life - f_eq,
         unit: "N",
-        meaning: format!("F_eq = {f_eq:.1} N <= C_a (1e6/L_min)^0.3 = {p_life:.1} N"),
+        meaning: format!("F_eq = {f_eq:.1} N <= C_a (1e6/L_min)^(1/3) = {p_life:.1} N"),
     }
 }

@@ -83,6 +83,30 @@ pub struct DesignLimits {
     /// docs/robust.md). Default 150 N/um: 98 % of the default nominal optimum (153 N/um), so
     /// the spread of the machining errors may cost at most 2 % of the nominal stiffness.
     pub target_stiffness: f64,
+    /// Catalogue static axial load rating C_0a (N); computed from the 4.2 GPa criterion when
+    /// absent (`ratings`, A62).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub static_load_rating: Option<f64>,
+    /// Reliability of the rated life, 0.90 to 0.99. Default 0.90 (L10).
+    pub reliability: f64,
+    /// Minimum static safety s0 = C_0a / F_max. Default 2: roller-screw catalogues ask 1 to 2
+    /// for smooth running and 2 to 3 under shock; 2 keeps the peak pressure under the duty's
+    /// largest load at (1/2)^(1/3) = 79 % of the static criterion.
+    pub min_static_safety: f64,
+    /// Largest peak Hertz pressure under the duty's largest load (Pa). Default 4.2 GPa, the
+    /// static criterion (ISO 76) itself.
+    pub max_contact_pressure: f64,
+    /// Minimum ratio of the Euler buckling load to the duty's largest compressive load.
+    /// Default 2: screw-drive catalogues rate the admissible axial load at half the Euler load.
+    pub min_buckling_margin: f64,
+    /// Minimum ratio of the admissible speed (the lower of the whirling speed and the d n
+    /// limit) to the duty's largest speed. Default 1.25: catalogues admit 80 % of the critical
+    /// speed.
+    pub min_speed_margin: f64,
+    /// Speed limit d_0 n of the screw (mm rpm, d_0 the screw diameter in mm, n in rpm).
+    /// Default 150 000: the upper end of roller-screw catalogue limits (ball screws 50 000 to
+    /// 150 000), a lubrication and roller-guidance bound the model does not compute.
+    pub max_dn: f64,
 }
 
 impl Default for DesignLimits {
@@ -105,6 +129,13 @@ impl Default for DesignLimits {
             lift_off_margin: 1.0,
             branch: BranchChoice::Best,
             target_stiffness: 150e6,
+            static_load_rating: None,
+            reliability: 0.9,
+            min_static_safety: 2.0,
+            max_contact_pressure: 4.2e9,
+            min_buckling_margin: 2.0,
+            min_speed_margin: 1.25,
+            max_dn: 150_000.0,
         }
     }
 }
@@ -179,6 +210,43 @@ pub fn validate(d: &DesignLimits) -> Result<()> {
         "",
     )?;
     within("min_life", d.min_life, 0.0, 1e15, true, "rev")?;
+    if let Some(c) = d.static_load_rating {
+        within("static_load_rating", c, 0.0, 1e9, true, "N")?;
+    }
+    within("reliability", d.reliability, 0.9, 0.99, false, "(share)")?;
+    within(
+        "min_static_safety",
+        d.min_static_safety,
+        0.0,
+        100.0,
+        false,
+        "(ratio)",
+    )?;
+    within(
+        "max_contact_pressure",
+        d.max_contact_pressure,
+        0.0,
+        1e11,
+        true,
+        "Pa",
+    )?;
+    within(
+        "min_buckling_margin",
+        d.min_buckling_margin,
+        0.0,
+        100.0,
+        false,
+        "(ratio)",
+    )?;
+    within(
+        "min_speed_margin",
+        d.min_speed_margin,
+        0.0,
+        100.0,
+        false,
+        "(ratio)",
+    )?;
+    within("max_dn", d.max_dn, 0.0, 1e7, true, "mm rpm")?;
     within("min_clearance", d.min_clearance, 0.0, 1e-3, false, "m")?;
     within("max_lost_motion", d.max_lost_motion, 0.0, 4e-3, true, "m")?;
     within("error_quantile", d.error_quantile, 0.0, 10.0, false, "")?;

@@ -90,7 +90,8 @@ pub struct Figures {
     pub drag_power: f64,
     /// Forward efficiency at the life-equivalent thrust: F L/2pi / (F L/2pi + T_f(F)).
     pub efficiency: f64,
-    /// L10 life (C_a / P_eq)^(10/3) 1e6 (rev), P_eq = max(F_eq, P + F_eq/2).
+    /// L10 life (C_a / P_eq)^3 1e6 (rev), P_eq the more loaded half of the preloaded pair
+    /// under F_eq (`contact::pair::preloaded_pair`; F_eq without a preload).
     pub l10_life: f64,
     /// Static tangent stiffness under the mean design load (N/m), none when no thread touches.
     pub static_stiffness: Option<f64>,
@@ -116,7 +117,12 @@ pub fn figures(
     let t_drag = surrogate::running_friction_torque(&model, 0.0, w)?;
     let t_load = surrogate::running_friction_torque(&model, f, w)?;
     let useful = f * model.lead_per_rad;
-    let p_eq = f.max(design.preload + 0.5 * f);
+    // The more loaded half of the preloaded pair (Hertz compatibility, `contact::pair`).
+    let p_eq = if design.preload > 0.0 {
+        design.preload * crate::contact::pair::preloaded_pair(f / design.preload).0
+    } else {
+        f
+    };
     let eq = crate::statics::solve(&model, s.load.mean, 0.0)?;
     Ok(Figures {
         lost_motion: 4.0 * design.clearance,
@@ -128,7 +134,7 @@ pub fn figures(
         } else {
             0.0
         },
-        l10_life: (lim.dynamic_load_rating / p_eq).powf(10.0 / 3.0) * 1e6,
+        l10_life: (lim.dynamic_load_rating / p_eq).powi(3) * 1e6,
         static_stiffness: crate::statics::static_stiffness(&model, &eq).ok(),
         system_life: crate::network::life::life(&p, f, lim.dynamic_load_rating)?,
         lift_off: crate::network::life::lift_off(&p)?,

@@ -49,7 +49,8 @@ pub struct DesignLoad {
     pub amplitude: f64,
     /// Peak load |F_m| + F0 (N).
     pub peak: f64,
-    /// Life-equivalent load (mean over a cycle of |F_m + F0 sin|^(10/3))^(3/10) (N).
+    /// Life-equivalent load (mean over a cycle of |F_m + F0 sin|^3)^(1/3) (N): the cube mean
+    /// of the point-contact load-life exponent p = 3 (A61).
     pub equivalent: f64,
     /// Hertz lift-off preload F_peak / 2^(3/2) (N): with P below it the back flanks unload.
     pub lift_off_preload: f64,
@@ -69,7 +70,7 @@ impl DesignLoad {
         let mean_pow = (0..m)
             .map(|j| {
                 let th = 2.0 * std::f64::consts::PI * (j as f64 + 0.5) / m as f64;
-                (fm + f0 * th.sin()).abs().powf(10.0 / 3.0)
+                (fm + f0 * th.sin()).abs().powi(3)
             })
             .sum::<f64>()
             / m as f64;
@@ -78,7 +79,7 @@ impl DesignLoad {
             mean: fm,
             amplitude: f0,
             peak,
-            equivalent: mean_pow.powf(0.3),
+            equivalent: mean_pow.cbrt(),
             lift_off_preload: peak / 2f64.powf(1.5),
             hertz_approach: (peak / (nn * p.k_screw.min(p.k_nut))).powf(2.0 / 3.0),
             freqs: st::log_range(
@@ -583,9 +584,8 @@ mod tests {
             ..Default::default()
         };
         let l = DesignLoad::new(&Params::default_set(), &lim);
-        // mean |sin|^q = Gamma((q+1)/2) / (sqrt(pi) Gamma(q/2 + 1)), q = 10/3:
-        // Gamma(13/6) = 1.0823392, Gamma(8/3) = 1.5045755.
-        let expect = (1.0823392 / (std::f64::consts::PI.sqrt() * 1.5045755)).powf(0.3) * 1000.0;
+        // mean |sin|^3 over a period = (1/pi) int_0^pi sin^3 = 4 / (3 pi).
+        let expect = (4.0 / (3.0 * std::f64::consts::PI)).cbrt() * 1000.0;
         assert!(
             (l.equivalent / expect - 1.0).abs() < 1e-6,
             "{} {}",

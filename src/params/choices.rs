@@ -50,6 +50,33 @@ impl BristleScaling {
     }
 }
 
+/// End fixity of the screw shaft (`shaft_fixity`) for Euler buckling and the whirling speed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum ShaftFixity {
+    /// Both ends fixed (clamped against rotation of the section).
+    FixedFixed,
+    /// One end fixed, the other simply supported.
+    #[default]
+    FixedSupported,
+    /// Both ends simply supported.
+    SupportedSupported,
+    /// One end fixed, the other free (a cantilever).
+    FixedFree,
+}
+
+impl ShaftFixity {
+    /// The config spelling.
+    pub fn name(self) -> &'static str {
+        match self {
+            ShaftFixity::FixedFixed => "fixed_fixed",
+            ShaftFixity::FixedSupported => "fixed_supported",
+            ShaftFixity::SupportedSupported => "supported_supported",
+            ShaftFixity::FixedFree => "fixed_free",
+        }
+    }
+}
+
 /// How a preload is produced (`preload_method`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]

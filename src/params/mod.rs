@@ -12,7 +12,7 @@ pub mod units;
 use config::toml_error;
 pub use config::KeySet;
 
-pub use choices::{BristleScaling, LoadSharing, Mounting, PreloadMethod};
+pub use choices::{BristleScaling, LoadSharing, Mounting, PreloadMethod, ShaftFixity};
 
 use crate::contact::hertz;
 use crate::error::{Error, Result};
@@ -210,6 +210,15 @@ pub struct Inputs {
     /// How a preload is made: `interference` (oversize rollers, every thread loaded on both
     /// flanks, the default) or `double_nut` (two nut halves pushed apart by a spacer).
     pub preload_method: PreloadMethod,
+    /// End fixity of the screw shaft for the buckling and whirling checks of `ratings`
+    /// (`fixed_fixed`, `fixed_supported`, `supported_supported`, `fixed_free`; default
+    /// `fixed_supported`: a fixed thrust-bearing pair at the drive end, a radial bearing at
+    /// the other, the common machine-axis mounting).
+    pub shaft_fixity: ShaftFixity,
+    /// Unsupported shaft length between the end bearings for buckling and whirling (m);
+    /// `screw_length` when absent.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub unsupported_length: Option<f64>,
     /// Load-carrying cross-section of the screw at its thread root (m^2); computed when absent.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub area_screw: Option<f64>,
@@ -321,6 +330,8 @@ impl Default for Inputs {
             load_sharing: LoadSharing::Elastic,
             mounting: Mounting::SameEnd,
             preload_method: PreloadMethod::Interference,
+            shaft_fixity: ShaftFixity::FixedSupported,
+            unsupported_length: None,
             area_screw: None,
             area_nut: None,
             area_roller: None,
@@ -728,6 +739,10 @@ impl Params {
         )?;
         non_negative("clearance", inp.clearance)?;
         non_negative("preload", inp.preload)?;
+        if let Some(l) = inp.unsupported_length {
+            positive("unsupported_length", l)?;
+            at_most("unsupported_length", l, 50.0, "50 m")?;
+        }
         non_negative("sd", inp.sd)?;
         non_negative("load_mass", inp.load_mass)?;
         non_negative("thrust_bearing_stiffness", inp.thrust_bearing_stiffness)?;

@@ -6,7 +6,7 @@
 pub fn unit(key: &str) -> Option<&'static str> {
     Some(match key {
         "d_s" | "d_r" | "d_n" | "pitch" | "lead" | "clearance" | "sd" | "screw_length"
-        | "nut_outer_diameter" | "roller_length" | "damping_ramp" => "m",
+        | "nut_outer_diameter" | "roller_length" | "damping_ramp" | "unsupported_length" => "m",
         "starts_screw" | "threads_per_roller" | "rollers" | "seed" | "t" | "slide_roll"
         | "poisson_ratio" | "damping_ratio" | "mu_c" | "mu_s" | "mu_r" => "1",
         "contact_angle" | "helix_angle" | "helix_angle_nut" => "rad",
@@ -24,7 +24,8 @@ pub fn unit(key: &str) -> Option<&'static str> {
         "omega_sign" => "rad/s",
         "area_screw" | "area_nut" | "area_roller" => "m^2",
         "tooth_compliance_screw" | "tooth_compliance_nut" => "m/N",
-        "friction" | "bristle_scaling" | "load_sharing" | "mounting" | "preload_method" => "-",
+        "friction" | "bristle_scaling" | "load_sharing" | "mounting" | "preload_method"
+        | "shaft_fixity" => "-",
         _ => return None,
     })
 }
@@ -32,7 +33,9 @@ pub fn unit(key: &str) -> Option<&'static str> {
 /// Unit of a key of the `[design_limits]` or `[operating_point]` table.
 pub fn table_unit(key: &str) -> Option<&'static str> {
     Some(match key {
-        "mean_load" | "load_amplitude" | "dynamic_load_rating" => "N",
+        "mean_load" | "load_amplitude" | "dynamic_load_rating" | "static_load_rating" => "N",
+        "max_contact_pressure" => "Pa",
+        "max_dn" => "mm rpm",
         "band_low" | "band_high" => "Hz",
         "speed" => "rad/s",
         "max_drag_torque" => "N m",
@@ -40,7 +43,14 @@ pub fn table_unit(key: &str) -> Option<&'static str> {
         "min_life" => "rev",
         "min_clearance" | "max_lost_motion" => "m",
         "target_stiffness" => "N/m",
-        "band_points" | "preload_ceiling_ratio" | "error_quantile" | "lift_off_margin" => "1",
+        "band_points"
+        | "preload_ceiling_ratio"
+        | "error_quantile"
+        | "lift_off_margin"
+        | "reliability"
+        | "min_static_safety"
+        | "min_buckling_margin"
+        | "min_speed_margin" => "1",
         "branch" => "-",
         _ => return None,
     })

@@ -192,7 +192,8 @@ fn limits_on(setup: &Setup, errors: &MachiningErrors, model: &Model) -> Result<D
     let max_thread_load = network::life::contact_loads(&peak)
         .into_iter()
         .fold(0.0, f64::max);
-    let life = network::life::life_on(&net, load.equivalent, lim.dynamic_load_rating)?;
+    let ratings = network::life::ContactRatings::of(p)?;
+    let life = network::life::life_on(&net, &ratings, load.equivalent, lim.dynamic_load_rating)?;
     let lift_off = if p.inputs.preload > 0.0 {
         network::life::lift_off_on(&net, p.inputs.preload)?
     } else {

@@ -32,6 +32,7 @@ mod operating_point;
 mod optimise;
 mod oracles;
 mod proptest_configs;
+mod ratings;
 mod realistic_screws;
 mod reference_network;
 mod regressions;

@@ -637,9 +637,9 @@ fn default_tooth_compliance_is_a_minor_share_of_hertz() {
 
 // ---------------------------------------------------------------- life and lift-off
 
-/// Uniform sharing: the Lundberg-Palmgren system life over the 2 N n contacts is the
-/// catalogue life (C_a / F)^(10/3) 1e6 rev, whatever the exponents (the per-contact rating is
-/// derived from it); elastic sharing loads the first threads more and shortens it.
+/// Uniform sharing: the Lundberg-Palmgren system life over every flank is the catalogue life
+/// (C_a / F)^3 1e6 rev (the per-contact capacities are scaled to the rating used); elastic
+/// sharing loads the first threads more and shortens it.
 #[test]
 fn system_life_is_the_catalogue_life_for_uniform_sharing_and_shorter_when_elastic() {
     let c_a = 50_000.0;
@@ -649,48 +649,43 @@ fn system_life_is_the_catalogue_life_for_uniform_sharing_and_shorter_when_elasti
         i.sd = 0.0;
     });
     let l_u = network::life::life(&uniform, f, c_a).unwrap();
-    let catalogue = (c_a / f).powf(10.0 / 3.0) * 1e6;
-    // measured 2.73e-14, tolerance 2.7e-13
-    assert!(agrees(rel(l_u, catalogue), 2.7e-13), "{l_u} vs {catalogue}");
+    let catalogue = (c_a / f).powi(3) * 1e6;
+    // measured 4.4e-15, tolerance 4.4e-14
+    assert!(agrees(rel(l_u, catalogue), 4.4e-14), "{l_u} vs {catalogue}");
     let elastic = params(|i| i.sd = 0.0);
     let l_e = network::life::life(&elastic, f, c_a).unwrap();
     assert!(l_e < l_u, "{l_e} vs {l_u}");
-    // A hand check of the combination on two unequal loads: L = 1e6 C_c^p (sum Q^(pe))^(-1/e).
-    let (p, e) = (10.0 / 3.0, 10.0 / 9.0);
-    let q = [100.0, 300.0];
-    let c_c = c_a / 1.0 * 2f64.powf(1.0 / (p * e));
-    let l1 = (c_c / 100.0f64).powf(p) * 1e6;
-    let l2 = (c_c / 300.0f64).powf(p) * 1e6;
-    let hand = (l1.powf(-e) + l2.powf(-e)).powf(-1.0 / e);
-    // measured 2.17e-15, tolerance 2.1e-14
-    assert!(agrees(
-        rel(network::life::system_life(&q, c_a, 1, 1), hand),
-        2.1e-14
-    ));
 }
 
-/// Preloaded life against a hand Lundberg-Palmgren sum (docs/model.md A24, A25, A28), rigid
-/// bodies (`uniform`), no errors, P = 2 kN, F = 3 kN (below the lift-off 2^1.5 P):
+/// Preloaded life against a hand Lundberg-Palmgren sum over both flanks of every contact
+/// (docs/model.md A24, A25, A28, A61), rigid bodies (`uniform`), no errors, P = 2 kN,
+/// F = 3 kN (below the lift-off 2^1.5 P):
 /// - interference: every thread's two flanks start at d0 = (q0 / K)^(2/3), q0 = P / (N n);
 ///   under F the interface moves by x d0 with (1 + x)^1.5 - (1 - x)^1.5 = F / P (the net of
-///   N n threads), the same x at both interfaces (d0 scales out), so each of the 2 N n contacts
-///   has its more loaded flank at q0 (1 + x)^1.5;
+///   N n threads), the same x at both interfaces (d0 scales out), so each of the N n contacts
+///   of an interface has its front flank at q0 (1 + x)^1.5 and its back flank at
+///   q0 (1 - x)^1.5, both stressed surfaces;
 /// - double nut: each half has n/2 threads per roller and carries P at zero load, q0' = 2 P /
-///   (N n) per contact; a roller's contact approach is q^(2/3) (K_S^(-2/3) + K_N^(-2/3)), so the
-///   halves carry q0' (1 +- x)^1.5 with the same x (N n/2 q0' = P); N n contacts at each.
+///   (N n) per contact; the halves carry q0' (1 +- x)^1.5 with the same x, N n / 2 contacts
+///   of each interface at each.
 ///
-/// L = 1e6 C_c^p (sum_i Q_i^(p e))^(-1/e), C_c = C_a / (N n) (2 N n)^(1/(p e)), p = 10/3,
-/// e = 10/9. x is found here by bisection.
+/// L = 1e6 (sum_j (q_j / Q_j)^(3 e))^(-1/e), e = 10/9, Q_j the axial capacity of interface j's
+/// contacts scaled to the rating used (C_a / computed C_a). x is found here by bisection.
 #[test]
 fn preloaded_life_is_the_hand_lundberg_palmgren_sum() {
     let (pre, f, c_a) = (2000.0, 3000.0, 50_000.0);
-    let (pe, e) = (10.0 / 3.0, 10.0 / 9.0);
+    let e = 10.0 / 9.0;
     let base = params(|i| {
         i.load_sharing = LoadSharing::Uniform;
         i.sd = 0.0;
     });
     let (nr, nt) = (base.rollers() as f64, base.threads() as f64);
-    let c_c = c_a / (nr * nt) * (2.0 * nr * nt).powf(1.0 / (pe * e));
+    let r = network::life::ContactRatings::of(&base).unwrap();
+    let scale = c_a / r.computed_rating_n;
+    let caps = [
+        scale * r.screw.contact_n * r.screw.axial_per_normal,
+        scale * r.nut.contact_n * r.nut.axial_per_normal,
+    ];
     let (mut lo, mut hi) = (0.0, 1.0);
     for _ in 0..200 {
         let x: f64 = 0.5 * (lo + hi);
@@ -701,23 +696,33 @@ fn preloaded_life_is_the_hand_lundberg_palmgren_sum() {
         }
     }
     let x = 0.5 * (lo + hi);
-    let life = |sum: f64| 1e6 * c_c.powf(pe) * sum.powf(-1.0 / e);
+    let life = |sum: f64| 1e6 * sum.powf(-1.0 / e);
+    let flanks = |q_front: f64, q_back: f64, count: f64| -> f64 {
+        caps.iter()
+            .map(|c| count * ((q_front / c).powf(3.0 * e) + (q_back / c).powf(3.0 * e)))
+            .sum()
+    };
     let q0 = pre / (nr * nt);
-    let interference = life(2.0 * nr * nt * (q0 * (1.0 + x).powf(1.5)).powf(pe * e));
+    let interference = life(flanks(
+        q0 * (1.0 + x).powf(1.5),
+        q0 * (1.0 - x).powf(1.5),
+        nr * nt,
+    ));
     let q0d = 2.0 * pre / (nr * nt);
-    let double_nut = life(
-        nr * nt
-            * ((q0d * (1.0 + x).powf(1.5)).powf(pe * e) + (q0d * (1.0 - x).powf(1.5)).powf(pe * e)),
-    );
-    // Both below the unpreloaded catalogue life (C_a / F)^p 1e6: the preload costs life.
-    let catalogue = (c_a / f).powf(pe) * 1e6;
+    let double_nut = life(flanks(
+        q0d * (1.0 + x).powf(1.5),
+        q0d * (1.0 - x).powf(1.5),
+        nr * nt / 2.0,
+    ));
+    // Both below the unpreloaded catalogue life (C_a / F)^3 1e6: the preload costs life.
+    let catalogue = (c_a / f).powi(3) * 1e6;
     assert!(interference < catalogue && double_nut < catalogue);
     for (method, hand, tol) in [
-        // measured 7.4e-15, tolerance 7e-14
-        (PreloadMethod::Interference, interference, 7e-14),
-        // the spacer's interference is fitted to P by regula falsi: measured 1.8e-13,
-        // tolerance 1.8e-12
-        (PreloadMethod::DoubleNut, double_nut, 1.8e-12),
+        // measured 5.2e-15, tolerance 5e-14
+        (PreloadMethod::Interference, interference, 5e-14),
+        // the spacer's interference is fitted to P by regula falsi: measured 1.7e-13,
+        // tolerance 1.7e-12
+        (PreloadMethod::DoubleNut, double_nut, 1.7e-12),
     ] {
         let p = params(|i| {
             i.load_sharing = LoadSharing::Uniform;
@@ -731,7 +736,6 @@ fn preloaded_life_is_the_hand_lundberg_palmgren_sum() {
             "{method:?}: life {l:.6e} rev, hand {hand:.6e} (rel. {:.1e}), x = {x:.6}",
             rel(l, hand)
         );
-        // measured 1.85e-13, tolerance 1.8e-12
         assert!(agrees(rel(l, hand), tol), "{method:?}: {l:e} vs {hand:e}");
     }
 }
