@@ -545,49 +545,19 @@ pub fn fmu(p: &Params, out: &std::path::Path, library: Option<&std::path::Path>)
 }
 
 /// `ratings`: the contract's keys (SI apart from `life_hours` and `critical_speed_rpm`) and the
-/// figures behind them.
+/// figures behind them, every flank's contact included.
 pub fn ratings(p: &Params, duty: &crate::ratings::duty::Duty) -> Result<Out> {
     let r = crate::ratings::ratings(p, duty)?;
     let e = &r.efficiency;
-    let m = object(json!({
-        "dynamic_load_rating": r.dynamic_load_rating,
-        "computed_dynamic_load_rating": r.computed_dynamic_load_rating,
-        "catalogue_dynamic_load_rating": r.catalogue_dynamic_load_rating,
-        "static_load_rating": r.static_load_rating,
-        "computed_static_load_rating": r.computed_static_load_rating,
-        "catalogue_static_load_rating": r.catalogue_static_load_rating,
-        "rating_ratio": r.rating_ratio,
-        "equivalent_load": r.equivalent_load,
-        "catalogue_life_rev": r.catalogue_life_rev,
-        "life_rev": r.life_rev,
-        "life_hours": r.life_hours,
-        "life_km": r.life_km,
-        "reliability": r.reliability,
-        "reliability_factor": r.reliability_factor,
-        "max_load": r.max_load,
-        "max_contact_pressure": r.max_contact_pressure,
-        "max_contact_location": r.max_contact_location,
-        "max_contact_ellipse": {"semi_major": r.max_contact_ellipse.0, "semi_minor": r.max_contact_ellipse.1},
-        "contact_pressures": r.contact_pressures,
-        "static_safety": r.static_safety,
-        "buckling_load": r.buckling_load,
-        "buckling_margin": r.buckling_margin,
-        "critical_speed_rpm": r.critical_speed_rpm,
-        "dn_speed_rpm": r.shaft.dn_speed_rpm,
-        "speed_margin": r.speed_margin,
-        "max_speed_rpm": r.max_speed_rpm,
-        "root_diameter": r.shaft.root_diameter_m,
-        "unsupported_length": r.shaft.length_m,
-        "shaft_fixity": r.shaft.fixity.name(),
-        "efficiency_forward": e.forward,
-        "efficiency_backward": e.backward,
-        "lead_angle": e.lead_angle_rad,
-        "friction_angle": e.friction_angle_rad,
-        "efficiency_backward_lead_angle": e.lead_angle_backward,
-        "back_drives": e.back_drives,
-        "duty": duty.steps.iter().map(|s| json!({"load_n": s.load_n, "share": s.share, "speed_rpm": s.speed_rpm})).collect::<Vec<_>>(),
-        "checks": r.checks,
-    }));
+    let mut m = object(crate::report::ratings::json(&r, true));
+    m.insert(
+        "duty".into(),
+        json!(duty
+            .steps
+            .iter()
+            .map(|s| json!({"load_n": s.load_n, "share": s.share, "speed_rpm": s.speed_rpm}))
+            .collect::<Vec<_>>()),
+    );
     let mut text = format!(
         "C_a {:.1} kN ({}), C_0a {:.1} kN ({}), C_a/C_0a {:.3}\n\
          equivalent load {:.3} kN: life {:.3e} rev, {:.0} h, {:.0} km at {:.0} % reliability \

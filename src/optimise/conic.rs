@@ -182,11 +182,11 @@ impl BranchProblem {
             Constraint {
                 name: "min_life",
                 coef: 1.0,
-                rhs: p_life - 0.5 * f_eq,
+                rhs: max_preload_for_life(p_life, f_eq),
                 unit: "N",
                 meaning: format!(
-                    "P + F_eq/2 <= C_a (1e6/L_min)^(1/3) = {p_life:.1} N (F_eq = {f_eq:.1} N), i.e. P <= {:.1} N",
-                    p_life - 0.5 * f_eq
+                    "the more loaded half P x1(F_eq/P) <= C_a (1e6/L_min)^(1/3) = {p_life:.1} N (F_eq = {f_eq:.1} N, the preloaded pair's Hertz law), i.e. P <= {:.1} N",
+                    max_preload_for_life(p_life, f_eq)
                 ),
             },
             life_load_constraint(p_life, f_eq),
@@ -537,6 +537,29 @@ pub fn life_load_ceiling(lim: &DesignLimits) -> f64 {
     lim.dynamic_load_rating * (1e6 / lim.min_life).cbrt()
 }
 
+/// The largest preload P whose more loaded half carries at most `p_life` (N) under the
+/// equivalent load `f_eq` (N): P x1(F_eq / P) = P_life by bisection (`contact::pair`; P x1 grows
+/// with P, from F_eq at the lift-off preload F_eq / 2^(3/2) to P_life at P = P_life and beyond),
+/// to 1e-12 of P_life. Where F_eq exceeds P_life no preload lives that long: the bound is then
+/// the lift-off preload, and `min_life_load` names the conflict.
+pub fn max_preload_for_life(p_life: f64, f_eq: f64) -> f64 {
+    let lift = f_eq.abs() / 2f64.powf(1.5);
+    if f_eq.abs() >= p_life {
+        return lift;
+    }
+    let heavier = |p: f64| p * crate::contact::pair::preloaded_pair(f_eq / p).0;
+    let (mut lo, mut hi) = (lift, p_life);
+    while hi - lo > 1e-12 * p_life {
+        let mid = 0.5 * (lo + hi);
+        if heavier(mid) <= p_life {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    lo
+}
+
 /// The L10 life limit on the design load alone, which no design variable changes: the
 /// equivalent load F_eq (N) must not exceed the life load C_a (1e6/L_min)^(1/3) = `p_life` (N).
 /// Both branches carry it so that an infeasible load is named in either.
@@ -547,5 +570,36 @@ fn life_load_constraint(p_life: f64, f_eq: f64) -> Constraint {
         rhs: p_life - f_eq,
         unit: "N",
         meaning: format!("F_eq = {f_eq:.1} N <= C_a (1e6/L_min)^(1/3) = {p_life:.1} N"),
+    }
+}
+
+#[cfg(test)]
+mod life_bound_tests {
+    use super::max_preload_for_life;
+
+    /// Without load both halves carry P, so the bound is P_life itself; a load beyond P_life
+    /// leaves only the lift-off preload F / 2^(3/2); in between the bound's heavier half sits
+    /// at P_life by the Hertz law solved here by fixed-point iteration on x2 (the test's own).
+    #[test]
+    fn the_life_bound_is_the_preload_whose_heavier_half_carries_p_life() {
+        assert!((max_preload_for_life(10_000.0, 0.0) / 10_000.0 - 1.0).abs() < 1e-11);
+        assert_eq!(
+            max_preload_for_life(1_000.0, 2_000.0),
+            2_000.0 / 2f64.powf(1.5)
+        );
+        let (p_life, f) = (10_000.0, 6_000.0);
+        let p = max_preload_for_life(p_life, f);
+        // x2 = (2 - (x2 + r)^(2/3))^(3/2) by iteration from 0.5.
+        let r = f / p;
+        let mut x2: f64 = 0.5;
+        for _ in 0..500 {
+            x2 = 0.5 * x2 + 0.5 * (2.0 - (x2 + r).powf(2.0 / 3.0)).max(0.0).powf(1.5);
+        }
+        // measured 3e-13 (the bisection's 1e-12 of P_life); tolerance 3e-12
+        assert!(
+            (p * (x2 + r) / p_life - 1.0).abs() < 3e-12,
+            "{}",
+            p * (x2 + r)
+        );
     }
 }

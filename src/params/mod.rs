@@ -5,10 +5,14 @@
 //! (what the model uses). `params --json` prints [`Params::to_inputs`], which is a valid config
 //! that resolves to the same set.
 
+mod checks;
 mod choices;
 mod config;
 mod serde_units;
 pub mod units;
+use checks::{
+    agrees, at_most, check, non_negative, override_nonneg, override_or, override_tooth, positive,
+};
 use config::toml_error;
 pub use config::KeySet;
 
@@ -570,76 +574,6 @@ pub fn fmt_num(v: f64) -> String {
     }
 }
 
-fn check(field: &str, v: f64, ok: bool, why: &str) -> Result<()> {
-    if !v.is_finite() {
-        return Err(Error::bad(field, format!("{v} is not finite")));
-    }
-    if !ok {
-        return Err(Error::bad(field, format!("{} {why}", fmt_num(v))));
-    }
-    Ok(())
-}
-
-fn positive(field: &str, v: f64) -> Result<()> {
-    check(field, v, v > 0.0, "must be positive")
-}
-
-fn non_negative(field: &str, v: f64) -> Result<()> {
-    check(field, v, v >= 0.0, "must not be negative")
-}
-
-fn at_most(field: &str, v: f64, max: f64, what: &str) -> Result<()> {
-    check(
-        field,
-        v,
-        v <= max,
-        &format!("is beyond the physical range ({what})"),
-    )
-}
-
-/// Upper bound of a user override of a computed quantity, with its reason. The bounds are
-/// generous (several decades above any actuator) and only keep the numerics finite.
-fn override_ceiling(field: &str) -> (f64, &'static str) {
-    match field {
-        "k_contact_screw" | "k_contact_nut" => (1e14, "1e14 N/m^1.5"),
-        "k_torsion" => (1e9, "1e9 N m/rad"),
-        "k_compression" => (1e13, "1e13 N/m"),
-        "mass_nut" | "mass_screw_axial" => (1e4, "1e4 kg"),
-        "mass_roller" => (1e3, "1e3 kg"),
-        "area_screw" | "area_nut" | "area_roller" => (1e2, "100 m^2"),
-        "inertia_screw" | "inertia_screw_eq" | "inertia_roller" => (1e3, "1e3 kg m^2"),
-        _ => (1e12, "1e12"),
-    }
-}
-
-fn override_or(field: &str, given: Option<f64>, computed: f64) -> Result<f64> {
-    match given {
-        Some(v) => {
-            positive(field, v)?;
-            let (max, what) = override_ceiling(field);
-            at_most(field, v, max, what)?;
-            Ok(v)
-        }
-        None => Ok(computed),
-    }
-}
-
-fn agrees(field: &str, given: Option<f64>, derived: f64, rule: &str) -> Result<()> {
-    if let Some(g) = given {
-        let tol = DERIVED_TOLERANCE * derived.abs().max(1e-300);
-        if !g.is_finite() || (g - derived).abs() > tol {
-            return Err(Error::bad(
-                field,
-                format!(
-                    "{g} disagrees with the value {derived} derived from the geometry ({rule}); \
-                     leave {field} out, or change the keys the rule reads"
-                ),
-            ));
-        }
-    }
-    Ok(())
-}
-
 /// "set" or "not set (its default V is used)" for a key of the config, for error messages.
 fn set_or_default(inp: &Inputs, key: &str, default: f64) -> String {
     if inp.config_keys.0.is_empty() || inp.config_keys.contains(key) {
@@ -1022,6 +956,7 @@ impl Params {
             )?;
         }
         inp.area_screw = Some(area_screw);
+        inp.unsupported_length = Some(inp.unsupported_length.unwrap_or(inp.screw_length));
         inp.area_nut = Some(area_nut);
         inp.area_roller = Some(area_roller);
         inp.tooth_compliance_screw = Some(tooth_screw);
@@ -1125,28 +1060,6 @@ impl Params {
 }
 
 /// A given tooth compliance (m/N, zero allowed: rigid teeth) or the computed one.
-fn override_tooth(field: &str, given: Option<f64>, computed: f64) -> Result<f64> {
-    match given {
-        Some(v) => {
-            non_negative(field, v)?;
-            at_most(field, v, 1e-3, "1e-3 m/N")?;
-            Ok(v)
-        }
-        None => Ok(computed),
-    }
-}
-
-fn override_nonneg(field: &str, given: Option<f64>, computed: f64) -> Result<f64> {
-    match given {
-        Some(v) => {
-            non_negative(field, v)?;
-            at_most(field, v, 1e9, "1e9 N s/m")?;
-            Ok(v)
-        }
-        None => Ok(computed),
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -4,6 +4,11 @@
 use crate::error::{Error, Result};
 use serde::Deserialize;
 
+/// Phases of [`Duty::design_cycle`]: every 5 deg. The trapezoid rule on the periodic cube of
+/// the load converges as the fourth power of the step (|F|^3 is twice differentiable at a
+/// zero crossing): 72 phases put the cube mean within about 1e-5 of the exact one.
+pub const CYCLE_PHASES: usize = 72;
+
 /// One step of a duty cycle.
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -73,6 +78,25 @@ impl Duty {
             ));
         }
         Ok(Duty { steps })
+    }
+
+    /// The design load cycle F_m + F0 sin(theta) of `lim` at its speed, sampled at
+    /// [`CYCLE_PHASES`] equally spaced phases from theta = 0 (so that the peak and the trough
+    /// are steps), each an equal share of the time.
+    pub fn design_cycle(lim: &crate::optimise::limits::DesignLimits) -> Result<Duty> {
+        let rpm = lim.speed.abs() * 60.0 / std::f64::consts::TAU;
+        Duty::new(
+            (0..CYCLE_PHASES)
+                .map(|j| {
+                    let th = std::f64::consts::TAU * j as f64 / CYCLE_PHASES as f64;
+                    DutyStep {
+                        load_n: lim.mean_load + lim.load_amplitude * th.sin(),
+                        share: 1.0,
+                        speed_rpm: rpm,
+                    }
+                })
+                .collect(),
+        )
     }
 
     /// A duty cycle from TOML: `[[step]]` tables of `load_n`, `share`, `speed_rpm`.

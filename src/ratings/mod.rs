@@ -81,6 +81,9 @@ pub struct Ratings {
     pub computed_dynamic_load_rating: f64,
     /// The config's catalogue C_a (N), `None` unless given.
     pub catalogue_dynamic_load_rating: Option<f64>,
+    /// The rating the optimiser and the robust design rate the life with (N):
+    /// `[design_limits] dynamic_load_rating`, its default unless given.
+    pub optimiser_dynamic_load_rating: f64,
     /// Static axial load rating C_0a used (N).
     pub static_load_rating: f64,
     /// C_0a computed from the 4.2 GPa criterion on the network (N).
@@ -180,6 +183,7 @@ pub fn ratings(p: &Params, duty: &Duty) -> Result<Ratings> {
         dynamic_load_rating: c_a,
         computed_dynamic_load_rating: cr.computed_rating_n,
         catalogue_dynamic_load_rating: catalogue_c_a,
+        optimiser_dynamic_load_rating: lim.dynamic_load_rating,
         static_load_rating: c_0a,
         computed_static_load_rating: computed_c_0a,
         catalogue_static_load_rating: lim.static_load_rating,

@@ -278,6 +278,7 @@ fn operating_point(o: &mut String, s: &Study) {
 fn design_summary(o: &mut String, s: &Study) {
     let i = &s.params.inputs;
     o.push_str("<h2 id=\"design\">Design summary</h2>\n<ul>\n");
+    super::ratings::html_block(o, &s.ratings);
     operating_point(o, s);
     let _ = writeln!(
         o,

@@ -12,6 +12,7 @@ pub mod figures;
 pub mod frf;
 pub mod html;
 pub mod io;
+pub mod ratings;
 pub mod robust;
 
 use crate::error::{Error, Result};
@@ -372,6 +373,15 @@ pub fn summary(s: &Study, figures: &[String], runtime_s: f64) -> Value {
                 "preload_methods": net.methods,
             }),
         );
+    }
+    m.insert(
+        "ratings".into(),
+        s.ratings
+            .as_ref()
+            .map_or(Value::Null, |r| ratings::json(r, false)),
+    );
+    if let Err(e) = &s.ratings {
+        m.insert("ratings_error".into(), json!(e));
     }
     m.insert("warnings".into(), json!(s.warnings));
     m.insert("figures".into(), json!(figures));

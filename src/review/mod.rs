@@ -50,6 +50,9 @@ pub struct Study {
     /// The thread network: distributions, uniform against elastic stiffness, preload methods
     /// (its error message when it failed).
     pub network: std::result::Result<network::NetworkStudy, String>,
+    /// Ratings and checks under the design load cycle (`ratings`; its error message when it
+    /// failed).
+    pub ratings: std::result::Result<crate::ratings::Ratings, String>,
     /// The model's bond graph.
     pub bond_graph: BondGraph,
     /// Length of the model's state vector (6 + 3N).
@@ -185,6 +188,17 @@ pub fn run(params: &Params, settings: &Settings, pb: &ProgressBar) -> Result<Stu
         });
     }
     lap("thread network");
+    // Ratings and checks (issue 28) under the design load cycle at the design speed.
+    let ratings = crate::ratings::duty::Duty::design_cycle(&crate::optimise::limits_of(params))
+        .and_then(|d| crate::ratings::ratings(params, &d))
+        .map_err(|e| e.to_string());
+    if let Err(reason) = &ratings {
+        warnings.push(Warning {
+            analysis: "ratings".into(),
+            reason: reason.clone(),
+        });
+    }
+    lap("ratings");
     let bond_graph = BondGraph::from_model(&Model::new(params, 0));
     tick(pb, "bond graph");
     lap("statics, linear and errors");
@@ -236,6 +250,7 @@ pub fn run(params: &Params, settings: &Settings, pb: &ProgressBar) -> Result<Stu
         errors,
         load_sharing,
         network: net,
+        ratings,
         bond_graph,
         states: crate::model::state::dim(params.rollers()),
         tornado,

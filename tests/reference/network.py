@@ -49,8 +49,9 @@ Model (docs/model.md, "The thread network"):
 - Network stiffness dF/dD, D = x(N_0) - x(screw support): 1 / (e^T H^-1 e), e the load node.
   Static stiffness: 1/k = 1/k_net + 1/K2 + (L/2pi)^2/K1, K1 = pi G d_S^4/(32 l), K2 = pi d_S^2
   E/(4 l) in series with the thrust bearing (A6).
-- Life (A28): L_i = (C_c/Q_i)^(10/3) 1e6 rev over the 2 N n contacts, Q_i the contact's more
-  loaded flank, L = (sum L_i^(-e))^(-1/e), e = 10/9, C_c = C_a/(N n) (2 N n)^(1/(p e)).
+- Life (A28, A61): L_j = (Q_j/q_j)^3 1e6 rev over both flanks of every contact, q_j the flank's
+  axial load, Q_j its interface's axial capacity (`axial_capacity` of the case: the crate's
+  Lundberg-Palmgren capacities scaled to the rating), L = (sum L_j^(-e))^(-1/e), e = 10/9.
 - Lift-off (A29): the smallest positive load at which the back flanks (those opposing the
   load) carry nothing; "nothing" is the crate's floor, the sum of back-flank loads at most
   1e-9 P (found here by brentq to 1e-13 relative, the crate bisects to 1e-6 P). The same with
@@ -84,7 +85,7 @@ import numpy as np
 from scipy import integrate, optimize, special
 
 DOUBLE_NUT_CLEARANCE = 20e-6
-LIFE_EXPONENT = 10.0 / 3.0
+LIFE_EXPONENT = 3.0
 WEIBULL_SLOPE = 10.0 / 9.0
 HB_Q = math.pi / 2.0 - 1.0
 ROOT_FRACTION = 0.9
@@ -535,16 +536,14 @@ class Network:
 
 # ---------------------------------------------------------------- case
 
-def system_life(qc, c_a, nr, n):
+def system_life(qp, qm, is_screw, cap):
     p, e = LIFE_EXPONENT, WEIBULL_SLOPE
-    m = 2 * nr * n
-    c_c = c_a / (nr * n) * m ** (1.0 / (p * e))
-    qc = np.asarray(qc)
-    qc = qc[qc > 0.0]
-    if qc.size == 0:
+    qc = np.where(is_screw, cap["screw"], cap["nut"])
+    total = float(np.sum((np.maximum(qp, 0.0) / qc) ** (p * e))
+                  + np.sum((np.maximum(qm, 0.0) / qc) ** (p * e)))
+    if total <= 0.0:
         return None
-    li = 1e6 * (c_c / qc) ** p
-    return float(np.sum(li ** (-e)) ** (-1.0 / e))
+    return 1e6 * total ** (-1.0 / e)
 
 
 def run_case(case):
@@ -554,7 +553,6 @@ def run_case(case):
     out = {"name": case.get("name"), "resolved": res, "spacer_interference": None}
     if net.double_nut:
         out["spacer_interference"] = net.fit_spacer()
-    c_a = case["dynamic_load_rating"]
     rows = []
     for f in case["loads"]:
         u, it, r = net.solve(f, net.last_u)
@@ -575,7 +573,7 @@ def run_case(case):
             "static_stiffness": k_static,
             "deflection": float(defl),
             "max_penetration": float(max(0.0, np.max(dp), np.max(dm))),
-            "life": system_life(np.maximum(qp, qm), c_a, net.nr, net.n),
+            "life": system_life(qp, qm, net.is_screw, case["axial_capacity"]),
             "iterations": it,
             "residual": float(r),
         })

@@ -7,7 +7,7 @@ use crate::common::agreement::agrees;
 use crate::common::limits;
 
 use rollerscrew::model::Model;
-use rollerscrew::optimise::conic::{life_load_ceiling, BranchProblem};
+use rollerscrew::optimise::conic::{life_load_ceiling, max_preload_for_life, BranchProblem};
 use rollerscrew::optimise::limits::DesignLimits;
 use rollerscrew::optimise::surrogate::{self, DragLaw, Surrogates};
 use rollerscrew::optimise::{optimise, solve_branches, Branch, BranchReport, Design};
@@ -186,9 +186,18 @@ fn hertz_ratio(ks: f64, kn: f64, ks2: f64, kn2: f64) -> f64 {
     c(ks2, kn2) / c(ks, kn)
 }
 
+/// The torque budget is made the binding limit (min_life 1e8 rev: with p = 3 the default 1e9
+/// binds first on the default screw, docs/optimiser.md), so that P* depends on tau_P alone.
+fn torque_bound() -> DesignLimits {
+    DesignLimits {
+        min_life: 1e8,
+        ..DesignLimits::default()
+    }
+}
+
 #[test]
 fn stiffer_contacts_move_the_optimum_as_the_formulation_predicts() {
-    let base = default_params();
+    let base = params(|_| {}, torque_bound());
     let r0 = optimise(&base, false).unwrap();
     let s0 = &r0.surrogates;
     let pre0 = solution(branch(&r0.best, &r0.other, Branch::Preloaded));
@@ -211,7 +220,7 @@ fn stiffer_contacts_move_the_optimum_as_the_formulation_predicts() {
                 i.k_contact_screw = Some(ks);
                 i.k_contact_nut = Some(kn);
             },
-            DesignLimits::default(),
+            torque_bound(),
         );
         let r = optimise(&prm, false).unwrap();
         let s = &r.surrogates;
@@ -328,12 +337,17 @@ fn duals_match_finite_differences_of_the_active_limit() {
         max_drag_power: 1e4,
         ..d.clone()
     };
+    // The drag limits bind with min_life 1e8 (the default 1e9 binds first with p = 3).
+    let drag = DesignLimits {
+        min_life: 1e8,
+        ..d.clone()
+    };
     let cases: Vec<(DesignLimits, Branch, &str, Tighten)> = vec![
-        (d.clone(), Branch::Preloaded, "max_drag_torque", torque),
+        (drag.clone(), Branch::Preloaded, "max_drag_torque", torque),
         (
             DesignLimits {
                 max_drag_torque: 10.0,
-                ..d.clone()
+                ..drag.clone()
             },
             Branch::Preloaded,
             "max_drag_power",
@@ -375,7 +389,7 @@ fn duals_match_finite_differences_of_the_active_limit() {
             match name {
                 "max_drag_torque" => l.max_drag_torque,
                 "max_drag_power" => l.max_drag_power,
-                "min_life" => p_life(l),
+                "min_life" => max_preload_for_life(p_life(l), s.load.equivalent),
                 "preload_ceiling" => l.preload_ceiling_ratio * l.dynamic_load_rating,
                 "min_clearance" => -l.min_clearance,
                 "clearance_error_floor" => -l.error_quantile * prm.inputs.sd,
@@ -405,7 +419,7 @@ fn duals_match_finite_differences_of_the_active_limit() {
                 |_| {},
                 DesignLimits {
                     max_drag_torque: t,
-                    ..d.clone()
+                    ..drag.clone()
                 },
             ),
             false,

@@ -1379,7 +1379,12 @@ use rollerscrew::optimise::{optimise, solve_branches, Branch, Design};
 #[test]
 fn optimum_beats_a_two_variable_nonlinear_grid_and_its_dual_matches_central_differences() {
     let t0 = std::time::Instant::now();
-    let lim = DesignLimits::default();
+    // min_life 1e8 rev, so that the torque budget binds (with p = 3 the default 1e9 binds first
+    // on the default screw, docs/optimiser.md).
+    let lim = DesignLimits {
+        min_life: 1e8,
+        ..DesignLimits::default()
+    };
     let prm = Params::resolve(Inputs {
         design_limits: Some(lim.clone()),
         ..Inputs::default()

@@ -132,12 +132,21 @@ fn reference(cases: &[Case]) -> Vec<Value> {
         .iter()
         .map(|c| {
             let e = errors(&c.params);
+            // The contacts' axial capacities scaled to the rating (A28, A61): the geometry's
+            // Lundberg-Palmgren capacity is checked on its own (tests/suite/ratings.rs); the
+            // reference combines its own flank loads with them.
+            let r = network::life::ContactRatings::of(&c.params).unwrap();
+            let scale = c.rating / r.computed_rating_n;
             json!({
                 "name": c.name,
                 "inputs": serde_json::to_value(&c.params.given).unwrap(),
                 "errors": {"screw": e.screw, "nut": e.nut},
                 "loads": c.loads,
                 "dynamic_load_rating": c.rating,
+                "axial_capacity": {
+                    "screw": scale * r.screw.contact_n * r.screw.axial_per_normal,
+                    "nut": scale * r.nut.contact_n * r.nut.axial_per_normal,
+                },
             })
         })
         .collect();

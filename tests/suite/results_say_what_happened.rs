@@ -158,7 +158,7 @@ fn refused(config: &str, args: &[&str]) -> String {
 }
 
 /// Issue 26 item 7: a refused config names the rule and the key to change. The longest
-/// feasible life is checked against the catalogue law L = (C_a / F_eq)^(10/3) 1e6 at the F_eq
+/// feasible life is checked against the catalogue law L = (C_a / F_eq)^3 1e6 at the F_eq
 /// the message prints.
 #[test]
 fn messages_say_the_fix() {
@@ -185,7 +185,7 @@ fn messages_say_the_fix() {
     };
     let f_eq = grab("F_eq = ", 'N');
     let life = grab("allow is ", 'r');
-    let hand = (60_000.0 / f_eq).powf(10.0 / 3.0) * 1e6;
+    let hand = (60_000.0 / f_eq).powi(3) * 1e6;
     // measured 4.63e-4 (bisection to 1e-3 in ln L, F_eq printed to 0.1 N), tolerance 4.6e-3
     assert!(agrees(life / hand - 1.0, 4.6e-3), "{life} vs {hand}");
 }
