@@ -121,24 +121,14 @@ pub struct Surface {
 /// Lundberg-Palmgren's T and zeta for the ratio b/a of the semi-axis along the rolling
 /// direction to the one across it.
 pub fn shear_depth_functions(b_over_a: f64) -> (f64, f64) {
-    // (t^2 - 1)(2t - 1) grows monotonically from 0 at t = 1: bisection then Newton-free.
+    // (t^2 - 1)(2t - 1) grows monotonically from 0 at t = 1: bisection.
     let target = b_over_a * b_over_a;
     let g = |t: f64| (t * t - 1.0) * (2.0 * t - 1.0) - target;
-    let (mut lo, mut hi) = (1.0, 2.0);
+    let mut hi = 2.0;
     while g(hi) < 0.0 {
         hi *= 2.0;
     }
-    for _ in 0..200 {
-        let mid = 0.5 * (lo + hi);
-        if g(mid) < 0.0 {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-        if hi - lo <= 1e-15 * hi {
-            break;
-        }
-    }
+    let (lo, hi) = super::bracket_increasing_root(g, 1.0, hi, 1e-15 * hi);
     let t = 0.5 * (lo + hi);
     let s = (2.0 * t - 1.0).sqrt();
     (s / (2.0 * t * (t + 1.0)), 1.0 / ((t + 1.0) * s))

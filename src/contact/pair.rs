@@ -17,18 +17,7 @@ pub fn preloaded_pair(f_over_p: f64) -> (f64, f64) {
     }
     // g(x2) = (x2 + r)^(2/3) + x2^(2/3) - 2 = 0, increasing in x2, root in [0, 1].
     let g = |x: f64| (x + r).powf(2.0 / 3.0) + x.powf(2.0 / 3.0) - 2.0;
-    let (mut lo, mut hi) = (0.0, 1.0);
-    for _ in 0..200 {
-        let mid = 0.5 * (lo + hi);
-        if g(mid) < 0.0 {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-        if hi - lo <= 1e-16 {
-            break;
-        }
-    }
+    let (lo, hi) = super::bracket_increasing_root(g, 0.0, 1.0, 1e-16);
     let x2 = 0.5 * (lo + hi);
     (x2 + r, x2)
 }

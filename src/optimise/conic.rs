@@ -548,15 +548,12 @@ pub fn max_preload_for_life(p_life: f64, f_eq: f64) -> f64 {
         return lift;
     }
     let heavier = |p: f64| p * crate::contact::pair::preloaded_pair(f_eq / p).0;
-    let (mut lo, mut hi) = (lift, p_life);
-    while hi - lo > 1e-12 * p_life {
-        let mid = 0.5 * (lo + hi);
-        if heavier(mid) <= p_life {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
+    let (lo, _) = crate::contact::bracket_increasing_root(
+        |p| heavier(p) - p_life,
+        lift,
+        p_life,
+        1e-12 * p_life,
+    );
     lo
 }
 

@@ -221,37 +221,27 @@ pub fn ratings(p: &Params, duty: &Duty) -> Result<Ratings> {
         efficiency: eff,
         checks: Vec::new(),
     };
+    let at_least = |name, value: f64, limit: f64| Check {
+        name,
+        value,
+        limit,
+        pass: value >= limit,
+    };
     r.checks = vec![
-        Check {
-            name: "life_rev",
-            value: r.life_rev,
-            limit: lim.min_life,
-            pass: r.life_rev >= lim.min_life,
-        },
-        Check {
-            name: "static_safety",
-            value: r.static_safety,
-            limit: lim.min_static_safety,
-            pass: r.static_safety >= lim.min_static_safety,
-        },
+        at_least("life_rev", r.life_rev, lim.min_life),
+        at_least("static_safety", r.static_safety, lim.min_static_safety),
         Check {
             name: "max_contact_pressure",
             value: r.max_contact_pressure,
             limit: lim.max_contact_pressure,
             pass: r.max_contact_pressure <= lim.max_contact_pressure,
         },
-        Check {
-            name: "buckling_margin",
-            value: r.buckling_margin,
-            limit: lim.min_buckling_margin,
-            pass: r.buckling_margin >= lim.min_buckling_margin,
-        },
-        Check {
-            name: "speed_margin",
-            value: r.speed_margin,
-            limit: lim.min_speed_margin,
-            pass: r.speed_margin >= lim.min_speed_margin,
-        },
+        at_least(
+            "buckling_margin",
+            r.buckling_margin,
+            lim.min_buckling_margin,
+        ),
+        at_least("speed_margin", r.speed_margin, lim.min_speed_margin),
     ];
     Ok(r)
 }
