@@ -294,7 +294,12 @@ fn ratings_json_carries_the_contract_keys_on_every_example() {
     ];
     let root = env!("CARGO_MANIFEST_DIR");
     let mut runs: Vec<(String, Vec<String>)> = vec![("default".into(), vec![])];
-    for c in CONFIGS {
+    // Every screw of examples/configs: the issue-11 set and the two screws of issue 27.
+    for c in CONFIGS
+        .iter()
+        .copied()
+        .chain(["clearance_16mm", "double_nut_24mm"])
+    {
         runs.push((
             c.into(),
             vec![
