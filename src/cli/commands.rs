@@ -273,6 +273,8 @@ pub fn loads(p: &Params, load: f64, curve: Option<(f64, f64, usize)>) -> Result<
     let mut m = object(json!({
         "load": load,
         "threads": r.threads,
+        "rollers": r.rollers,
+        "load_sharing_coefficient": finite(r.load_sharing_coefficient),
         "load_factor_screw": finite(r.load_factor_screw),
         "load_factor_nut": finite(r.load_factor_nut),
         "static_stiffness": r.static_stiffness,
@@ -345,12 +347,13 @@ pub fn loads(p: &Params, load: f64, curve: Option<(f64, f64, usize)>) -> Result<
         _ => String::new(),
     } + &idle;
     let s = format!(
-        "{load} N ({}, {}, {}): load factor screw {}, nut {}; static stiffness {:.4e} N/m; deflection {:.4e} m from the unloaded assembly{lift}",
+        "{load} N ({}, {}, {}): load factor screw {}, nut {}; load sharing among the rollers {}; static stiffness {:.4e} N/m; deflection {:.4e} m from the unloaded assembly{lift}",
         inp.load_sharing.name(),
         inp.mounting.name(),
         inp.preload_method.name(),
         factor(r.load_factor_screw),
         factor(r.load_factor_nut),
+        factor(r.load_sharing_coefficient),
         r.static_stiffness,
         r.displacement
     );

@@ -579,6 +579,39 @@ pub struct ThreadLoad {
     pub nut_force: f64,
 }
 
+/// One roller's total axial load (issue 29 item 2).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct RollerLoad {
+    /// Roller index k (0-based).
+    pub roller: usize,
+    /// Sum of its screw-roller contacts' net axial forces (N), positive along the load.
+    pub screw_force: f64,
+    /// Sum of its roller-nut contacts' net axial forces (N); equal to `screw_force` at
+    /// equilibrium (nothing else holds a roller axially).
+    pub nut_force: f64,
+}
+
+/// The per-roller totals of a solution with `threads` threads per roller.
+pub fn roller_loads(sol: &solve::Solution, threads: usize) -> Vec<RollerLoad> {
+    sol.screw_force
+        .chunks(threads)
+        .zip(sol.nut_force.chunks(threads))
+        .enumerate()
+        .map(|(k, (s, n))| RollerLoad {
+            roller: k,
+            screw_force: s.iter().sum(),
+            nut_force: n.iter().sum(),
+        })
+        .collect()
+}
+
+/// The load-sharing coefficient among the rollers: the most loaded roller's |total| over the
+/// mean (1 for equal sharing); NaN where no roller carries load.
+pub fn load_sharing_coefficient(rollers: &[RollerLoad]) -> f64 {
+    let totals: Vec<f64> = rollers.iter().map(|r| r.screw_force).collect();
+    load_factor(&totals)
+}
+
 /// The thread-resolved loads at one external load.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Loads {
@@ -586,6 +619,10 @@ pub struct Loads {
     pub load: f64,
     /// Every thread contact pair.
     pub threads: Vec<ThreadLoad>,
+    /// Every roller's total axial load.
+    pub rollers: Vec<RollerLoad>,
+    /// Most loaded roller over the mean roller load (NaN where nothing is loaded).
+    pub load_sharing_coefficient: f64,
     /// Most loaded screw-roller contact over the mean (|Q| over mean |Q|).
     pub load_factor_screw: f64,
     /// Most loaded roller-nut contact over the mean.
@@ -672,9 +709,12 @@ pub fn loads(p: &Params, load_n: f64) -> Result<Loads> {
             });
         }
     }
+    let rollers = roller_loads(&sol, n);
     Ok(Loads {
         load: load_n,
         threads,
+        load_sharing_coefficient: load_sharing_coefficient(&rollers),
+        rollers,
         load_factor_screw: load_factor(&sol.screw_force),
         load_factor_nut: load_factor(&sol.nut_force),
         network_stiffness: k_net,

@@ -764,3 +764,58 @@ fn clearance_at_zero_load_has_no_stiffness() {
     assert_eq!(l.unloaded_threads, l.threads.len());
     assert!(l.load_factor_screw.is_nan(), "no mean load to divide by");
 }
+
+/// Load sharing among the rollers (issue 29 item 2, `loads` keys `rollers` and
+/// `load_sharing_coefficient`): each roller is held axially by its contacts alone, so its screw
+/// and nut totals are equal and the rollers' totals add up to the load; without errors on rigid
+/// bodies every roller carries F / N (coefficient 1), and with the default errors on the
+/// elastic network the coefficient is the most loaded roller's total over F / N, at least 1.
+/// At 40 deg and 45 deg.
+#[test]
+fn roller_loads_balance_and_share_the_load() {
+    for angle in [40f64, 45.0] {
+        for (uniform, sd) in [(true, 0.0), (false, 1.5e-6)] {
+            let p = params(|i| {
+                i.contact_angle = angle.to_radians();
+                i.sd = sd;
+                if uniform {
+                    i.load_sharing = LoadSharing::Uniform;
+                }
+            });
+            let f = 9_000.0;
+            let r = network::loads(&p, f).unwrap();
+            let nr = p.rollers() as f64;
+            let total: f64 = r.rollers.iter().map(|x| x.screw_force).sum();
+            // measured 8.6e-13 of F (45 deg, elastic); tolerance 8e-12
+            assert!((total / f - 1.0).abs() < 8e-12, "{total}");
+            for x in &r.rollers {
+                // the Newton residual at the roller's nodes: measured 2.7e-13 of F, tolerance 2.7e-12
+                assert!((x.screw_force - x.nut_force).abs() < 2.7e-12 * f, "{x:?}");
+            }
+            let max = r.rollers.iter().map(|x| x.screw_force).fold(0.0, f64::max);
+            let hand = max / (total / nr);
+            // the same quotient: tolerance 1e-14 (the round-off floor, docs/testing.md)
+            assert!((r.load_sharing_coefficient - hand).abs() < 1e-14);
+            if uniform {
+                // measured 2.2e-16; tolerance 1e-14 (the round-off floor)
+                assert!((r.load_sharing_coefficient - 1.0).abs() < 1e-14);
+            } else {
+                assert!(r.load_sharing_coefficient > 1.0);
+            }
+        }
+    }
+    // The command prints the same, a total per roller.
+    let v = crate::common::cli::json(&["loads", "--load", "9000", "--json"]);
+    let r = network::loads(&Params::default_set(), 9_000.0).unwrap();
+    let rollers = v["rollers"].as_array().expect("rollers");
+    assert_eq!(rollers.len(), r.rollers.len());
+    for (a, b) in rollers.iter().zip(&r.rollers) {
+        assert_eq!(a["roller"].as_u64(), Some(b.roller as u64));
+        assert_eq!(a["screw_force"].as_f64(), Some(b.screw_force));
+        assert_eq!(a["nut_force"].as_f64(), Some(b.nut_force));
+    }
+    assert_eq!(
+        v["load_sharing_coefficient"].as_f64(),
+        Some(r.load_sharing_coefficient)
+    );
+}
