@@ -28,13 +28,14 @@ use stats::Summary;
 use std::ops::Range;
 
 /// The metrics of one draw, in the order of [`METRICS`].
-pub const METRICS: [&str; 6] = [
+pub const METRICS: [&str; 7] = [
     "static_stiffness",
     "band_stiffness",
     "max_thread_load",
     "life",
     "lift_off",
     "drag_torque",
+    "load_sharing_coefficient",
 ];
 
 /// The design metrics of one machining-error draw (docs/robust.md, section 1).
@@ -55,11 +56,14 @@ pub struct DrawMetrics {
     pub lift_off: f64,
     /// Drag torque at no external load at the rated speed, full model (N m).
     pub drag_torque: f64,
+    /// Load sharing among the rollers under the design peak load: the most loaded roller's
+    /// total over the mean (`network::load_sharing_coefficient`, issue 29 item 2).
+    pub load_sharing_coefficient: f64,
 }
 
 impl DrawMetrics {
     /// The metrics in the order of [`METRICS`].
-    pub fn to_array(&self) -> [f64; 6] {
+    pub fn to_array(&self) -> [f64; 7] {
         [
             self.static_stiffness,
             self.band_stiffness,
@@ -67,11 +71,12 @@ impl DrawMetrics {
             self.life,
             self.lift_off,
             self.drag_torque,
+            self.load_sharing_coefficient,
         ]
     }
 
     /// From the order of [`METRICS`].
-    pub fn from_array(a: [f64; 6]) -> DrawMetrics {
+    pub fn from_array(a: [f64; 7]) -> DrawMetrics {
         DrawMetrics {
             static_stiffness: a[0],
             band_stiffness: a[1],
@@ -79,6 +84,7 @@ impl DrawMetrics {
             life: a[3],
             lift_off: a[4],
             drag_torque: a[5],
+            load_sharing_coefficient: a[6],
         }
     }
 }
@@ -200,6 +206,8 @@ fn limits_on(setup: &Setup, errors: &MachiningErrors, model: &Model) -> Result<D
         0.0
     };
     let drag_torque = surrogate::running_friction_torque(model, 0.0, lim.speed)?;
+    let load_sharing_coefficient =
+        network::load_sharing_coefficient(&network::roller_loads(&peak, p.threads()));
     Ok(DrawMetrics {
         static_stiffness,
         band_stiffness: f64::NAN,
@@ -207,6 +215,7 @@ fn limits_on(setup: &Setup, errors: &MachiningErrors, model: &Model) -> Result<D
         life,
         lift_off,
         drag_torque,
+        load_sharing_coefficient,
     })
 }
 
@@ -425,8 +434,13 @@ pub fn study_of_items(p: &Params, items: &[Value]) -> Result<RobustStudy> {
             let a = v
                 .as_array()
                 .filter(|a| a.len() == METRICS.len())
-                .ok_or_else(|| Error::bad("merge", "a robust item is not six metrics"))?;
-            let mut m = [0.0; 6];
+                .ok_or_else(|| {
+                    Error::bad(
+                        "merge",
+                        format!("a robust item is not {} metrics", METRICS.len()),
+                    )
+                })?;
+            let mut m = [0.0; METRICS.len()];
             for (i, x) in a.iter().enumerate() {
                 m[i] = shard::from_bits("merge", x)?;
             }

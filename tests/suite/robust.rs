@@ -62,6 +62,8 @@ fn spread_of_every_metric_grows_with_the_grade() {
             .unwrap();
         let d = robust::draws(&s, 1, 0..100).unwrap();
         let r = robust::summarise(&s, 1, d).unwrap();
+        // No roller carries less than the mean at its most loaded one.
+        assert!(r.draws.iter().all(|d| d.load_sharing_coefficient >= 1.0));
         if let Some(q) = &prev {
             for (i, m) in robust::METRICS.iter().enumerate() {
                 let (a, b) = if *m == "life" {
