@@ -213,39 +213,44 @@ pub fn validate(d: &DesignLimits) -> Result<()> {
     if let Some(c) = d.static_load_rating {
         within("static_load_rating", c, 0.0, 1e9, true, "N")?;
     }
-    within("reliability", d.reliability, 0.9, 0.99, false, "(share)")?;
-    within(
-        "min_static_safety",
-        d.min_static_safety,
-        0.0,
-        100.0,
-        false,
-        "(ratio)",
-    )?;
-    within(
-        "max_contact_pressure",
-        d.max_contact_pressure,
-        0.0,
-        1e11,
-        true,
-        "Pa",
-    )?;
-    within(
-        "min_buckling_margin",
-        d.min_buckling_margin,
-        0.0,
-        100.0,
-        false,
-        "(ratio)",
-    )?;
-    within(
-        "min_speed_margin",
-        d.min_speed_margin,
-        0.0,
-        100.0,
-        false,
-        "(ratio)",
-    )?;
+    // The ratings' limits (issue 28): (key, value, low, high, low end open, unit).
+    for (key, v, lo, hi, open, unit) in [
+        ("reliability", d.reliability, 0.9, 0.99, false, "(share)"),
+        (
+            "min_static_safety",
+            d.min_static_safety,
+            0.0,
+            100.0,
+            false,
+            "(ratio)",
+        ),
+        (
+            "max_contact_pressure",
+            d.max_contact_pressure,
+            0.0,
+            1e11,
+            true,
+            "Pa",
+        ),
+        (
+            "min_buckling_margin",
+            d.min_buckling_margin,
+            0.0,
+            100.0,
+            false,
+            "(ratio)",
+        ),
+        (
+            "min_speed_margin",
+            d.min_speed_margin,
+            0.0,
+            100.0,
+            false,
+            "(ratio)",
+        ),
+    ] {
+        within(key, v, lo, hi, open, unit)?;
+    }
     within("max_dn", d.max_dn, 0.0, 1e7, true, "mm rpm")?;
     within("min_clearance", d.min_clearance, 0.0, 1e-3, false, "m")?;
     within("max_lost_motion", d.max_lost_motion, 0.0, 4e-3, true, "m")?;
