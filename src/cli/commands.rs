@@ -565,7 +565,7 @@ pub fn ratings(p: &Params, duty: &crate::ratings::duty::Duty) -> Result<Out> {
         "C_a {:.1} kN ({}), C_0a {:.1} kN ({}), C_a/C_0a {:.3}\n\
          equivalent load {:.3} kN: life {:.3e} rev, {:.0} h, {:.0} km at {:.0} % reliability \
          (catalogue formula {:.3e} rev)\n\
-         peak contact pressure {:.3} GPa at the {} interface, roller {}, thread {}; s0 = {:.2}\n\
+         peak contact pressure {:.3} GPa{}; s0 = {:.2}\n\
          buckling {:.1} kN (margin {:.2}), critical speed {:.0} rpm (speed margin {:.2})\n\
          efficiency forward {:.3}, backward {:.3} ({}back-drives)\n",
         r.dynamic_load_rating * 1e-3,
@@ -588,13 +588,15 @@ pub fn ratings(p: &Params, duty: &crate::ratings::duty::Duty) -> Result<Out> {
         r.reliability * 100.0,
         r.catalogue_life_rev,
         r.max_contact_pressure * 1e-9,
-        r.max_contact_location.interface,
-        r.max_contact_location.roller,
-        r.max_contact_location.thread,
+        r.max_contact
+            .map_or(" (no flank loaded)".to_string(), |w| format!(
+                " at the {} interface, roller {}, thread {}",
+                w.interface, w.roller, w.thread
+            )),
         r.static_safety,
-        r.buckling_load * 1e-3,
+        r.shaft.buckling_load_n * 1e-3,
         r.buckling_margin,
-        r.critical_speed_rpm,
+        r.shaft.critical_speed_rpm,
         r.speed_margin,
         e.forward,
         e.backward,

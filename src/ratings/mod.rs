@@ -61,17 +61,6 @@ pub struct Check {
     pub pass: bool,
 }
 
-/// Where the largest peak pressure is.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct Location {
-    /// `screw` or `nut` interface.
-    pub interface: &'static str,
-    /// Roller index (0-based).
-    pub roller: usize,
-    /// Thread index (0-based, from the nut's load end).
-    pub thread: usize,
-}
-
 /// The ratings and checks of one screw under one duty cycle (SI units unless named).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Ratings {
@@ -109,24 +98,20 @@ pub struct Ratings {
     pub reliability_factor: f64,
     /// The duty's largest |F| (N).
     pub max_load: f64,
-    /// Largest peak Hertz pressure under the duty's largest load (Pa).
+    /// Largest peak Hertz pressure under the duty's largest load (Pa); 0 where no flank is
+    /// loaded.
     pub max_contact_pressure: f64,
-    /// Where it is.
-    pub max_contact_location: Location,
-    /// Its contact ellipse's semi-axes (m): (a, b).
-    pub max_contact_ellipse: (f64, f64),
+    /// The flank where it is (its location, load and ellipse); `None` where no flank is
+    /// loaded.
+    pub max_contact: Option<FlankPressure>,
     /// Every flank's contact under the duty's largest load.
     pub contact_pressures: Vec<FlankPressure>,
     /// s0 = C_0a / F_max.
     pub static_safety: f64,
-    /// The shaft's checks.
+    /// The shaft's checks: its buckling load and whirling speed.
     pub shaft: shaft::Shaft,
-    /// Euler buckling load (N).
-    pub buckling_load: f64,
     /// F_cr / F_max.
     pub buckling_margin: f64,
-    /// First whirling speed (rpm).
-    pub critical_speed_rpm: f64,
     /// The admissible speed (the lower of the whirling speed and the d_0 n limit) over the
     /// duty's largest speed.
     pub speed_margin: f64,
@@ -155,6 +140,9 @@ pub fn ratings(p: &Params, duty: &Duty) -> Result<Ratings> {
     let mut damage = 0.0;
     for (s, w) in duty.steps.iter().zip(duty.revolution_weights()) {
         if w > 0.0 {
+            // From the unloaded start each time: a start from the step before stalls the
+            // network's line search where the load reverses across a clearance (measured on
+            // tests/suite/ratings.rs's +8 kN / -3 kN duty).
             let sol = solve::solve(&net, s.load_n, None)?;
             damage += w / system_life(&sol, &cr, c_a);
         }
@@ -197,25 +185,11 @@ pub fn ratings(p: &Params, duty: &Duty) -> Result<Ratings> {
         reliability_factor: a1,
         max_load: f_max,
         max_contact_pressure: max_p,
-        max_contact_location: worst.map_or(
-            Location {
-                interface: "screw",
-                roller: 0,
-                thread: 0,
-            },
-            |w| Location {
-                interface: w.interface,
-                roller: w.roller,
-                thread: w.thread,
-            },
-        ),
-        max_contact_ellipse: worst.map_or((0.0, 0.0), |w| (w.semi_major_m, w.semi_minor_m)),
+        max_contact: worst,
         contact_pressures,
         static_safety: ratio(c_0a, f_max),
         shaft: sh,
-        buckling_load: sh.buckling_load_n,
         buckling_margin: ratio(sh.buckling_load_n, f_max),
-        critical_speed_rpm: sh.critical_speed_rpm,
         speed_margin: ratio(sh.critical_speed_rpm.min(sh.dn_speed_rpm), n_max),
         max_speed_rpm: n_max,
         efficiency: eff,

@@ -1,6 +1,7 @@
 //! The ratings and checks (issue 28) as the `ratings` command's JSON, summary.json's `ratings`
 //! and the "Ratings and checks" block that opens the report's design summary.
 
+use super::html::num as g;
 use crate::ratings::Ratings;
 use serde_json::{json, Value};
 use std::fmt::Write;
@@ -27,15 +28,19 @@ pub fn json(r: &Ratings, flanks: bool) -> Value {
         "reliability_factor": r.reliability_factor,
         "max_load": r.max_load,
         "max_contact_pressure": r.max_contact_pressure,
-        "max_contact_location": r.max_contact_location,
-        "max_contact_ellipse": {
-            "semi_major": r.max_contact_ellipse.0,
-            "semi_minor": r.max_contact_ellipse.1,
-        },
+        "max_contact_location": r.max_contact.map(|w| json!({
+            "interface": w.interface,
+            "roller": w.roller,
+            "thread": w.thread,
+        })),
+        "max_contact_ellipse": r.max_contact.map(|w| json!({
+            "semi_major": w.semi_major_m,
+            "semi_minor": w.semi_minor_m,
+        })),
         "static_safety": r.static_safety,
-        "buckling_load": r.buckling_load,
+        "buckling_load": r.shaft.buckling_load_n,
         "buckling_margin": r.buckling_margin,
-        "critical_speed_rpm": r.critical_speed_rpm,
+        "critical_speed_rpm": r.shaft.critical_speed_rpm,
         "dn_speed_rpm": r.shaft.dn_speed_rpm,
         "speed_margin": r.speed_margin,
         "max_speed_rpm": r.max_speed_rpm,
@@ -56,25 +61,6 @@ pub fn json(r: &Ratings, flanks: bool) -> Value {
     v
 }
 
-/// Engineering notation with `digits` significant digits.
-fn g(v: f64, digits: usize) -> String {
-    if !v.is_finite() {
-        return "∞".into();
-    }
-    let e = if v == 0.0 {
-        0
-    } else {
-        v.abs().log10().floor() as i32
-    };
-    if (-3..6).contains(&e) {
-        let d = (digits as i32 - 1 - e).max(0) as usize;
-        format!("{v:.d$}")
-    } else {
-        format!("{:.*e}", digits.saturating_sub(1), v)
-    }
-}
-
-/// The block that opens the design summary: every figure with its limit, pass or fail.
 /// The dynamic rating the optimiser and the robust design rate the life with is named where
 /// it is not the one used here.
 pub fn html_block(o: &mut String, r: &std::result::Result<Ratings, String>) {
@@ -133,11 +119,15 @@ pub fn html_block(o: &mut String, r: &std::result::Result<Ratings, String>) {
             ),
             "max_contact_pressure" => (
                 format!(
-                    "peak Hertz pressure (GPa) at F<sub>max</sub> = {} kN, {} interface, roller {}, thread {}",
+                    "peak Hertz pressure (GPa) at F<sub>max</sub> = {} kN{}",
                     g(r.max_load * 1e-3, 4),
-                    r.max_contact_location.interface,
-                    r.max_contact_location.roller + 1,
-                    r.max_contact_location.thread + 1
+                    r.max_contact
+                        .map_or(", no flank loaded".to_string(), |w| format!(
+                            ", {} interface, roller {}, thread {}",
+                            w.interface,
+                            w.roller + 1,
+                            w.thread + 1
+                        ))
                 ),
                 g(c.value * 1e-9, 3),
                 format!("≤ {}", g(c.limit * 1e-9, 3)),
@@ -145,7 +135,7 @@ pub fn html_block(o: &mut String, r: &std::result::Result<Ratings, String>) {
             "buckling_margin" => (
                 format!(
                     "buckling margin (Euler {} kN, {}, {} m unsupported)",
-                    g(r.buckling_load * 1e-3, 4),
+                    g(r.shaft.buckling_load_n * 1e-3, 4),
                     r.shaft.fixity.name().replace('_', "-"),
                     g(r.shaft.length_m, 3)
                 ),
@@ -155,7 +145,7 @@ pub fn html_block(o: &mut String, r: &std::result::Result<Ratings, String>) {
             "speed_margin" => (
                 format!(
                     "speed margin (whirling {} rpm, d<sub>0</sub>n limit {} rpm, at {} rpm)",
-                    g(r.critical_speed_rpm, 4),
+                    g(r.shaft.critical_speed_rpm, 4),
                     g(r.shaft.dn_speed_rpm, 4),
                     g(r.max_speed_rpm, 4)
                 ),

@@ -107,6 +107,16 @@ fn or_empty<T>(
     })
 }
 
+/// A warning naming `analysis` where `r` is its error message.
+fn warn_on_err<T>(warnings: &mut Vec<Warning>, analysis: &str, r: &std::result::Result<T, String>) {
+    if let Err(reason) = r {
+        warnings.push(Warning {
+            analysis: analysis.into(),
+            reason: reason.clone(),
+        });
+    }
+}
+
 /// Runs every analysis of the report for `params`, ticking `pb` once per work unit.
 pub fn run(params: &Params, settings: &Settings, pb: &ProgressBar) -> Result<Study> {
     let s = settings;
@@ -181,23 +191,13 @@ pub fn run(params: &Params, settings: &Settings, pb: &ProgressBar) -> Result<Stu
         crate::optimise::limits_of(params).dynamic_load_rating,
     )
     .map_err(|e| e.to_string());
-    if let Err(reason) = &net {
-        warnings.push(Warning {
-            analysis: "thread network".into(),
-            reason: reason.clone(),
-        });
-    }
+    warn_on_err(&mut warnings, "thread network", &net);
     lap("thread network");
     // Ratings and checks (issue 28) under the design load cycle at the design speed.
     let ratings = crate::ratings::duty::Duty::design_cycle(&crate::optimise::limits_of(params))
         .and_then(|d| crate::ratings::ratings(params, &d))
         .map_err(|e| e.to_string());
-    if let Err(reason) = &ratings {
-        warnings.push(Warning {
-            analysis: "ratings".into(),
-            reason: reason.clone(),
-        });
-    }
+    warn_on_err(&mut warnings, "ratings", &ratings);
     lap("ratings");
     let bond_graph = BondGraph::from_model(&Model::new(params, 0));
     tick(pb, "bond graph");
@@ -221,12 +221,7 @@ pub fn run(params: &Params, settings: &Settings, pb: &ProgressBar) -> Result<Stu
     let tornado = or_empty(tornado, "tornado", &mut warnings, |r| {
         Tornado::not_available(s, r)
     });
-    if let Err(reason) = &optimum {
-        warnings.push(Warning {
-            analysis: "optimiser".into(),
-            reason: reason.clone(),
-        });
-    }
+    warn_on_err(&mut warnings, "optimiser", &optimum);
     let t = std::time::Instant::now();
     let robust = robust_study(params, s);
     if let Err(reason) = &robust {
