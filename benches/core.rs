@@ -78,6 +78,7 @@ fn step_run(c: &mut Criterion) {
             Inputs {
                 clearance: 0.0,
                 sd: 0.0,
+                error_model: rollerscrew::params::ErrorModel::Paper,
                 ..Inputs::default()
             },
         ),

@@ -29,7 +29,7 @@ fn params(sharing: LoadSharing) -> Params {
 fn network(c: &mut Criterion) {
     let p = params(LoadSharing::Elastic);
     let i = &p.inputs;
-    let e = MachiningErrors::draw(i.seed, 0, i.sd, p.rollers(), p.threads());
+    let e = MachiningErrors::of(&p, i.seed, 0);
     let net = Network::from_params(&p, &e, None).unwrap();
     let mut g = c.benchmark_group("network");
     g.bench_function("solve_default_16kN", |b| {

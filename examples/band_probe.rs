@@ -72,8 +72,7 @@ fn main() {
         let (mut tb, mut tt, mut worst, mut bal) = (0.0, 0.0, 0.0f64, 0);
         for j in 0..draws {
             let pp = &sd.params;
-            let e =
-                MachiningErrors::draw(pp.inputs.seed, j, pp.inputs.sd, pp.rollers(), pp.threads());
+            let e = MachiningErrors::of(pp, pp.inputs.seed, j);
             let m = Model::with_errors(pp, &e);
             let t = Instant::now();
             let b =

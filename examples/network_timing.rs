@@ -9,7 +9,7 @@ use std::time::Instant;
 fn main() {
     let p = Params::default_set();
     let i = &p.inputs;
-    let e = MachiningErrors::draw(i.seed, 0, i.sd, p.rollers(), p.threads());
+    let e = MachiningErrors::of(&p, i.seed, 0);
     let reps = 20;
     let t = Instant::now();
     for _ in 0..reps {

@@ -190,6 +190,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let p_step = Params::resolve(Inputs {
         clearance: 0.0,
         sd: 0.0,
+        error_model: rollerscrew::params::ErrorModel::Paper,
         ..Inputs::default()
     })?;
     let m_step = Model::new(&p_step, 0);

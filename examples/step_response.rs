@@ -9,6 +9,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let params = Params::resolve(Inputs {
         clearance: 0.0,
         sd: 0.0,
+        error_model: rollerscrew::params::ErrorModel::Paper,
         ..Inputs::default()
     })?;
     let model = Model::new(&params, 0);

@@ -176,6 +176,209 @@ impl FlankLaw {
     }
 }
 
+/// The threads of one roller on one interface whose two flanks have different gaps (a thread
+/// shifted along the axis, `contact::errors`): `front` holds the thresholds t+ = e - s of the
+/// flanks loaded by a positive displacement (penetration z - t+), `back` those of the other
+/// flanks t- = e + s (penetration -z - t-), each ascending. With every shift zero both lists
+/// are the gaps and every function here equals its symmetric counterpart of [`FlankLaw`] up to
+/// the order of the sum.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SplitFlanks<'a> {
+    /// Front-flank thresholds t+ (m), ascending.
+    pub front: &'a [f64],
+    /// Back-flank thresholds t- (m), ascending.
+    pub back: &'a [f64],
+}
+
+impl FlankLaw {
+    /// [`Self::force_partials`] of threads with split flanks.
+    #[inline]
+    pub fn force_partials_split<const PARTIALS: bool>(
+        &self,
+        f: SplitFlanks,
+        z: f64,
+        zdot: f64,
+    ) -> (ThreadSetForce, ForcePartials) {
+        let inv_ramp = 1.0 / self.ramp_m;
+        let mut axial = 0.0;
+        let mut elastic = 0.0;
+        let mut d = ForcePartials::default();
+        for &t in f.front {
+            let dp = z - t;
+            if dp <= 0.0 {
+                break; // ascending: no later front flank touches
+            }
+            let s = dp.sqrt();
+            let el = self.k * dp * s;
+            let ramp = (dp * inv_ramp).min(1.0);
+            let damp = self.c * ramp * zdot;
+            if el + damp > 0.0 {
+                axial += el + damp;
+                if PARTIALS {
+                    let dramp = if dp * inv_ramp < 1.0 { inv_ramp } else { 0.0 };
+                    d.axial_z += 1.5 * self.k * s + self.c * dramp * zdot;
+                    d.axial_zdot += self.c * ramp;
+                }
+            }
+            elastic += el;
+            if PARTIALS {
+                d.elastic_z += 1.5 * self.k * s;
+            }
+        }
+        for &t in f.back {
+            let dm = -z - t;
+            if dm <= 0.0 {
+                break;
+            }
+            let s = dm.sqrt();
+            let el = self.k * dm * s;
+            let ramp = (dm * inv_ramp).min(1.0);
+            let damp = self.c * ramp * zdot;
+            if el - damp > 0.0 {
+                axial -= el - damp;
+                if PARTIALS {
+                    let dramp = if dm * inv_ramp < 1.0 { inv_ramp } else { 0.0 };
+                    d.axial_z += 1.5 * self.k * s - self.c * dramp * zdot;
+                    d.axial_zdot += self.c * ramp;
+                }
+            }
+            elastic += el;
+            if PARTIALS {
+                d.elastic_z -= 1.5 * self.k * s;
+            }
+        }
+        (
+            ThreadSetForce {
+                axial,
+                elastic_sum: elastic,
+            },
+            d,
+        )
+    }
+
+    /// [`Self::elastic_force_and_stiffness`] of threads with split flanks (N, N/m).
+    #[inline]
+    pub fn elastic_split(&self, f: SplitFlanks, z: f64) -> (f64, f64) {
+        let (mut force, mut kt) = (0.0, 0.0);
+        for &t in f.front.iter().take_while(|&&t| z - t > 0.0) {
+            let s = (z - t).sqrt();
+            force += self.k * (z - t) * s;
+            kt += 1.5 * self.k * s;
+        }
+        for &t in f.back.iter().take_while(|&&t| -z - t > 0.0) {
+            let s = (-z - t).sqrt();
+            force -= self.k * (-z - t) * s;
+            kt += 1.5 * self.k * s;
+        }
+        (force, kt)
+    }
+
+    /// [`Self::potential`] of threads with split flanks (J).
+    pub fn potential_split(&self, f: SplitFlanks, z: f64) -> f64 {
+        let e = |d: f64| {
+            let d = d.max(0.0);
+            0.4 * self.k * d * d * d.sqrt()
+        };
+        f.front.iter().map(|&t| e(z - t)).sum::<f64>()
+            + f.back.iter().map(|&t| e(-z - t)).sum::<f64>()
+    }
+
+    /// [`Self::flanks_in_contact`] of threads with split flanks.
+    pub fn flanks_in_contact_split(f: SplitFlanks, z: f64) -> usize {
+        f.front.iter().take_while(|&&t| z - t > 0.0).count()
+            + f.back.iter().take_while(|&&t| -z - t > 0.0).count()
+    }
+
+    /// [`Self::max_penetration`] of threads with split flanks (m).
+    pub fn max_penetration_split(f: SplitFlanks, z: f64) -> f64 {
+        let front = f.front.first().map_or(0.0, |&t| z - t);
+        let back = f.back.first().map_or(0.0, |&t| -z - t);
+        front.max(back).max(0.0)
+    }
+}
+
+/// The gaps of one roller's threads on one interface: one gap per thread for both flanks (the
+/// paper's model and every model without shifted threads), or split flanks.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ThreadGaps<'a> {
+    /// One gap per thread, ascending (m).
+    Symmetric(&'a [f64]),
+    /// Front and back thresholds ([`SplitFlanks`]).
+    Split(SplitFlanks<'a>),
+}
+
+impl ThreadGaps<'_> {
+    /// The distance (m) from displacement `z` to the nearest kink of the law (a flank's contact
+    /// edge or the end of its damping ramp `ramp_m`).
+    pub fn kink_distance(&self, z: f64, ramp_m: f64) -> f64 {
+        let near = |edges: &[f64], x: f64| {
+            edges
+                .iter()
+                .flat_map(|&e| [e, e + ramp_m])
+                .fold(f64::INFINITY, |d, edge| d.min((x - edge).abs()))
+        };
+        match self {
+            ThreadGaps::Symmetric(g) => near(g, z).min(near(g, -z)),
+            ThreadGaps::Split(f) => near(f.front, z).min(near(f.back, -z)),
+        }
+    }
+}
+
+impl FlankLaw {
+    /// [`Self::force`] on either kind of gaps.
+    #[inline]
+    pub fn force_on(&self, g: ThreadGaps, z: f64, zdot: f64) -> ThreadSetForce {
+        self.force_partials_on::<false>(g, z, zdot).0
+    }
+
+    /// [`Self::force_partials`] on either kind of gaps.
+    #[inline]
+    pub fn force_partials_on<const PARTIALS: bool>(
+        &self,
+        g: ThreadGaps,
+        z: f64,
+        zdot: f64,
+    ) -> (ThreadSetForce, ForcePartials) {
+        match g {
+            ThreadGaps::Symmetric(gaps) => self.force_partials::<PARTIALS>(gaps, z, zdot),
+            ThreadGaps::Split(f) => self.force_partials_split::<PARTIALS>(f, z, zdot),
+        }
+    }
+
+    /// [`Self::elastic_force_and_stiffness`] on either kind of gaps (N, N/m).
+    #[inline]
+    pub fn elastic_on(&self, g: ThreadGaps, z: f64) -> (f64, f64) {
+        match g {
+            ThreadGaps::Symmetric(gaps) => self.elastic_force_and_stiffness(gaps, z),
+            ThreadGaps::Split(f) => self.elastic_split(f, z),
+        }
+    }
+
+    /// [`Self::potential`] on either kind of gaps (J).
+    pub fn potential_on(&self, g: ThreadGaps, z: f64) -> f64 {
+        match g {
+            ThreadGaps::Symmetric(gaps) => self.potential(gaps, z),
+            ThreadGaps::Split(f) => self.potential_split(f, z),
+        }
+    }
+
+    /// [`Self::flanks_in_contact`] on either kind of gaps.
+    pub fn flanks_in_contact_on(g: ThreadGaps, z: f64) -> usize {
+        match g {
+            ThreadGaps::Symmetric(gaps) => Self::flanks_in_contact(gaps, z),
+            ThreadGaps::Split(f) => Self::flanks_in_contact_split(f, z),
+        }
+    }
+
+    /// [`Self::max_penetration`] on either kind of gaps (m).
+    pub fn max_penetration_on(g: ThreadGaps, z: f64) -> f64 {
+        match g {
+            ThreadGaps::Symmetric(gaps) => Self::max_penetration(gaps, z),
+            ThreadGaps::Split(f) => Self::max_penetration_split(f, z),
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -249,5 +452,72 @@ mod tests {
         }
         let du = LAW.potential(&gaps, b) - LAW.potential(&gaps, a);
         assert!((work - du).abs() < 1e-6 * du.abs(), "{work} {du}");
+    }
+
+    #[test]
+    fn split_flanks_with_zero_shifts_equal_the_symmetric_law_and_a_shift_moves_one_flank() {
+        let mut gaps = [2e-6, -1e-6, 3e-7, 5e-6];
+        gaps.sort_by(f64::total_cmp);
+        let same = SplitFlanks {
+            front: &gaps,
+            back: &gaps,
+        };
+        for (z, zd) in [(-4e-6, 0.3), (-1e-7, -0.2), (2.5e-6, 1.0), (7e-6, 0.0)] {
+            let (a, pa) = LAW.force_partials::<true>(&gaps, z, zd);
+            let (b, pb) = LAW.force_partials_split::<true>(same, z, zd);
+            // The same terms summed in another order: measured 0 to 2e-16, tolerance 1e-14.
+            let close = |x: f64, y: f64| (x - y).abs() <= 1e-14 * x.abs().max(y.abs()).max(1.0);
+            assert!(close(a.axial, b.axial) && close(a.elastic_sum, b.elastic_sum));
+            assert!(close(pa.axial_z, pb.axial_z) && close(pa.axial_zdot, pb.axial_zdot));
+            let (f1, k1) = LAW.elastic_force_and_stiffness(&gaps, z);
+            let (f2, k2) = LAW.elastic_split(same, z);
+            assert!(close(f1, f2) && close(k1, k2));
+            assert!(close(LAW.potential(&gaps, z), LAW.potential_split(same, z)));
+            assert_eq!(
+                FlankLaw::flanks_in_contact(&gaps, z),
+                FlankLaw::flanks_in_contact_split(same, z)
+            );
+            assert_eq!(
+                FlankLaw::max_penetration(&gaps, z),
+                FlankLaw::max_penetration_split(same, z)
+            );
+        }
+        // One thread of gap 2 um shifted by s = 0.5 um: the front flank closes at 1.5 um, the
+        // back at 2.5 um; the force is the hand formula K d^(3/2) of the flank that touches.
+        let (e, sh) = (2e-6, 0.5e-6);
+        let f = SplitFlanks {
+            front: &[e - sh],
+            back: &[e + sh],
+        };
+        let d: f64 = 0.3e-6;
+        let front = LAW.elastic_split(f, e - sh + d).0;
+        assert!((front - 4e9 * d.powf(1.5)).abs() < 1e-12 * front);
+        assert_eq!(
+            LAW.elastic_split(f, -(e + sh) + 0.1e-6).0,
+            0.0,
+            "back still open"
+        );
+        let back = LAW.elastic_split(f, -(e + sh) - d).0;
+        assert!((back + 4e9 * d.powf(1.5)).abs() < 1e-12 * front);
+    }
+
+    #[test]
+    fn split_potential_is_the_integral_of_the_split_force() {
+        // Shifted threads (thresholds e - s front, e + s back): the energy the rigid-body law
+        // stores is the work of its force, so the model with shifts conserves energy.
+        let (front, back) = ([-1.5e-6, 0.5e-6, 2e-6], [-0.5e-6, 1.5e-6, 3e-6]);
+        let f = SplitFlanks {
+            front: &front,
+            back: &back,
+        };
+        let (a, b) = (-5e-6, 4.5e-6);
+        let n = 20000;
+        let h = (b - a) / n as f64;
+        let work: f64 = (0..n)
+            .map(|i| LAW.elastic_split(f, a + (i as f64 + 0.5) * h).0 * h)
+            .sum();
+        let du = LAW.potential_split(f, b) - LAW.potential_split(f, a);
+        // midpoint rule over the kinks: measured 4.5e-10 relative, tolerance 4.5e-9
+        assert!((work - du).abs() < 4.5e-9 * du.abs(), "{work} {du}");
     }
 }

@@ -55,7 +55,7 @@ fn max_penetration(params: &Params, errors: &MachiningErrors, load_n: f64) -> Re
 /// denominator. Errors when no flank penetrates (the ratio is then undefined).
 pub fn nominal_penetration(params: &Params, load_n: f64) -> Result<f64> {
     let (nr, nt) = (params.rollers(), params.threads());
-    let delta_max = max_penetration(params, &MachiningErrors::draw(0, 0, 0.0, nr, nt), load_n)?;
+    let delta_max = max_penetration(params, &MachiningErrors::none(nr, nt), load_n)?;
     if delta_max.is_nan() || delta_max <= 0.0 {
         return Err(crate::error::Error::NoStiffness(format!(
             "no flank penetrates under {load_n} N without errors: the ratio is undefined"
@@ -73,12 +73,10 @@ pub fn ratios(
     draws: std::ops::Range<usize>,
 ) -> Result<Vec<f64>> {
     use rayon::prelude::*;
-    let (nr, nt) = (params.rollers(), params.threads());
-    let sd = params.inputs.sd;
     (draws.start as u64..draws.end as u64)
         .into_par_iter()
         .map(|j| {
-            let e = MachiningErrors::draw(params.inputs.seed, j, sd, nr, nt);
+            let e = MachiningErrors::of(params, params.inputs.seed, j);
             max_penetration(params, &e, load_n).map(|d| d / delta_max)
         })
         .collect()

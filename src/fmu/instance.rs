@@ -524,6 +524,7 @@ mod tests {
             preload: 3000.0,
             preload_method: crate::params::PreloadMethod::DoubleNut,
             sd: 0.0,
+            error_model: crate::params::ErrorModel::Paper,
             ..Inputs::default()
         };
         let p = Params::resolve(inputs.clone()).unwrap();

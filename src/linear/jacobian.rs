@@ -66,14 +66,10 @@ fn kink_distance(model: &Model, y: &[f64], src: &Sources) -> f64 {
             continue;
         }
         for (gaps, z, ramp) in [
-            (model.roller_gaps_screw(k), zs, model.screw_law.ramp_m),
-            (model.roller_gaps_nut(k), zn, model.nut_law.ramp_m),
+            (model.threads_screw(k), zs, model.screw_law.ramp_m),
+            (model.threads_nut(k), zn, model.nut_law.ramp_m),
         ] {
-            for &e in gaps {
-                for edge in [e, e + ramp] {
-                    d = d.min((z - edge).abs()).min((-z - edge).abs());
-                }
-            }
+            d = d.min(gaps.kink_distance(z, ramp));
         }
     }
     d

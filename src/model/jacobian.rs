@@ -29,7 +29,7 @@ impl Model {
             Some(c) => c[k].screw.force_partials::<true>(z, zd),
             None => self
                 .screw_law
-                .force_partials::<true>(self.roller_gaps_screw(k), z, zd),
+                .force_partials_on::<true>(self.threads_screw(k), z, zd),
         }
     }
 
@@ -40,7 +40,7 @@ impl Model {
             Some(c) => c[k].nut.force_partials::<true>(z, zd),
             None => self
                 .nut_law
-                .force_partials::<true>(self.roller_gaps_nut(k), z, zd),
+                .force_partials_on::<true>(self.threads_nut(k), z, zd),
         }
     }
 

@@ -16,7 +16,7 @@ pub mod state;
 
 use crate::contact::errors::MachiningErrors;
 use crate::contact::flank::FlankLaw;
-use crate::contact::flank::ThreadSetForce;
+use crate::contact::flank::{SplitFlanks, ThreadGaps, ThreadSetForce};
 use crate::friction::lugre::LuGre;
 use crate::friction::rolling::regularised_sign;
 use crate::network::condense::RollerLaw;
@@ -106,6 +106,10 @@ pub struct Model {
     gaps_screw: Vec<f64>,
     /// Roller-nut gaps (m), ascending within each roller (private, see `gaps_screw`).
     gaps_nut: Vec<f64>,
+    /// The rigid-body law's split flanks where threads are shifted (the component error
+    /// model's lead and thread-position errors); `None` when every thread's two flanks share
+    /// its gap, and then the law is the paper's per-thread law exactly.
+    shifted: Option<Shifted>,
     /// Clearance b used by the elastic deformation x_el (m); 0 when preloaded (a resolved
     /// parameter set never has both).
     pub clearance_m: f64,
@@ -122,6 +126,40 @@ pub struct Model {
     pub condense_error: Option<String>,
 }
 
+/// Split flank thresholds of every roller, `[k * n + j]`, each roller's ascending
+/// (`contact::flank::SplitFlanks`), and every thread's (gap, shift) in thread order.
+#[derive(Debug, Clone, PartialEq)]
+struct Shifted {
+    front_screw: Vec<f64>,
+    back_screw: Vec<f64>,
+    front_nut: Vec<f64>,
+    back_nut: Vec<f64>,
+    screw: Vec<(f64, f64)>,
+    nut: Vec<(f64, f64)>,
+}
+
+impl Shifted {
+    /// The thresholds t+ = e - s and t- = e + s of gaps `e` and shifts `s` (m), sorted within
+    /// each roller of `nt` threads.
+    fn new(nt: usize, screw: Vec<(f64, f64)>, nut: Vec<(f64, f64)>) -> Shifted {
+        let sorted = |v: &[(f64, f64)], sign: f64| -> Vec<f64> {
+            let mut t: Vec<f64> = v.iter().map(|&(e, sh)| e + sign * sh).collect();
+            for chunk in t.chunks_mut(nt) {
+                chunk.sort_by(f64::total_cmp);
+            }
+            t
+        };
+        Shifted {
+            front_screw: sorted(&screw, -1.0),
+            back_screw: sorted(&screw, 1.0),
+            front_nut: sorted(&nut, -1.0),
+            back_nut: sorted(&nut, 1.0),
+            screw,
+            nut,
+        }
+    }
+}
+
 /// Aggregates computed alongside the derivatives.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Aux {
@@ -136,11 +174,10 @@ pub struct Aux {
 }
 
 impl Model {
-    /// Builds the model with the machining errors of stream `stream` (single runs use 0).
+    /// Builds the model with the machining errors of stream `stream` (single runs use 0) of the
+    /// configured error model.
     pub fn new(params: &Params, stream: u64) -> Model {
-        let inp = &params.inputs;
-        let errors =
-            MachiningErrors::draw(inp.seed, stream, inp.sd, params.rollers(), params.threads());
+        let errors = MachiningErrors::of(params, params.inputs.seed, stream);
         Model::with_errors(params, &errors)
     }
 
@@ -218,6 +255,16 @@ impl Model {
             },
             gaps_screw: sorted(base_s, &errors.screw),
             gaps_nut: sorted(base_n, &errors.nut),
+            shifted: errors.has_shifts().then(|| {
+                let pairs = |base: f64, e: &[f64], sh: &[f64]| -> Vec<(f64, f64)> {
+                    e.iter().zip(sh).map(|(&e, &s)| (base + e, s)).collect()
+                };
+                Shifted::new(
+                    nt,
+                    pairs(base_s, &errors.screw, &errors.screw_shift),
+                    pairs(base_n, &errors.nut, &errors.nut_shift),
+                )
+            }),
             clearance_m: inp.clearance,
             normal_per_axial_screw: 1.0 / (sa * params.helix_screw_rad.cos()),
             normal_per_axial_nut: 1.0 / (sa * params.helix_nut_rad.cos()),
@@ -253,12 +300,39 @@ impl Model {
         &self.gaps_nut[k * self.threads..(k + 1) * self.threads]
     }
 
+    /// The rigid-body law's gaps of roller `k` on the screw side: its sorted gaps, or its
+    /// split flanks where threads are shifted.
+    #[inline]
+    pub fn threads_screw(&self, k: usize) -> ThreadGaps<'_> {
+        let r = k * self.threads..(k + 1) * self.threads;
+        match &self.shifted {
+            None => ThreadGaps::Symmetric(&self.gaps_screw[r]),
+            Some(s) => ThreadGaps::Split(SplitFlanks {
+                front: &s.front_screw[r.clone()],
+                back: &s.back_screw[r],
+            }),
+        }
+    }
+
+    /// The rigid-body law's gaps of roller `k` on the nut side ([`Self::threads_screw`]).
+    #[inline]
+    pub fn threads_nut(&self, k: usize) -> ThreadGaps<'_> {
+        let r = k * self.threads..(k + 1) * self.threads;
+        match &self.shifted {
+            None => ThreadGaps::Symmetric(&self.gaps_nut[r]),
+            Some(s) => ThreadGaps::Split(SplitFlanks {
+                front: &s.front_nut[r.clone()],
+                back: &s.back_nut[r],
+            }),
+        }
+    }
+
     /// Screw-roller force of roller `k` at displacement `z` (m) and rate `zd` (m/s).
     #[inline]
     pub fn screw_contact(&self, k: usize, z: f64, zd: f64) -> ThreadSetForce {
         match &self.condensed {
             Some(c) => c[k].screw.force(z, zd),
-            None => self.screw_law.force(self.roller_gaps_screw(k), z, zd),
+            None => self.screw_law.force_on(self.threads_screw(k), z, zd),
         }
     }
 
@@ -267,7 +341,7 @@ impl Model {
     pub fn nut_contact(&self, k: usize, z: f64, zd: f64) -> ThreadSetForce {
         match &self.condensed {
             Some(c) => c[k].nut.force(z, zd),
-            None => self.nut_law.force(self.roller_gaps_nut(k), z, zd),
+            None => self.nut_law.force_on(self.threads_nut(k), z, zd),
         }
     }
 
@@ -276,9 +350,7 @@ impl Model {
     pub fn screw_elastic(&self, k: usize, z: f64) -> (f64, f64) {
         match &self.condensed {
             Some(c) => c[k].screw.elastic_force_and_stiffness(z),
-            None => self
-                .screw_law
-                .elastic_force_and_stiffness(self.roller_gaps_screw(k), z),
+            None => self.screw_law.elastic_on(self.threads_screw(k), z),
         }
     }
 
@@ -287,9 +359,7 @@ impl Model {
     pub fn nut_elastic(&self, k: usize, z: f64) -> (f64, f64) {
         match &self.condensed {
             Some(c) => c[k].nut.elastic_force_and_stiffness(z),
-            None => self
-                .nut_law
-                .elastic_force_and_stiffness(self.roller_gaps_nut(k), z),
+            None => self.nut_law.elastic_on(self.threads_nut(k), z),
         }
     }
 
@@ -300,8 +370,8 @@ impl Model {
                 .screw
                 .max_penetration(zs)
                 .max(c[k].nut.max_penetration(zn)),
-            None => FlankLaw::max_penetration(self.roller_gaps_screw(k), zs)
-                .max(FlankLaw::max_penetration(self.roller_gaps_nut(k), zn)),
+            None => FlankLaw::max_penetration_on(self.threads_screw(k), zs)
+                .max(FlankLaw::max_penetration_on(self.threads_nut(k), zn)),
         }
     }
 
@@ -310,7 +380,17 @@ impl Model {
         match &self.condensed {
             Some(_) => self.params.inputs.preload > 0.0,
             None => {
-                self.gaps_screw.iter().any(|&g| g < 0.0) && self.gaps_nut.iter().any(|&g| g < 0.0)
+                // Both flanks of some thread touch at rest on each interface.
+                match &self.shifted {
+                    None => {
+                        self.gaps_screw.iter().any(|&g| g < 0.0)
+                            && self.gaps_nut.iter().any(|&g| g < 0.0)
+                    }
+                    Some(sh) => {
+                        let both = |v: &[(f64, f64)]| v.iter().any(|&(e, s)| e - s.abs() < 0.0);
+                        both(&sh.screw) && both(&sh.nut)
+                    }
+                }
             }
         }
     }
@@ -417,8 +497,8 @@ impl Model {
         (0..self.rollers)
             .map(|k| {
                 let [zs, _, zn, _] = self.contact_displacements(y, src, k);
-                FlankLaw::flanks_in_contact(self.roller_gaps_screw(k), zs)
-                    + FlankLaw::flanks_in_contact(self.roller_gaps_nut(k), zn)
+                FlankLaw::flanks_in_contact_on(self.threads_screw(k), zs)
+                    + FlankLaw::flanks_in_contact_on(self.threads_nut(k), zn)
             })
             .sum()
     }
@@ -442,8 +522,8 @@ impl Model {
             e += match &self.condensed {
                 Some(c) => c[k].screw.potential(zs) + c[k].nut.potential(zn),
                 None => {
-                    self.screw_law.potential(self.roller_gaps_screw(k), zs)
-                        + self.nut_law.potential(self.roller_gaps_nut(k), zn)
+                    self.screw_law.potential_on(self.threads_screw(k), zs)
+                        + self.nut_law.potential_on(self.threads_nut(k), zn)
                 }
             };
         }
@@ -461,6 +541,25 @@ impl Model {
             return (
                 vec![self.screw_elastic(k, zs).0 / n; self.threads],
                 vec![self.nut_elastic(k, zn).0 / n; self.threads],
+            );
+        }
+        if let Some(sh) = &self.shifted {
+            // Thread order; each thread's two flanks with their own thresholds.
+            let r = k * self.threads..(k + 1) * self.threads;
+            let one = |law: &FlankLaw, v: &[(f64, f64)], z: f64| -> Vec<f64> {
+                v.iter()
+                    .map(|&(e, s)| {
+                        let f = SplitFlanks {
+                            front: &[e - s],
+                            back: &[e + s],
+                        };
+                        law.elastic_split(f, z).0
+                    })
+                    .collect()
+            };
+            return (
+                one(&self.screw_law, &sh.screw[r.clone()], zs),
+                one(&self.nut_law, &sh.nut[r], zn),
             );
         }
         let one = |law: &FlankLaw, gaps: &[f64], z: f64| -> Vec<f64> {

@@ -337,7 +337,9 @@ pub fn roller_law(p: &Params, errors: &MachiningErrors, k: usize) -> Result<Roll
 /// Then u(-F) = -u(F) and du/dF(-F) = du/dF(F), so the negative branch of a table is the
 /// mirror of the positive one (docs/model.md A27).
 fn is_even(net: &Network) -> bool {
-    net.springs.iter().all(|s| s.rest == 0.0) && net.node_off.iter().all(|&o| o == 0.0)
+    net.springs.iter().all(|s| s.rest == 0.0)
+        && net.node_off.iter().all(|&o| o == 0.0)
+        && net.contacts.iter().all(|c| c.shift == 0.0)
 }
 
 /// The solution of an even network under the opposite load.
@@ -373,7 +375,7 @@ pub(crate) fn roller_law_with(
     let mirror = mirror && is_even(&net);
     let n = p.threads();
     // A gap separates the two branches when nothing is loaded at zero force.
-    let has_gap = p.inputs.preload <= 0.0 && net.contacts.iter().all(|c| c.gap > 0.0);
+    let has_gap = p.inputs.preload <= 0.0 && net.contacts.iter().all(|c| c.open_at_rest());
     let loads = ladder(table_range(p), NODES_PER_SIDE, !has_gap);
     let attach = attach_thread(p, n);
     let roller_nodes: Vec<usize> = (0..n).map(|i| super::node_roller(n, 0, i)).collect();
@@ -458,7 +460,8 @@ pub(crate) fn roller_law_with(
             let mut flank = [0.0, 0.0];
             for (j, c) in net.contacts.iter().enumerate() {
                 let a = net.x(&s0.u, c.p) - net.x(&s0.u, c.q);
-                flank[j % 2] += c.law.energy(a - c.gap) + c.law.energy(-a - c.gap);
+                let (dp, dm) = c.flanks(a);
+                flank[j % 2] += c.law.energy(dp) + c.law.energy(dm);
             }
             let springs = s0.energy - flank[0] - flank[1];
             stored = (flank[0] + 0.5 * springs, flank[1] + 0.5 * springs);
@@ -478,7 +481,8 @@ pub(crate) fn roller_law_with(
             .step_by(2)
             .map(|c| {
                 let a = net.x(&s.u, c.p) - net.x(&s.u, c.q);
-                (a - c.gap).max(-a - c.gap)
+                let (dp, dm) = c.flanks(a);
+                dp.max(dm)
             })
             .fold(0.0f64, f64::max);
         let pen_n = net
@@ -488,7 +492,8 @@ pub(crate) fn roller_law_with(
             .step_by(2)
             .map(|c| {
                 let a = net.x(&s.u, c.p) - net.x(&s.u, c.q);
-                (a - c.gap).max(-a - c.gap)
+                let (dp, dm) = c.flanks(a);
+                dp.max(dm)
             })
             .fold(0.0f64, f64::max);
         rows.push((
@@ -619,7 +624,7 @@ fn attach_thread(p: &Params, n: usize) -> usize {
 /// network: the mean roller node against the screw's attachment, and the nut's load node
 /// against the mean roller node, the quantities the tables tabulate.
 fn zero_load_offsets(p: &Params, k: usize) -> Result<(f64, f64)> {
-    let none = MachiningErrors::draw(0, 0, 0.0, p.rollers(), p.threads());
+    let none = MachiningErrors::none(p.rollers(), p.threads());
     let net = Network::from_params(p, &none, Some(k))?;
     let n = p.threads();
     let attach = attach_thread(p, n);
@@ -638,7 +643,7 @@ fn zero_load_offsets(p: &Params, k: usize) -> Result<(f64, f64)> {
 /// rollers when the errors are zero).
 pub fn roller_laws(p: &Params, errors: &MachiningErrors) -> Result<Vec<RollerLaw>> {
     let nr = p.rollers();
-    if errors.screw.iter().chain(&errors.nut).all(|&e| e == 0.0) {
+    if errors.is_zero() {
         let one = roller_law(p, errors, 0)?;
         return Ok(vec![one; nr]);
     }

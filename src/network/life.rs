@@ -87,7 +87,7 @@ pub fn system_life(sol: &solve::Solution, r: &ContactRatings, c_a: f64) -> f64 {
 /// The network of `p` with the errors of stream 0.
 fn network(p: &Params) -> Result<Network> {
     let inp = &p.inputs;
-    let errors = MachiningErrors::draw(inp.seed, 0, inp.sd, p.rollers(), p.threads());
+    let errors = MachiningErrors::of(p, inp.seed, 0);
     Network::from_params(p, &errors, None)
 }
 

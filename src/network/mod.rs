@@ -122,6 +122,23 @@ pub(crate) struct Contact {
     pub q: usize,
     pub law: ContactLaw,
     pub gap: f64,
+    /// Axial thread shift (m) in the network's sense (added to the approach): the flank loaded
+    /// by a positive approach has the gap `gap - shift`, the other `gap + shift`.
+    pub shift: f64,
+}
+
+impl Contact {
+    /// Penetrations (m) of the two flanks at approach `a` (m): (a + s - e, -(a + s) - e).
+    #[inline]
+    pub(crate) fn flanks(&self, a: f64) -> (f64, f64) {
+        let z = a + self.shift;
+        (z - self.gap, -z - self.gap)
+    }
+
+    /// Whether neither flank touches at zero approach.
+    pub(crate) fn open_at_rest(&self) -> bool {
+        self.gap > self.shift.abs()
+    }
 }
 
 /// Which rails are rigid bodies.
@@ -162,6 +179,12 @@ pub struct Spec {
     pub gaps_screw: Vec<f64>,
     /// Roller-nut gaps (m), `[k * n + i]`.
     pub gaps_nut: Vec<f64>,
+    /// Screw-roller thread shifts (m), `[k * n + i]`, added to the approach x_roller - x_screw
+    /// (the model's z_SR, whose shift `MachiningErrors::screw_shift` this is); empty for none.
+    pub shifts_screw: Vec<f64>,
+    /// Roller-nut thread shifts (m), `[k * n + i]`, added to the approach x_nut - x_roller (the
+    /// model's z_RN); empty for none.
+    pub shifts_nut: Vec<f64>,
     /// Internal force of a double nut P (N); ignored otherwise.
     pub preload: f64,
 }
@@ -357,12 +380,19 @@ impl Network {
                     q: node_screw(n, i),
                     law: self.spec.law_screw,
                     gap: self.spec.gaps_screw[k * n + i],
+                    shift: self
+                        .spec
+                        .shifts_screw
+                        .get(k * n + i)
+                        .copied()
+                        .unwrap_or(0.0),
                 });
                 self.contacts.push(Contact {
                     p: node_nut(n, i),
                     q: node_roller(n, k, i),
                     law: self.spec.law_nut,
                     gap: self.spec.gaps_nut[k * n + i],
+                    shift: self.spec.shifts_nut.get(k * n + i).copied().unwrap_or(0.0),
                 });
             }
         }
@@ -521,10 +551,17 @@ impl Network {
         };
         let mut gaps_screw = Vec::with_capacity(ks.len() * n);
         let mut gaps_nut = Vec::with_capacity(ks.len() * n);
+        let (mut shifts_screw, mut shifts_nut) = (Vec::new(), Vec::new());
         for &k in &ks {
             for i in 0..n {
                 gaps_screw.push(bs + errors.screw[k * n + i]);
                 gaps_nut.push(bn + errors.nut[k * n + i]);
+                if errors.has_shifts() {
+                    // The network's approaches are the model's z_SR and z_RN (the condensed
+                    // laws take one for the other, `condense`).
+                    shifts_screw.push(errors.screw_shift[k * n + i]);
+                    shifts_nut.push(errors.nut_shift[k * n + i]);
+                }
             }
         }
         let share = if roller.is_some() { 1.0 / nrf } else { 1.0 };
@@ -547,6 +584,8 @@ impl Network {
             law_nut,
             gaps_screw,
             gaps_nut,
+            shifts_screw,
+            shifts_nut,
             preload: if double_nut { inp.preload * share } else { 0.0 },
         })
     }
@@ -685,7 +724,7 @@ pub fn loads(p: &Params, load_n: f64) -> Result<Loads> {
         return Err(Error::bad("--load", "not finite"));
     }
     let inp = &p.inputs;
-    let errors = MachiningErrors::draw(inp.seed, 0, inp.sd, p.rollers(), p.threads());
+    let errors = MachiningErrors::of(p, inp.seed, 0);
     let net = Network::from_params(p, &errors, None)?;
     let sol = solve::solve(&net, load_n, None)?;
     // Inside a clearance with nothing touching the tangent stiffness is zero (the bodies

@@ -88,8 +88,9 @@ pub(crate) fn assemble(
     }
     for c in &net.contacts {
         let a = net.x(u, c.p) - net.x(u, c.q);
-        let (qp, tp, ep) = c.law.evaluate(a - c.gap);
-        let (qm, tm, em) = c.law.evaluate(-a - c.gap);
+        let (dp, dm) = c.flanks(a);
+        let (qp, tp, ep) = c.law.evaluate(dp);
+        let (qm, tm, em) = c.law.evaluate(dm);
         energy += ep + em;
         let net_q = qp - qm;
         let (vp, vq) = (net.node_var[c.p], net.node_var[c.q]);
@@ -124,8 +125,9 @@ fn carried(net: &Network, u: &[f64]) -> f64 {
         .fold(0.0f64, f64::max);
     net.contacts.iter().fold(springs, |m, c| {
         let a = net.x(u, c.p) - net.x(u, c.q);
-        let (qp, _, _) = c.law.evaluate(a - c.gap);
-        let (qm, _, _) = c.law.evaluate(-a - c.gap);
+        let (dp, dm) = c.flanks(a);
+        let (qp, _, _) = c.law.evaluate(dp);
+        let (qm, _, _) = c.law.evaluate(dm);
         m.max(qp.abs()).max(qm.abs())
     })
 }
@@ -381,9 +383,10 @@ fn finish(
     let mut pen: f64 = 0.0;
     for (j, c) in net.contacts.iter().enumerate() {
         let a = net.x(&u, c.p) - net.x(&u, c.q);
-        let (qp, _) = c.law.load(a - c.gap);
-        let (qm, _) = c.law.load(-a - c.gap);
-        pen = pen.max(a - c.gap).max(-a - c.gap);
+        let (dp, dm) = c.flanks(a);
+        let (qp, _) = c.law.load(dp);
+        let (qm, _) = c.law.load(dm);
+        pen = pen.max(dp).max(dm);
         // Contacts are pushed per roller and thread as (screw, nut) pairs.
         let idx = j / 2;
         if j % 2 == 0 {
@@ -419,7 +422,8 @@ pub fn stiffness(net: &Network, sol: &Solution) -> Result<f64> {
     // No flank touching at all: only the Levenberg shift would hold the bodies.
     let touching = net.contacts.iter().any(|c| {
         let a = net.x(&sol.u, c.p) - net.x(&sol.u, c.q);
-        a - c.gap > 0.0 || -a - c.gap > 0.0
+        let (dp, dm) = c.flanks(a);
+        dp > 0.0 || dm > 0.0
     });
     if !touching {
         return Err(Error::NoStiffness(

@@ -519,7 +519,9 @@ pub struct Surrogates {
     /// N n max(K_S, K_N) (N/m^1.5): a preload P keeps interference d0 = (P / this)^(2/3) at the
     /// stiffer interface.
     pub preload_per_approach: f64,
-    /// Machining-error standard deviation S_d of the assembly (m).
+    /// The per-thread machining-error standard deviation S_d (m): the floors of the clearance
+    /// and of the preload's interference (docs/model.md A67; the component model's per-roller
+    /// errors are judged by the robust design's draws).
     pub sd: f64,
 }
 

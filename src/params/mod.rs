@@ -8,6 +8,7 @@
 mod checks;
 mod choices;
 mod config;
+pub mod errors;
 mod serde_units;
 pub mod units;
 use checks::{
@@ -17,6 +18,7 @@ use config::toml_error;
 pub use config::KeySet;
 
 pub use choices::{BristleScaling, LoadSharing, Mounting, PreloadMethod, ShaftFixity};
+pub use errors::{ErrorComponentInputs, ErrorComponents, ErrorModel, ScrewAlignment};
 
 use crate::contact::hertz;
 use crate::error::{Error, Result};
@@ -108,6 +110,20 @@ pub struct Inputs {
     pub sd: f64,
     /// Seed of the ChaCha generator of the machining errors.
     pub seed: u64,
+    /// Which machining errors the draws have: `components` (lead, per-roller and eccentricity
+    /// errors on top of the per-thread thickness error `sd`, the default) or `paper` (the
+    /// thickness error alone). docs/model.md A65.
+    pub error_model: ErrorModel,
+    /// Lead-accuracy class of ISO 3408-3 (1, 3, 5, 7 or 10) that sets the components' default
+    /// magnitudes (`components` only).
+    pub accuracy_class: u32,
+    /// How the screw sits among the rollers: `floating` (it centres itself, the default) or
+    /// `coaxial` (held by stiff supports), for the component model's per-roller errors.
+    pub screw_alignment: ScrewAlignment,
+    /// The components' standard deviations (`[error_components]`), each defaulting to its
+    /// class's value; resolved in `params --json`, absent with `error_model = "paper"`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub error_components: Option<ErrorComponentInputs>,
     /// Slide-roll ratio s at the screw-roller contact.
     pub slide_roll: f64,
 
@@ -295,6 +311,10 @@ impl Default for Inputs {
             preload: 0.0,
             sd: GRADES[0].1,
             seed: 1,
+            error_model: ErrorModel::Components,
+            accuracy_class: 5,
+            screw_alignment: ScrewAlignment::Floating,
+            error_components: None,
             slide_roll: 0.3,
             screw_length: 0.3,
             youngs_modulus: 210e9,
@@ -507,6 +527,8 @@ pub struct Params {
     pub lugre_k0_eff: f64,
     /// LuGre bristle damping on this screw (N s/m): `lugre_k1` times [`bristle_scale`].
     pub lugre_k1_eff: f64,
+    /// The machining-error components' sds (all zero with `error_model = "paper"`).
+    pub error_components: ErrorComponents,
 }
 
 /// The run settings every JSON object echoes (CONTRACT.md): clearance (m), preload (N),
@@ -957,6 +979,28 @@ impl Params {
         }
         inp.area_screw = Some(area_screw);
         inp.unsupported_length = Some(inp.unsupported_length.unwrap_or(inp.screw_length));
+        let error_components = match inp.error_model {
+            ErrorModel::Components => {
+                let c = ErrorComponents::resolve(
+                    inp.accuracy_class,
+                    &inp.error_components.unwrap_or_default(),
+                )?;
+                inp.error_components = Some(c.as_inputs());
+                c
+            }
+            ErrorModel::Paper => {
+                // A config that sets both is a mistake; inputs switched to the paper's model in
+                // code (resolved components carried over) just drop them.
+                if inp.error_components.is_some() && inp.config_keys.contains("error_components") {
+                    return Err(Error::bad(
+                        "error_components",
+                        "is set, but error_model = \"paper\" has no error components (set error_model = \"components\")",
+                    ));
+                }
+                inp.error_components = None;
+                ErrorComponents::default()
+            }
+        };
         inp.area_nut = Some(area_nut);
         inp.area_roller = Some(area_roller);
         inp.tooth_compliance_screw = Some(tooth_screw);
@@ -979,6 +1023,7 @@ impl Params {
 
         let bristle = bristle_scale(&inp);
         Ok(Params {
+            error_components,
             t,
             lead_m: lead,
             helix_screw_rad: helix_s,

@@ -25,12 +25,13 @@ pub fn unit(key: &str) -> Option<&'static str> {
         "area_screw" | "area_nut" | "area_roller" => "m^2",
         "tooth_compliance_screw" | "tooth_compliance_nut" => "m/N",
         "friction" | "bristle_scaling" | "load_sharing" | "mounting" | "preload_method"
-        | "shaft_fixity" => "-",
+        | "shaft_fixity" | "error_model" | "screw_alignment" => "-",
+        "accuracy_class" => "1",
         _ => return None,
     })
 }
 
-/// Unit of a key of the `[design_limits]` or `[operating_point]` table.
+/// Unit of a key of the `[design_limits]`, `[operating_point]` or `[error_components]` table.
 pub fn table_unit(key: &str) -> Option<&'static str> {
     Some(match key {
         "mean_load" | "load_amplitude" | "dynamic_load_rating" | "static_load_rating" => "N",
@@ -52,6 +53,12 @@ pub fn table_unit(key: &str) -> Option<&'static str> {
         | "min_buckling_margin"
         | "min_speed_margin" => "1",
         "branch" => "-",
+        "roller_diameter"
+        | "roller_thread_position"
+        | "lead_periodic"
+        | "screw_eccentricity"
+        | "nut_eccentricity" => "m",
+        "lead_drift" => "m/m",
         _ => return None,
     })
 }

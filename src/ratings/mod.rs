@@ -131,7 +131,7 @@ pub fn ratings(p: &Params, duty: &Duty) -> Result<Ratings> {
     let catalogue_c_a = given("dynamic_load_rating").then_some(lim.dynamic_load_rating);
     let c_a = catalogue_c_a.unwrap_or(cr.computed_rating_n);
     let inp = &p.inputs;
-    let errors = MachiningErrors::draw(inp.seed, 0, inp.sd, p.rollers(), p.threads());
+    let errors = MachiningErrors::of(p, inp.seed, 0);
     let net = Network::from_params(p, &errors, None)?;
     let computed_c_0a = pressure::static_rating(&net, &cr)?;
     let c_0a = lim.static_load_rating.unwrap_or(computed_c_0a);

@@ -80,6 +80,11 @@ pub fn static_rating(net: &Network, r: &ContactRatings) -> Result<f64> {
     let mut f = (crit(&r.screw) * r.screw.axial_per_normal * nn)
         .min(crit(&r.nut) * r.nut.axial_per_normal * nn);
     let mut start: Option<Vec<f64>> = None;
+    // The worst flank's pressure grows with the load: a bracket [lo, hi] of the root of
+    // worst(F) = 1 safeguards the fixed point F <- F / worst^3 (exact while the worst flank's
+    // share stays; where the share changes with the load, as when more rollers engage across
+    // per-roller errors, the step can overshoot and a bisection of the bracket is taken).
+    let (mut lo, mut hi) = (0.0f64, f64::INFINITY);
     for _ in 0..60 {
         let sol = solve::solve(net, f, start.as_deref())?;
         let worst = flank_pressures(&sol, r, threads)
@@ -89,15 +94,26 @@ pub fn static_rating(net: &Network, r: &ContactRatings) -> Result<f64> {
         if !(worst.is_finite() && worst > 0.0) {
             return Err(Error::bad("static_load_rating", "no flank carries load"));
         }
-        // p ~ Q^(1/3): the load that brings the worst flank to the criterion, if its share
-        // stayed.
+        if worst < 1.0 {
+            lo = lo.max(f);
+        } else {
+            hi = hi.min(f);
+        }
         let next = f / worst.powi(3);
-        let done = (next - f).abs() <= 1e-12 * f;
-        f = next;
-        start = Some(sol.u);
-        if done {
+        if (next - f).abs() <= 1e-12 * f {
+            return Ok(next);
+        }
+        if hi - lo <= 1e-12 * hi {
             return Ok(f);
         }
+        f = if next > lo && next < hi {
+            next
+        } else if hi.is_finite() {
+            0.5 * (lo + hi)
+        } else {
+            2.0 * f
+        };
+        start = Some(sol.u);
     }
     Err(Error::bad(
         "static_load_rating",

@@ -353,7 +353,7 @@ pub fn all(study: &Study, params: &[ParamRow]) -> Vec<(String, String)> {
         "paper_ratio",
     ]);
     let mut d = Table::new(&["grade", "sd_m", "load_n", "draw", "ratio"]);
-    for c in &study.errors {
+    for c in study.errors.iter().chain(&study.errors_classes) {
         let g = crate::params::GRADES.iter().position(|x| x.0 == c.grade);
         let paper = crate::review::PAPER_TABLE3
             .iter()
@@ -386,27 +386,31 @@ pub fn all(study: &Study, params: &[ParamRow]) -> Vec<(String, String)> {
 
     let l = &study.load_sharing;
     let mut t = Table::new(&[
+        "case",
+        "stream",
         "roller",
         "interface",
-        "rank",
-        "gap_m",
+        "thread",
         "load_n",
         "roller_force_n",
+        "load_sharing_coefficient",
     ]);
-    for k in 0..l.roller_forces.len() {
-        for (side, loads, gaps) in [
-            ("screw", &l.screw[k], &l.gaps_screw[k]),
-            ("nut", &l.nut[k], &l.gaps_nut[k]),
-        ] {
-            for (i, (f, g)) in loads.iter().zip(gaps.iter()).enumerate() {
-                t.row(&[
-                    (k + 1).to_string(),
-                    side.into(),
-                    (i + 1).to_string(),
-                    n(*g),
-                    n(*f),
-                    n(l.roller_forces[k]),
-                ]);
+    for (name, c) in [("error_free", &l.nominal), ("worst_draw", &l.bad)] {
+        let stream = c.stream.map_or(String::new(), |j| j.to_string());
+        for k in 0..c.roller_forces.len() {
+            for (side, loads) in [("screw", &c.screw[k]), ("nut", &c.nut[k])] {
+                for (i, f) in loads.iter().enumerate() {
+                    t.row(&[
+                        name.into(),
+                        stream.clone(),
+                        (k + 1).to_string(),
+                        side.into(),
+                        i.to_string(),
+                        n(*f),
+                        n(c.roller_forces[k]),
+                        n(c.coefficient),
+                    ]);
+                }
             }
         }
     }

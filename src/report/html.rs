@@ -73,7 +73,7 @@ table{border-collapse:collapse;margin:1em 0;font-size:.9em}th,td{border:1px soli
 th{background:#f0f3f8}td.n{text-align:right;font-variant-numeric:tabular-nums}.small{font-size:.85em;color:#555}\
 nav a{margin-right:1em}";
 
-fn n(v: f64, sig: usize) -> String {
+pub(crate) fn n(v: f64, sig: usize) -> String {
     num(v, sig)
 }
 
@@ -673,13 +673,19 @@ pub fn index(s: &Study, params: &[ParamRow], runtime_s: f64) -> String {
         &mut o,
         "fig-sharing",
         "load_sharing.svg",
-        "Load sharing over rollers and threads",
+        "Load sharing among the rollers and over the threads",
         &format!(
-            "Elastic axial load of every thread at the static equilibrium under {} kN with the errors of stream 0 \
-             (S_d = {} µm), threads ordered by their gap (the model has no axial position of a thread, only its gap). \
-             The legend gives each roller's total.",
-            sig4(l.load * 1e-3),
-            short(l.sd * 1e6, 3)
+            "Thread network (src/network, configured load sharing {}) under {} kN at static equilibrium: each roller's \
+             axial load without machining errors and for the worst of {} draws of the {} error model (the largest \
+             load-sharing coefficient, most loaded roller over the mean: {} against {} without errors), then that \
+             draw's net axial load of every thread along the nut (thread 1 at the load end), dashed the error-free \
+             assembly's (every roller alike).",
+            i.load_sharing.name(),
+            short(l.load * 1e-3, 3),
+            l.draws,
+            super::error_tables::error_model_name(l.error_model),
+            short(l.bad.coefficient, 4),
+            short(l.nominal.coefficient, 4)
         ),
         &["load_sharing.csv"],
     );
@@ -862,6 +868,7 @@ pub fn index(s: &Study, params: &[ParamRow], runtime_s: f64) -> String {
         ],
         &rows,
     );
+    super::error_tables::classes(&mut o, s);
     o.push_str("<h3>Friction response times</h3>\n");
     let rows: Vec<Vec<String>> = f
         .speeds

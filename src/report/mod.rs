@@ -8,6 +8,7 @@
 pub mod cache;
 pub mod compare;
 pub mod csv;
+pub mod error_tables;
 pub mod figures;
 pub mod frf;
 pub mod html;

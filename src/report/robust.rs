@@ -42,12 +42,21 @@ pub fn section(o: &mut String, s: &Study) {
          fresh Monte Carlo of {m} draws with another seed (docs/robust.md). To keep its run time the report uses {m} \
          draws, the fewest a 5 % quantile claim accepts, and samples the design band at {} frequencies{}; \
          <code>optimise --robust --samples M</code> uses the configured band and may take more draws. \
+         Error model: <b>{}</b>{}. \
          Target: <code>[design_limits] target_stiffness</code> = {} N/µm; coarsest grade meeting it: <b>{}</b>.</p>",
         t.band_points,
         if t.band_points > s.settings.robust_band_points {
             " (the configured band: its two ends alone could not be fitted by the preload surrogate, a mode lies inside the band)"
         } else {
             " (its ends)"
+        },
+        super::error_tables::error_model_name(s.params.inputs.error_model),
+        match s.params.inputs.error_model {
+            crate::params::ErrorModel::Components => format!(
+                ", the grades its ISO 3408-3 accuracy classes (screw {}, docs/model.md A65-A67)",
+                s.params.inputs.screw_alignment.name()
+            ),
+            crate::params::ErrorModel::Paper => ", the grades IT5-IT9 of its S_d".into(),
         },
         t.target * 1e-6,
         t.grade.as_deref().unwrap_or("none")

@@ -45,6 +45,9 @@ pub struct Study {
     pub modal: ModalStudy,
     /// Experiment 5.
     pub errors: Vec<ErrorCell>,
+    /// The same ratio over the accuracy classes on the component model (empty on the paper's
+    /// model).
+    pub errors_classes: Vec<ErrorCell>,
     /// Load sharing.
     pub load_sharing: LoadSharing,
     /// The thread network: distributions, uniform against elastic stiffness, preload methods
@@ -159,6 +162,9 @@ pub fn run(params: &Params, settings: &Settings, pb: &ProgressBar) -> Result<Stu
     let paper_params = {
         let mut i = params.inputs.clone();
         i.load_sharing = crate::params::LoadSharing::Uniform;
+        // ... and the paper's error model (its per-thread draw, A67).
+        i.error_model = crate::params::ErrorModel::Paper;
+        i.error_components = None;
         Params::resolve(i)?
     };
     let configured = params;
@@ -182,9 +188,10 @@ pub fn run(params: &Params, settings: &Settings, pb: &ProgressBar) -> Result<Stu
     let modal = modal_study(configured, s.operating_load)?;
     tick(pb, "modes");
     let errors = error_study(params, s, pb)?;
+    let params = configured;
+    let errors_classes = error_study_classes(params, s, pb)?;
     let load_sharing = load_sharing(params, s)?;
     tick(pb, "load sharing");
-    let params = configured;
     let net = network::study(
         params,
         s.operating_load,
@@ -243,6 +250,7 @@ pub fn run(params: &Params, settings: &Settings, pb: &ProgressBar) -> Result<Stu
         bode,
         modal,
         errors,
+        errors_classes,
         load_sharing,
         network: net,
         ratings,

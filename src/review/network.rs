@@ -124,6 +124,7 @@ pub fn study(p: &Params, operating: f64, rating: f64) -> Result<NetworkStudy> {
             i.load_sharing = sharing;
             i.mounting = mounting;
             i.sd = 0.0;
+            i.error_model = crate::params::ErrorModel::Paper;
         })?;
         for &f in &loads {
             let r = network::loads(&q, f)?;

@@ -232,18 +232,32 @@ pub struct ErrorCell {
 pub struct LoadSharing {
     /// Load (N).
     pub load: f64,
-    /// Machining-error sd (m).
+    /// Per-thread machining-error sd (m).
     pub sd: f64,
+    /// The error model of the draws.
+    pub error_model: crate::params::ErrorModel,
+    /// Draws searched for the bad one (streams 0 to this - 1).
+    pub draws: usize,
+    /// The assembly without machining errors.
+    pub nominal: SharingCase,
+    /// The draw whose load-sharing coefficient is the largest of the draws searched.
+    pub bad: SharingCase,
+}
+
+/// The thread-resolved loads of one assembly on the thread network.
+#[derive(Debug, Clone)]
+pub struct SharingCase {
+    /// The draw's stream, none for the error-free assembly.
+    pub stream: Option<u64>,
+    /// Most loaded roller over the mean.
+    pub coefficient: f64,
     /// Axial force of each roller (N).
     pub roller_forces: Vec<f64>,
-    /// Per roller, per thread elastic load at the screw-roller contact (N), ascending gap.
+    /// Per roller, per thread (0 at the nut's load end) net axial load at the screw-roller
+    /// contact (N).
     pub screw: Vec<Vec<f64>>,
     /// Same at the roller-nut contact (N).
     pub nut: Vec<Vec<f64>>,
-    /// Per roller, the sorted screw-side gaps (m).
-    pub gaps_screw: Vec<Vec<f64>>,
-    /// Per roller, the sorted nut-side gaps (m).
-    pub gaps_nut: Vec<Vec<f64>>,
 }
 
 /// Metrics of the tornado chart.

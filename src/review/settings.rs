@@ -271,6 +271,9 @@ impl Settings {
             + self.clearances.len() * self.linear_means.len()
             + 2
             + GRADES.len() * self.error_loads.len()
+            + usize::from(params.inputs.error_model == crate::params::ErrorModel::Components)
+                * crate::params::errors::ACCURACY_CLASSES.len()
+                * self.error_loads.len()
             + 2
             + tornado) as u64
     }

@@ -13,7 +13,6 @@ use crate::linear::modes::rotational_shares;
 use crate::linear::{operating, transfer, IN_FORCE, OUT_DEFORMATION};
 use crate::model::Model;
 use crate::params::{Inputs, Params, GRADES};
-use crate::statics;
 use indicatif::ProgressBar;
 use rayon::prelude::*;
 
@@ -55,6 +54,7 @@ pub(super) fn step_study(p: &Params, s: &Settings, pb: &ProgressBar) -> Result<S
     let mut i = p.inputs.clone();
     i.clearance = 0.0;
     i.sd = 0.0;
+    i.error_model = crate::params::ErrorModel::Paper;
     let q = resolve(i)?;
     let model = Model::new(&q, 0);
     let opts = default_options(&model);
@@ -342,8 +342,11 @@ pub(super) fn bode_study(p: &Params, s: &Settings) -> Result<BodeStudy> {
 pub(super) fn error_study(p: &Params, s: &Settings, pb: &ProgressBar) -> Result<Vec<ErrorCell>> {
     let mut cells = Vec::new();
     for &(grade, sd) in GRADES.iter() {
+        // The paper's Table 3: its grades on its error model (the thickness draw alone).
         let mut i = p.inputs.clone();
         i.sd = sd;
+        i.error_model = crate::params::ErrorModel::Paper;
+        i.error_components = None;
         let q = resolve(i)?;
         for &load in &s.error_loads {
             let study = err_study::study(&q, load, s.error_draws)?;
@@ -354,28 +357,68 @@ pub(super) fn error_study(p: &Params, s: &Settings, pb: &ProgressBar) -> Result<
     Ok(cells)
 }
 
+/// Names of the accuracy classes' rows.
+const CLASS_NAMES: [&str; 5] = ["class 1", "class 3", "class 5", "class 7", "class 10"];
+
+/// delta_emax / delta_max over the accuracy classes on the component model (each class's
+/// magnitudes, the configured S_d and load sharing; none on the paper's model).
+pub(super) fn error_study_classes(
+    p: &Params,
+    s: &Settings,
+    pb: &ProgressBar,
+) -> Result<Vec<ErrorCell>> {
+    let mut cells = Vec::new();
+    if p.inputs.error_model != crate::params::ErrorModel::Components {
+        return Ok(cells);
+    }
+    for (&class, &grade) in crate::params::errors::ACCURACY_CLASSES
+        .iter()
+        .zip(&CLASS_NAMES)
+    {
+        let mut i = p.inputs.clone();
+        i.accuracy_class = class;
+        i.error_components = None;
+        let q = resolve(i)?;
+        for &load in &s.error_loads {
+            let study = err_study::study(&q, load, s.error_draws)?;
+            tick(pb, "machining errors, accuracy classes");
+            cells.push(ErrorCell { grade, study });
+        }
+    }
+    Ok(cells)
+}
+
 pub(super) fn load_sharing(p: &Params, s: &Settings) -> Result<LoadSharing> {
-    let model = Model::new(p, 0);
-    let eq = statics::solve(&model, s.operating_load, 0.0)?;
-    let src = eq.sources();
-    let mut screw = Vec::new();
-    let mut nut = Vec::new();
-    for k in 0..model.rollers {
-        let (a, b) = model.thread_loads(&eq.y, &src, k);
-        screw.push(a);
-        nut.push(b);
+    use crate::contact::errors::MachiningErrors;
+    use crate::network::{self, solve, Network};
+    let (n, load) = (p.threads(), s.operating_load);
+    let case = |errors: &MachiningErrors, stream: Option<u64>| -> Result<SharingCase> {
+        let net = Network::from_params(p, errors, None)?;
+        let sol = solve::solve(&net, load, None)?;
+        let rollers = network::roller_loads(&sol, n);
+        Ok(SharingCase {
+            stream,
+            coefficient: network::load_sharing_coefficient(&rollers),
+            roller_forces: rollers.iter().map(|r| r.screw_force).collect(),
+            screw: sol.screw_force.chunks(n).map(<[f64]>::to_vec).collect(),
+            nut: sol.nut_force.chunks(n).map(<[f64]>::to_vec).collect(),
+        })
+    };
+    let nominal = case(&MachiningErrors::none(p.rollers(), n), None)?;
+    let draws = s.error_draws.max(1);
+    let mut bad: Option<SharingCase> = None;
+    for j in 0..draws as u64 {
+        let c = case(&MachiningErrors::of(p, p.inputs.seed, j), Some(j))?;
+        if bad.as_ref().is_none_or(|b| c.coefficient > b.coefficient) {
+            bad = Some(c);
+        }
     }
     Ok(LoadSharing {
-        load: s.operating_load,
+        load,
         sd: p.inputs.sd,
-        roller_forces: eq.roller_forces.clone(),
-        screw,
-        nut,
-        gaps_screw: (0..model.rollers)
-            .map(|k| model.roller_gaps_screw(k).to_vec())
-            .collect(),
-        gaps_nut: (0..model.rollers)
-            .map(|k| model.roller_gaps_nut(k).to_vec())
-            .collect(),
+        error_model: p.inputs.error_model,
+        draws,
+        nominal,
+        bad: bad.expect("at least one draw"),
     })
 }

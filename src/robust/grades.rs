@@ -7,16 +7,19 @@ use super::failed::FailedDraw;
 use super::stats;
 use crate::error::{Error, Result};
 use crate::optimise::Branch;
-use crate::params::{Params, PreloadMethod, ALL_GRADES};
+use crate::params::{ErrorModel, Inputs, Params, PreloadMethod, ALL_GRADES};
 use serde::Serialize;
 
 /// One grade's row of the grade table.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct GradeRow {
-    /// Grade name (IT5 ... IT9).
+    /// Grade name (IT5 ... IT9 of the paper's error model; "class 1" ... "class 10" of the
+    /// component model).
     pub grade: String,
-    /// Its S_d (m).
+    /// Its per-thread thickness S_d (m).
     pub sd: f64,
+    /// Its lead-accuracy class (the component model), none for the paper's model.
+    pub accuracy_class: Option<u32>,
     /// The robust optimum's clearance (m), none when no design meets the limits.
     pub clearance: Option<f64>,
     /// The robust optimum's preload (N).
@@ -53,16 +56,16 @@ pub struct GradeTable {
 pub fn grades(base: &Params, st: &RobustSettings, target: f64) -> Result<GradeTable> {
     let mut rows = Vec::new();
     let mut optima = Vec::new();
-    for (g, (name, sd)) in ALL_GRADES.into_iter().enumerate() {
-        let mut inp = base.inputs.clone();
-        inp.sd = sd;
+    for (g, (name, inp)) in grade_inputs(&base.inputs).into_iter().enumerate() {
+        let (sd, accuracy_class) = (inp.sd, class_of(&inp));
         let p = Params::resolve(inp)?;
         match optimise_with(&p, st, g == 0) {
             Ok(o) => {
                 let d = o.best.design.expect("feasible");
                 rows.push(GradeRow {
-                    grade: name.into(),
+                    grade: name,
                     sd,
+                    accuracy_class,
                     clearance: Some(d.clearance),
                     preload: Some(d.preload),
                     quantile_stiffness: Some(o.verification.quantile_stiffness),
@@ -73,8 +76,9 @@ pub fn grades(base: &Params, st: &RobustSettings, target: f64) -> Result<GradeTa
             }
             Err(e @ Error::BadInput { .. }) if e.to_string().starts_with("design_limits") => {
                 rows.push(GradeRow {
-                    grade: name.into(),
+                    grade: name,
                     sd,
+                    accuracy_class,
                     clearance: None,
                     preload: None,
                     quantile_stiffness: None,
@@ -100,6 +104,36 @@ pub fn grades(base: &Params, st: &RobustSettings, target: f64) -> Result<GradeTa
     })
 }
 
+/// The grades a table runs, finest first, with their inputs: the paper's error model sweeps
+/// the thickness S_d over IT5 ... IT9; the component model sweeps the lead-accuracy classes 1
+/// ... 10 (each class's component magnitudes, the configured thickness `sd` kept).
+pub fn grade_inputs(base: &Inputs) -> Vec<(String, Inputs)> {
+    match base.error_model {
+        ErrorModel::Paper => ALL_GRADES
+            .iter()
+            .map(|&(name, sd)| {
+                let mut inp = base.clone();
+                inp.sd = sd;
+                (name.to_string(), inp)
+            })
+            .collect(),
+        ErrorModel::Components => crate::params::errors::ACCURACY_CLASSES
+            .iter()
+            .map(|&c| {
+                let mut inp = base.clone();
+                inp.accuracy_class = c;
+                inp.error_components = None;
+                (format!("class {c}"), inp)
+            })
+            .collect(),
+    }
+}
+
+/// The accuracy class of inputs of the component model.
+fn class_of(inp: &Inputs) -> Option<u32> {
+    (inp.error_model == ErrorModel::Components).then_some(inp.accuracy_class)
+}
+
 impl GradeTable {
     /// The best reachable q-quantile stiffness (N/m) and its grade.
     pub fn best(&self) -> Option<(f64, &str)> {
@@ -120,6 +154,8 @@ pub struct RobustRun {
     pub grades: Option<GradeTable>,
     /// The preload method of `optimum`.
     pub preload_method: PreloadMethod,
+    /// The error model of every draw.
+    pub error_model: ErrorModel,
     /// Without a target: the robust optimum of each preload method (interference, double nut);
     /// the configured method's is `optimum` (one optimum per config, as `optimise` and the
     /// report), the other is an alternative. With a target the grade table runs the configured
@@ -182,6 +218,7 @@ pub fn robust_design(base: &Params, st: &RobustSettings, target: Option<f64>) ->
             optimum,
             grades: None,
             preload_method,
+            error_model: base.inputs.error_model,
             methods,
         });
     };
@@ -200,14 +237,25 @@ pub fn robust_design(base: &Params, st: &RobustSettings, target: Option<f64>) ->
         return Err(Error::bad(
             "--target-stiffness",
             format!(
-                "{k:.4e} N/m at the {} quantile is met by no grade IT5-IT9: {best}",
-                st.quantile
+                "{k:.4e} N/m at the {} quantile is met by no grade {}: {best}",
+                st.quantile,
+                match base.inputs.error_model {
+                    ErrorModel::Paper => "IT5-IT9",
+                    ErrorModel::Components => "(accuracy class 1-10)",
+                }
             ),
         ));
     }
-    let own = ALL_GRADES
-        .iter()
-        .position(|(_, sd)| *sd == base.inputs.sd)
+    // The configured assembly's own row, when the table has it (a component model with its
+    // magnitudes overridden has none: its optimum is run on its own).
+    let own = grade_inputs(&base.inputs)
+        .into_iter()
+        .position(|(_, inp)| {
+            let p = Params::resolve(inp);
+            p.is_ok_and(|p| {
+                p.inputs.sd == base.inputs.sd && p.error_components == base.error_components
+            })
+        })
         .and_then(|i| table.optima[i].clone());
     let optimum = match own {
         Some(o) => o,
@@ -217,6 +265,7 @@ pub fn robust_design(base: &Params, st: &RobustSettings, target: Option<f64>) ->
         optimum,
         grades: Some(table),
         preload_method: base.inputs.preload_method,
+        error_model: base.inputs.error_model,
         methods: Vec::new(),
     })
 }
@@ -245,6 +294,7 @@ impl RobustRun {
         let mut m = serde_json::Map::new();
         m.insert("clearance".into(), json!(d.clearance));
         m.insert("preload".into(), json!(d.preload));
+        m.insert("error_model".into(), json!(self.error_model));
         m.insert("branch".into(), json!(b.branch));
         m.insert("stiffness".into(), json!(b.claimed_quantile_stiffness));
         m.insert("active_constraints".into(), json!(b.active_constraints));

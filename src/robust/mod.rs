@@ -152,7 +152,7 @@ fn draw_from(setup: &Setup, seed: u64, j: u64, start: Option<&BandStart>) -> Res
 /// parameters with them.
 fn model_of(setup: &Setup, seed: u64, j: u64) -> (MachiningErrors, Model) {
     let p = &setup.params;
-    let errors = MachiningErrors::draw(seed, j, p.inputs.sd, p.rollers(), p.threads());
+    let errors = MachiningErrors::of(p, seed, j);
     let model = Model::with_errors(p, &errors);
     (errors, model)
 }
@@ -175,7 +175,7 @@ pub fn nominal_start(setup: &Setup) -> Result<Option<BandStart>> {
         return Ok(None);
     }
     let p = &setup.params;
-    let errors = MachiningErrors::draw(p.inputs.seed, 0, 0.0, p.rollers(), p.threads());
+    let errors = MachiningErrors::none(p.rollers(), p.threads());
     let model = Model::with_errors(p, &errors);
     Ok(surrogate::band_start(&model, &setup.load).unwrap_or(None))
 }
@@ -340,6 +340,8 @@ pub struct RobustStudy {
     pub design: Design,
     /// Machining-error standard deviation S_d (m).
     pub sd: f64,
+    /// The error model of the draws.
+    pub error_model: crate::params::ErrorModel,
     /// Seed of the draws.
     pub seed: u64,
     /// Number of draws M.
@@ -364,6 +366,7 @@ pub fn summarise(setup: &Setup, seed: u64, draws: Vec<DrawMetrics>) -> Result<Ro
     Ok(RobustStudy {
         design: setup.design(),
         sd: setup.params.inputs.sd,
+        error_model: setup.params.inputs.error_model,
         seed,
         samples: draws.len(),
         summaries,
@@ -458,6 +461,7 @@ impl RobustStudy {
             m.insert((*name).into(), json!(s));
         }
         m.insert("samples".into(), json!(self.samples));
+        m.insert("error_model".into(), json!(self.error_model));
         m.insert("design".into(), json!(self.design));
         m.insert("confidence_level".into(), json!(stats::CONFIDENCE));
         m

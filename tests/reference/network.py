@@ -9,7 +9,8 @@ segment stiffnesses, gaps, spacer interference): it resolves them here from the 
 Input (stdin or the file named as the first argument): a JSON list of cases, each
     {"name": str,
      "inputs": {...},            # the raw config fields (the crate's `Params::given`, SI units)
-     "errors": {"screw": [...], "nut": [...]},   # the machining-error draw, [k * n + i] (m)
+     "errors": {"screw": [...], "nut": [...],    # the machining-error draw, [k * n + i] (m)
+                "screw_shift": [...], "nut_shift": [...]},  # thread shifts (m), optional
      "loads": [F, ...],          # external axial loads (N)
      "dynamic_load_rating": C_a} # catalogue rating for the life (N)
 Output (stdout): a JSON list, one object per case:
@@ -308,20 +309,26 @@ class Network:
         bs, bn = base(*law_s), base(*law_n)
         es, en = np.asarray(errors["screw"], float), np.asarray(errors["nut"], float)
         assert es.size == nr * n and en.size == nr * n, "errors: need rollers * threads values"
+        # An axially shifted thread (lead, thread-position errors): its shift s adds to the
+        # contact's approach, so the flanks' penetrations are (a + s) - e and -(a + s) - e.
+        ss = np.asarray(errors.get("screw_shift", np.zeros(nr * n)), float)
+        sn = np.asarray(errors.get("nut_shift", np.zeros(nr * n)), float)
+        shift = []
         p_idx, q_idx, kk, cc, gap, is_screw = [], [], [], [], [], []
         for k in range(nr):
             for i in range(n):
                 # screw-roller, approach R - S
                 p_idx.append(self.node_roller(k, i)); q_idx.append(self.node_screw(i))
                 kk.append(law_s[0]); cc.append(law_s[1]); gap.append(bs + es[k * n + i])
-                is_screw.append(True)
+                shift.append(ss[k * n + i]); is_screw.append(True)
                 # roller-nut, approach N - R
                 p_idx.append(self.node_nut(i)); q_idx.append(self.node_roller(k, i))
                 kk.append(law_n[0]); cc.append(law_n[1]); gap.append(bn + en[k * n + i])
-                is_screw.append(False)
+                shift.append(sn[k * n + i]); is_screw.append(False)
         self.cp, self.cq = np.array(p_idx), np.array(q_idx)
         self.law = Law(kk, cc)
         self.gap = np.array(gap)
+        self.shift = np.array(shift)
         self.is_screw = np.array(is_screw)
         split = n // 2
         self.split = split
@@ -370,7 +377,7 @@ class Network:
         energy = 0.5 * np.sum(self.sk * elong ** 2)
         np.add.at(grad_x, self.sb, self.sk * elong)
         np.add.at(grad_x, self.sa, -self.sk * elong)
-        a = x[self.cp] - x[self.cq]
+        a = x[self.cp] - x[self.cq] + self.shift
         qp, tp, ep = self.law.load(a - self.gap)
         qm, tm, em = self.law.load(-a - self.gap)
         energy += np.sum(ep + em)
@@ -470,7 +477,7 @@ class Network:
 
     def forces(self, u):
         x = self.x_of(u)
-        a = x[self.cp] - x[self.cq]
+        a = x[self.cp] - x[self.cq] + self.shift
         dp, dm = a - self.gap, -a - self.gap
         qp, _, _ = self.law.load(dp)
         qm, _, _ = self.law.load(dm)

@@ -30,6 +30,7 @@ fn no_play_inputs() -> Inputs {
     Inputs {
         clearance: 0.0,
         sd: 0.0,
+        error_model: rollerscrew::params::ErrorModel::Paper,
         ..Inputs::default()
     }
 }
@@ -151,6 +152,7 @@ fn free_vibration_tol(damping_ratio: f64, sd: f64, t_end: f64, rtol: f64) -> (Ve
         clearance: 0.0,
         preload: 2000.0,
         sd,
+        error_model: rollerscrew::params::ErrorModel::Paper,
         friction: false,
         damping_ratio,
         ..Inputs::default()
@@ -347,6 +349,7 @@ fn preloaded_static_stiffness_is_series_combination() {
         clearance: 0.0,
         preload,
         sd: 0.0,
+        error_model: rollerscrew::params::ErrorModel::Paper,
         friction: false,
         // The hand series below is the paper's rigid-body model (every thread alike).
         load_sharing: rollerscrew::params::LoadSharing::Uniform,
@@ -435,11 +438,15 @@ fn same_seed_gives_identical_gaps_other_seed_other_gaps() {
 #[test]
 fn drawn_errors_follow_the_documented_order() {
     // MODEL.md section 4: ChaCha seeded with `seed`, stream 0 for single runs, order
-    // [interface: screw, nut][roller][thread]; gaps = clearance + error, sorted per roller.
+    // [interface: screw, nut][roller][thread]; gaps = clearance + error, sorted per roller
+    // (the paper's error model; the component model's draws: tests/suite/error_components.rs).
     use rand::rngs::ChaCha8Rng;
     use rand::SeedableRng;
     use rand_distr::{Distribution, Normal};
-    let p = resolve(Inputs::default());
+    let p = resolve(Inputs {
+        error_model: rollerscrew::params::ErrorModel::Paper,
+        ..Inputs::default()
+    });
     let (nr, nt) = (p.rollers(), p.threads());
     let mut rng = ChaCha8Rng::seed_from_u64(p.inputs.seed);
     rng.set_stream(0);
@@ -479,6 +486,7 @@ fn sample_sd_of_1000_errors_matches_grade() {
         let p = resolve(Inputs {
             rollers: 50,
             sd,
+            error_model: rollerscrew::params::ErrorModel::Paper,
             ..Inputs::default()
         });
         let model = Model::new(&p, 0);

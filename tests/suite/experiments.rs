@@ -227,6 +227,7 @@ fn machining_error_ratio_is_at_least_one_falls_with_load_grows_with_sd() {
 fn machining_error_ratio_tends_to_one_without_errors() {
     let p = params(|i| {
         i.sd = 1e-10;
+        i.error_model = rollerscrew::params::ErrorModel::Paper;
         i.load_sharing = rollerscrew::params::LoadSharing::Uniform;
     });
     let r = errors::study(&p, 1000.0, 50).unwrap();
@@ -245,6 +246,8 @@ fn friction_run(omega: f64, s: f64) -> (friction::FrictionResult, f64, f64, f64)
     let p = params(|i| {
         i.clearance = 0.02e-3;
         i.slide_roll = s;
+        // The paper's set-up and error model: the prediction takes F / N per roller.
+        i.error_model = rollerscrew::params::ErrorModel::Paper;
     });
     let load = 1600.0;
     let model = Model::new(&p, 0);

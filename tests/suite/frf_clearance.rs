@@ -18,6 +18,7 @@ use std::f64::consts::TAU;
 fn model(clearance: f64) -> Model {
     let inp = Inputs {
         clearance,
+        error_model: rollerscrew::params::ErrorModel::Paper,
         ..Inputs::default()
     };
     Model::new(&Params::resolve(inp).expect("valid"), 0)
@@ -353,6 +354,7 @@ fn variational_monodromies_match_the_difference_ones() {
         let inp = Inputs {
             clearance: 1e-5,
             contact_angle: 40f64.to_radians(),
+            error_model: rollerscrew::params::ErrorModel::Paper,
             ..Inputs::default()
         };
         Model::new(&Params::resolve(inp).expect("valid"), 0)

@@ -11,9 +11,12 @@ use rollerscrew::params::{Inputs, Params};
 use rollerscrew::statics;
 
 fn model(clearance: f64, preload: f64) -> Model {
+    // The paper's per-thread errors: the methods' tests keep the model they were measured on
+    // (the component model unloads a preload's flanks at rest, docs/model.md A67).
     let inp = Inputs {
         clearance,
         preload,
+        error_model: rollerscrew::params::ErrorModel::Paper,
         ..Inputs::default()
     };
     Model::new(&Params::resolve(inp).expect("valid"), 0)
@@ -78,7 +81,7 @@ fn least_reverse_flank_load(p: &Params, f: f64) -> f64 {
     use rollerscrew::contact::errors::MachiningErrors;
     use rollerscrew::network::{solve, Network};
     let i = &p.inputs;
-    let e = MachiningErrors::draw(i.seed, 0, i.sd, p.rollers(), p.threads());
+    let e = MachiningErrors::of(p, i.seed, 0);
     let net = Network::from_params(p, &e, None).expect("network");
     let s = solve::solve(&net, f, None).expect("statics");
     let rev = |el: &[f64], net: &[f64]| {
@@ -94,6 +97,7 @@ fn preloaded_params() -> Params {
     Params::resolve(Inputs {
         clearance: 0.0,
         preload: 2000.0,
+        error_model: rollerscrew::params::ErrorModel::Paper,
         ..Inputs::default()
     })
     .expect("valid")

@@ -62,6 +62,7 @@ fn preloaded(friction: bool, damping: f64) -> Params {
         clearance: 0.0,
         preload: 2000.0,
         sd: 0.0,
+        error_model: rollerscrew::params::ErrorModel::Paper,
         friction,
         damping_ratio: damping,
         ..Inputs::default()

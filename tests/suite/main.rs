@@ -16,6 +16,7 @@ mod compare_designs;
 mod core_physics;
 mod determinism;
 mod docs_tables;
+mod error_components;
 mod example_screws;
 mod experiments;
 mod extrapolation;

@@ -28,7 +28,7 @@ fn params(f: impl FnOnce(&mut Inputs)) -> Params {
 
 fn errors(p: &Params) -> MachiningErrors {
     let i = &p.inputs;
-    MachiningErrors::draw(i.seed, 0, i.sd, p.rollers(), p.threads())
+    MachiningErrors::of(p, i.seed, 0)
 }
 
 fn rel(a: f64, b: f64) -> f64 {
@@ -89,6 +89,7 @@ fn elastic_network_tends_to_rigid_as_bodies_stiffen() {
     let rigid = params(|i| {
         i.load_sharing = LoadSharing::Uniform;
         i.sd = 0.0;
+        i.error_model = rollerscrew::params::ErrorModel::Paper;
     });
     let net = Network::from_params(&rigid, &errors(&rigid), None).unwrap();
     let k_rigid = solve::stiffness(&net, &solve::solve(&net, 8000.0, None).unwrap()).unwrap();
@@ -96,6 +97,7 @@ fn elastic_network_tends_to_rigid_as_bodies_stiffen() {
     for scale in [1e1, 1e2, 1e3] {
         let p = params(|i| {
             i.sd = 0.0;
+            i.error_model = rollerscrew::params::ErrorModel::Paper;
             i.area_screw = Some(rigid.area_screw_m2 * scale);
             i.area_nut = Some(rigid.area_nut_m2 * scale);
             i.area_roller = Some(rigid.area_roller_m2 * scale);
@@ -145,6 +147,8 @@ fn linear_spec(
         law_nut: ContactLaw::new(f64::INFINITY, c.1),
         gaps_screw: vec![0.0; n * rollers],
         gaps_nut: vec![0.0; n * rollers],
+        shifts_screw: Vec::new(),
+        shifts_nut: Vec::new(),
         preload: 0.0,
     }
 }
@@ -326,12 +330,13 @@ fn forces_balance_to_1e9_of_the_load() {
             let screw: f64 = sol.screw_force.iter().sum();
             let nut: f64 = sol.nut_force.iter().sum();
             assert!(
-                // measured 2.08e-12, tolerance 2e-11
+                // measured 1.0e-11 on the component error model (2.1e-12 on the paper's),
+                // tolerance 2e-11
                 agrees((screw - load) / load, 2e-11),
                 "screw {screw} vs {load}"
             );
             assert!(
-                // measured 2.91e-12, tolerance 2.9e-11
+                // measured 1.4e-11 (2.9e-12 on the paper's model), tolerance 2.9e-11
                 agrees((nut - load) / load, 2.9e-11),
                 "nut {nut} vs {load}"
             );
@@ -339,8 +344,9 @@ fn forces_balance_to_1e9_of_the_load() {
                 for k in 0..p.rollers() {
                     let s: f64 = sol.screw_force[k * n..(k + 1) * n].iter().sum();
                     let t: f64 = sol.nut_force[k * n..(k + 1) * n].iter().sum();
-                    // measured 2.47e-13, tolerance 2.4e-12
-                    assert!(agrees((s - t) / load, 2.4e-12), "roller {k} balance");
+                    // measured 9.6e-12 on the component error model (2.5e-13 on the paper's),
+                    // tolerance 9.6e-11
+                    assert!(agrees((s - t) / load, 9.6e-11), "roller {k} balance");
                 }
             }
         }
@@ -374,6 +380,7 @@ fn same_end_concentrates_load_at_the_first_thread_more_than_opposite_ends() {
         let p = params(|i| {
             i.mounting = m;
             i.sd = 0.0;
+            i.error_model = rollerscrew::params::ErrorModel::Paper;
         });
         let r = network::loads(&p, 16000.0).unwrap();
         let q0: f64 = r
@@ -396,6 +403,7 @@ fn the_load_factor_grows_as_all_body_areas_shrink() {
     for scale in [4.0, 1.0, 0.5, 0.25] {
         let p = params(|i| {
             i.sd = 0.0;
+            i.error_model = rollerscrew::params::ErrorModel::Paper;
             i.area_screw = Some(base.area_screw_m2 * scale);
             i.area_nut = Some(base.area_nut_m2 * scale);
             i.area_roller = Some(base.area_roller_m2 * scale);
@@ -450,6 +458,7 @@ fn rigid_double_nut_lifts_off_at_the_hertz_value_and_tooth_compliance_moves_it_t
             i.preload = pre;
             i.preload_method = PreloadMethod::DoubleNut;
             i.sd = 0.0;
+            i.error_model = rollerscrew::params::ErrorModel::Paper;
             f(i);
         })
     };
@@ -491,6 +500,7 @@ fn rigid_double_nut_is_2_to_the_2_3_less_stiff_than_interference_at_zero_load() 
             i.preload = 2000.0;
             i.preload_method = m;
             i.sd = 0.0;
+            i.error_model = rollerscrew::params::ErrorModel::Paper;
             i.load_sharing = LoadSharing::Uniform;
         });
         let net = Network::from_params(&p, &errors(&p), None).unwrap();
@@ -647,12 +657,16 @@ fn system_life_is_the_catalogue_life_for_uniform_sharing_and_shorter_when_elasti
     let uniform = params(|i| {
         i.load_sharing = LoadSharing::Uniform;
         i.sd = 0.0;
+        i.error_model = rollerscrew::params::ErrorModel::Paper;
     });
     let l_u = network::life::life(&uniform, f, c_a).unwrap();
     let catalogue = (c_a / f).powi(3) * 1e6;
     // measured 4.4e-15, tolerance 4.4e-14
     assert!(agrees(rel(l_u, catalogue), 4.4e-14), "{l_u} vs {catalogue}");
-    let elastic = params(|i| i.sd = 0.0);
+    let elastic = params(|i| {
+        i.sd = 0.0;
+        i.error_model = rollerscrew::params::ErrorModel::Paper;
+    });
     let l_e = network::life::life(&elastic, f, c_a).unwrap();
     assert!(l_e < l_u, "{l_e} vs {l_u}");
 }
@@ -678,6 +692,7 @@ fn preloaded_life_is_the_hand_lundberg_palmgren_sum() {
     let base = params(|i| {
         i.load_sharing = LoadSharing::Uniform;
         i.sd = 0.0;
+        i.error_model = rollerscrew::params::ErrorModel::Paper;
     });
     let (nr, nt) = (base.rollers() as f64, base.threads() as f64);
     let r = network::life::ContactRatings::of(&base).unwrap();
@@ -727,6 +742,7 @@ fn preloaded_life_is_the_hand_lundberg_palmgren_sum() {
         let p = params(|i| {
             i.load_sharing = LoadSharing::Uniform;
             i.sd = 0.0;
+            i.error_model = rollerscrew::params::ErrorModel::Paper;
             i.clearance = 0.0;
             i.preload = pre;
             i.preload_method = method;
@@ -745,6 +761,7 @@ fn interference_lift_off_is_the_hertz_value_with_rigid_bodies() {
     let p = params(|i| {
         i.load_sharing = LoadSharing::Uniform;
         i.sd = 0.0;
+        i.error_model = rollerscrew::params::ErrorModel::Paper;
         i.clearance = 0.0;
         i.preload = 2000.0;
     });
@@ -778,6 +795,8 @@ fn roller_loads_balance_and_share_the_load() {
             let p = params(|i| {
                 i.contact_angle = angle.to_radians();
                 i.sd = sd;
+                // The paper's per-thread errors: without them the rigid rollers share alike.
+                i.error_model = rollerscrew::params::ErrorModel::Paper;
                 if uniform {
                     i.load_sharing = LoadSharing::Uniform;
                 }

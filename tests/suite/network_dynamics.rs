@@ -13,9 +13,21 @@ use rollerscrew::network;
 use rollerscrew::params::{Inputs, LoadSharing, Params, PreloadMethod};
 
 fn params(sharing: LoadSharing, case: &str, sd: f64) -> Params {
+    params_on(sharing, case, sd, rollerscrew::params::ErrorModel::Paper)
+}
+
+/// The case on error model `m` (the paper's per-thread draw of sd `sd`, or the components of
+/// the default class 5 beside it).
+fn params_on(
+    sharing: LoadSharing,
+    case: &str,
+    sd: f64,
+    m: rollerscrew::params::ErrorModel,
+) -> Params {
     let mut i = Inputs {
         load_sharing: sharing,
         sd,
+        error_model: m,
         ..Inputs::default()
     };
     match case {
@@ -43,6 +55,15 @@ const TOL_LIN: f64 = 2e-3;
 const TOL_TIME: f64 = 9e-4;
 /// IT5, condensed against the full network: measured 2.0e-4, tolerance 1.9e-3.
 const TOL_IT5: f64 = 1.9e-3;
+/// Class 5 components, condensed against the full network, per case: measured 4.6e-4
+/// (clearance), 1.2e-2 (interference, 1 kN) and 3.7e-2 (double nut, 16 kN): the per-roller
+/// condensation leaves out how unequal roller loads strain the shared screw and nut sections
+/// (docs/model.md A27); tolerances 4.6e-3, 1.2e-1, 3.7e-1.
+const TOL_COMPONENTS: [(&str, f64); 3] = [
+    ("clearance", 4.6e-3),
+    ("interference", 1.2e-1),
+    ("double_nut", 3.7e-1),
+];
 
 #[test]
 fn linearisation_static_gain_and_low_frequency_response_equal_the_network_stiffness() {
@@ -98,6 +119,31 @@ fn low_frequency_time_domain_stiffness_equals_the_network_stiffness() {
                 assert!(e < TOL_TIME, "{sharing:?} {case} {f} N: {e:.3e}");
                 worst = worst.max(e);
             }
+        }
+    }
+    eprintln!("largest relative difference {worst:.3e}");
+}
+
+#[test]
+fn condensation_error_on_the_component_model_is_small() {
+    // The per-roller condensation couples the rollers only through the shared screw and nut
+    // sections (docs/model.md A27): per-roller errors (class 5) make the rollers' laws differ.
+    let mut worst: f64 = 0.0;
+    for (case, tol) in TOL_COMPONENTS {
+        let p = params_on(
+            LoadSharing::Elastic,
+            case,
+            0.44e-6,
+            rollerscrew::params::ErrorModel::Components,
+        );
+        let model = Model::new(&p, 0);
+        for f in LOADS {
+            let k_net = network::loads(&p, f).unwrap().static_stiffness;
+            let la = operating::analyse_model(&model, f, 0.0).unwrap();
+            let e = (la.static_stiffness() / k_net - 1.0).abs();
+            eprintln!("class 5 {case} {f} N: condensed vs full network {e:.2e}");
+            assert!(e < tol, "{case} {f} N: {e:.3e}");
+            worst = worst.max(e);
         }
     }
     eprintln!("largest relative difference {worst:.3e}");

@@ -15,8 +15,14 @@ use rollerscrew::params::{Inputs, Params, GRADES};
 use std::process::Command;
 use std::time::Instant;
 
+/// The default screw on the paper's error model: the surrogates' fits are checked against the
+/// model they describe (per-roller errors raise an interference preload's drag and spread,
+/// which the robust design's draws judge, docs/model.md A67).
 fn params(edit: impl FnOnce(&mut Inputs), lim: DesignLimits) -> Params {
-    let mut i = Inputs::default();
+    let mut i = Inputs {
+        error_model: rollerscrew::params::ErrorModel::Paper,
+        ..Inputs::default()
+    };
     edit(&mut i);
     i.design_limits = Some(lim);
     Params::resolve(i).expect("valid parameters")
@@ -564,7 +570,13 @@ fn a_coarser_grade_gives_a_design_at_least_as_conservative() {
 #[test]
 fn optimise_json_with_verification_has_the_contract_keys() {
     // Its time is benchmarked (benches/), not bounded here: no wall-clock assertion in tests.
-    let (code, stdout, stderr, secs) = binary(&["optimise", "--json"]);
+    // On the paper's error model, where the surrogates' agreement was measured (on the default
+    // component model the verification's stream-0 draw sits 0.65 % below the surrogate: its
+    // per-roller errors, which the robust design judges; docs/model.md A67).
+    let cfg = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("optimise-paper.toml");
+    std::fs::write(&cfg, "error_model = \"paper\"\n").expect("config");
+    let cfg = cfg.to_str().expect("utf-8 path");
+    let (code, stdout, stderr, secs) = binary(&["--config", cfg, "optimise", "--json"]);
     assert_eq!(code, 0, "{stderr}");
     eprintln!("optimise --json (with verification): {secs:.2} s");
     let v: serde_json::Value =

@@ -549,6 +549,7 @@ fn undamped_frictionless(alpha_deg: f64, edit: impl FnOnce(&mut Inputs)) -> Para
         contact_angle: alpha_deg.to_radians(),
         load_sharing: rollerscrew::params::LoadSharing::Uniform,
         sd: 0.0,
+        error_model: rollerscrew::params::ErrorModel::Paper,
         friction: false,
         damping_ratio: 0.0,
         ..Inputs::default()
@@ -900,6 +901,7 @@ fn steady_sliding_twist_carries_load_and_friction_torque() {
         let p = Params::resolve(Inputs {
             clearance: 0.0,
             sd: 0.0,
+            error_model: rollerscrew::params::ErrorModel::Paper,
             ..at_angle(*alpha)
         })
         .unwrap();
@@ -935,6 +937,7 @@ fn steady_sliding_twist_carries_load_and_friction_torque() {
     let p = Params::resolve(Inputs {
         clearance: 0.0,
         sd: 0.0,
+        error_model: rollerscrew::params::ErrorModel::Paper,
         ..Inputs::default()
     })
     .unwrap();
@@ -953,6 +956,7 @@ fn steady_sliding_twist_carries_load_and_friction_torque() {
     let p = Params::resolve(Inputs {
         clearance: 0.0,
         sd: 0.0,
+        error_model: rollerscrew::params::ErrorModel::Paper,
         lugre_k0: 1e7,
         ..Inputs::default()
     })
@@ -1048,6 +1052,7 @@ fn step_rise_time_matches_the_linear_model_integrated_here() {
     let p = Params::resolve(Inputs {
         clearance: 0.0,
         sd: 0.0,
+        error_model: rollerscrew::params::ErrorModel::Paper,
         friction: false,
         ..Inputs::default()
     })
@@ -1387,6 +1392,8 @@ fn optimum_beats_a_two_variable_nonlinear_grid_and_its_dual_matches_central_diff
     };
     let prm = Params::resolve(Inputs {
         design_limits: Some(lim.clone()),
+        // The surrogates' model (docs/model.md A67; tests/suite/optimise.rs).
+        error_model: rollerscrew::params::ErrorModel::Paper,
         ..Inputs::default()
     })
     .unwrap();

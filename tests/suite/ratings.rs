@@ -19,6 +19,7 @@ fn uniform(angle_deg: f64) -> Params {
         load_sharing: LoadSharing::Uniform,
         contact_angle: angle_deg.to_radians(),
         sd: 0.0,
+        error_model: rollerscrew::params::ErrorModel::Paper,
         ..Inputs::default()
     })
     .expect("valid")
@@ -43,7 +44,7 @@ fn uniform_sharing_lives_the_catalogue_formula() {
             assert!(r.catalogue_dynamic_load_rating.is_none());
         }
     }
-    let text = "load_sharing = \"uniform\"\nsd = 0.0\ncontact_angle = 0.6981317007977318\n[design_limits]\ndynamic_load_rating = 55000.0\n";
+    let text = "load_sharing = \"uniform\"\nsd = 0.0\nerror_model = \"paper\"\ncontact_angle = 0.6981317007977318\n[design_limits]\ndynamic_load_rating = 55000.0\n";
     let p = Params::resolve(Inputs::from_toml(text).expect("config")).unwrap();
     let r = ratings::ratings(&p, &Duty::single(7_000.0, 600.0).unwrap()).unwrap();
     assert_eq!(r.catalogue_dynamic_load_rating, Some(55_000.0));

@@ -123,7 +123,7 @@ fn cases() -> Vec<Case> {
 
 fn errors(p: &Params) -> MachiningErrors {
     let i = &p.inputs;
-    MachiningErrors::draw(i.seed, 0, i.sd, p.rollers(), p.threads())
+    MachiningErrors::of(p, i.seed, 0)
 }
 
 /// Runs the reference on every case in one process.
@@ -140,7 +140,12 @@ fn reference(cases: &[Case]) -> Vec<Value> {
             json!({
                 "name": c.name,
                 "inputs": serde_json::to_value(&c.params.given).unwrap(),
-                "errors": {"screw": e.screw, "nut": e.nut},
+                "errors": {
+                    "screw": e.screw,
+                    "nut": e.nut,
+                    "screw_shift": e.screw_shift,
+                    "nut_shift": e.nut_shift,
+                },
                 "loads": c.loads,
                 "dynamic_load_rating": c.rating,
                 "axial_capacity": {
@@ -208,18 +213,20 @@ const TOL_CONSTANTS: f64 = 2e-14;
 // Exact Hertz k (SciPy ellipk/ellipe and brentq against the crate's AGM and Newton): measured
 // 1.2e-15, tolerance 1.2e-14.
 const TOL_HERTZ_EXACT: f64 = 1.2e-14;
-// Thread loads, as a share of the case's largest thread load: measured 6.0e-11, tolerance 6e-10.
+// Thread loads, as a share of the case's largest thread load: measured 4.3e-10 on the component
+// model (6.0e-11 on the paper's), tolerance 6e-10.
 const TOL_THREAD_LOADS: f64 = 6e-10;
-// Network stiffness: measured 4.8e-8, tolerance 4.8e-7.
+// Network stiffness: measured 8.0e-8 (4.8e-8 on the paper's model), tolerance 4.8e-7.
 const TOL_NETWORK_STIFFNESS: f64 = 4.8e-7;
-// Static stiffness (network, K2 and K1 in series): measured 1.3e-8, tolerance 1.3e-7.
+// Static stiffness (network, K2 and K1 in series): measured 4.3e-8, tolerance 1.3e-7.
 const TOL_STATIC_STIFFNESS: f64 = 1.3e-7;
-// Deflection of the load node: measured 3.5e-13, tolerance 3.5e-12.
-const TOL_DEFLECTION: f64 = 3.5e-12;
-// Largest flank penetration: measured 1.6e-12, tolerance 1.6e-11.
-const TOL_PENETRATION: f64 = 1.6e-11;
-// Lundberg-Palmgren life: measured 5.6e-12, tolerance 5.6e-11.
-const TOL_LIFE: f64 = 5.6e-11;
+// Deflection of the load node: measured 1.9e-11 on the component error model (3.5e-13 on the
+// paper's: the shifted threads' networks stop at a looser force residual), tolerance 1.9e-10.
+const TOL_DEFLECTION: f64 = 1.9e-10;
+// Largest flank penetration: measured 1.5e-10 (1.6e-12 on the paper's model), tolerance 1.5e-9.
+const TOL_PENETRATION: f64 = 1.5e-9;
+// Lundberg-Palmgren life: measured 5.8e-10 (5.6e-12 on the paper's model), tolerance 5.8e-9.
+const TOL_LIFE: f64 = 5.8e-9;
 // Lift-off: measured 2.7e-7; the crate bisects to 1e-6 P (up to 3.6e-7 of a lift-off near
 // 2.8 P), so the bound stays at the brief's 1e-6 rather than 10 x the measured value.
 const TOL_LIFT_OFF: f64 = 1e-6;

@@ -84,6 +84,7 @@ fn preloaded_friction_settles_with_the_preload_normal_force() {
             clearance: 0.0,
             preload,
             sd: 0.0,
+            error_model: rollerscrew::params::ErrorModel::Paper,
             ..Inputs::default()
         })
         .unwrap();

@@ -64,9 +64,33 @@ fn default_report_has_every_key_figure_and_data_file() {
         "robust quantile {kq} outside [{lo}, {hi}]"
     );
     assert!(r["optimum"]["preload"].is_number() && r["optimum"]["clearance"].is_number());
-    assert_eq!(r["grades"].as_array().map(Vec::len), Some(5), "IT5 ... IT9");
-    assert!(r["grade"].is_string(), "the default target is met: {r}");
-    assert!(number(&r["target_stiffness"], "robust.target_stiffness") > 0.0);
+    assert_eq!(
+        r["grades"].as_array().map(Vec::len),
+        Some(5),
+        "classes 1 ... 10 (IT5 ... IT9 on the paper's model)"
+    );
+    let target = number(&r["target_stiffness"], "robust.target_stiffness");
+    assert!(target > 0.0);
+    // The named grade is the coarsest whose quantile meets the target; none means no row does.
+    let rows = r["grades"].as_array().expect("grades");
+    let meets = |row: &serde_json::Value| {
+        row["quantile_stiffness"]
+            .as_f64()
+            .is_some_and(|k| k >= target)
+    };
+    match r["grade"].as_str() {
+        Some(g) => {
+            let i = rows
+                .iter()
+                .position(|row| row["grade"] == g)
+                .expect("the grade's row");
+            assert!(meets(&rows[i]) && !rows[i + 1..].iter().any(meets), "{r}");
+        }
+        None => assert!(
+            !rows.iter().any(meets),
+            "a row meets the target but none is named: {r}"
+        ),
+    }
     for (key, n) in [("friction_speed", 3), ("friction_slide_roll", 5)] {
         let m = s[key]
             .as_object()

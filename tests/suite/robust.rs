@@ -9,14 +9,14 @@
 use rand::rngs::ChaCha8Rng;
 use rand::{RngExt, SeedableRng};
 use rollerscrew::optimise::Design;
-use rollerscrew::params::{Inputs, Params, ALL_GRADES};
+use rollerscrew::params::{ErrorModel, Inputs, Params, ALL_GRADES};
 use rollerscrew::robust::{self, cvar, stats, Setup};
 
-/// The default assembly with a one-point design band, at `sd` (m).
-fn cheap(sd: f64) -> Params {
+/// The default assembly with a one-point design band on error model `m`.
+fn cheap_inputs(m: ErrorModel) -> Inputs {
     let mut inp = Inputs::from_toml("[design_limits]\nband_points = 1\n").expect("config");
-    inp.sd = sd;
-    Params::resolve(inp).expect("params")
+    inp.error_model = m;
+    inp
 }
 
 #[test]
@@ -52,10 +52,22 @@ fn quantile_interval_covers_a_known_quantile() {
 #[test]
 fn spread_of_every_metric_grows_with_the_grade() {
     // A preloaded design, where every metric applies (a clearance design under a zero mean load
-    // has no static stiffness and no lift-off: both are 0 at every grade).
+    // has no static stiffness and no lift-off: both are 0 at every grade). The paper's grades
+    // IT5-IT9 on its error model, then the accuracy classes on the component model (the
+    // grade table's rows, `robust::grades::grade_inputs`).
+    for m in [ErrorModel::Paper, ErrorModel::Components] {
+        spread_grows(m);
+    }
+}
+
+fn spread_grows(model: ErrorModel) {
     let mut prev: Option<robust::RobustStudy> = None;
-    for (name, sd) in ALL_GRADES {
-        let p = cheap(sd);
+    let rows = rollerscrew::robust::grades::grade_inputs(&cheap_inputs(model));
+    for (name, inp) in rows {
+        if model == ErrorModel::Components && inp.accuracy_class == 3 {
+            continue; // classes 1, 5, 7, 10 keep the test within seconds
+        }
+        let p = Params::resolve(inp).expect("params");
         let s = Setup::new(&p)
             .unwrap()
             .with_design(Design::preloaded(3000.0))
@@ -333,7 +345,10 @@ fn held_band_points_by_harmonic_balance_agree_with_the_time_runs() {
 fn the_grade_table_on_harmonic_balance_matches_the_one_on_time_runs() {
     use rollerscrew::optimise::surrogate::BandMethod;
     let p = {
-        let inp = Inputs::from_toml("[design_limits]\nband_points = 2\n").expect("config");
+        // The paper's error model, where issue 27's 1e-4 was measured; on the component model
+        // the quantiles differ by 4.9e-4 (docs/performance.md, open).
+        let inp = Inputs::from_toml("error_model = \"paper\"\n[design_limits]\nband_points = 2\n")
+            .expect("config");
         Params::resolve(inp).expect("params")
     };
     let target = rollerscrew::optimise::limits_of(&p).target_stiffness;

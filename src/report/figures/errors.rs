@@ -56,6 +56,29 @@ pub fn errors(study: &Study) -> Result<Figure> {
             Style::Triangles,
         ));
     }
+    // The same ratio over the accuracy classes on the component model: means, dashed.
+    let mut classes: Vec<&str> = Vec::new();
+    for c in &study.errors_classes {
+        if !classes.contains(&c.grade) {
+            classes.push(c.grade);
+        }
+    }
+    for (g, class) in classes.iter().enumerate() {
+        let cells: Vec<&crate::review::ErrorCell> = study
+            .errors_classes
+            .iter()
+            .filter(|c| c.grade == *class)
+            .collect();
+        p.series.push(Series::new(
+            format!("component model, {class}: mean"),
+            cells
+                .iter()
+                .map(|x| (x.study.load, x.study.ratio_mean))
+                .collect(),
+            PALETTE[(3 + g) % PALETTE.len()],
+            Style::Dashed,
+        ));
+    }
     Ok(Figure {
         file: "machining_errors.svg".into(),
         svg: grid("machining_errors.svg", (1000, 640), 1, 1, &[p])?,

@@ -1,40 +1,92 @@
-//! Load sharing over rollers and threads at the operating point.
+//! Load sharing among the rollers and over the threads at the operating point: the error-free
+//! assembly beside the worst of the error model's draws.
 
 use super::sig4;
 use super::*;
 
-/// Per-thread loads of every roller at both interfaces.
+/// Roller loads of the nominal and the bad draw, then the bad draw's thread loads along the nut.
 pub fn load_sharing(study: &Study) -> Result<Figure> {
     let l = &study.load_sharing;
-    let mut panels = Vec::new();
-    for (side, loads) in [("screw-roller", &l.screw), ("roller-nut", &l.nut)] {
-        let mut p = Panel::new(
-            format!(
-                "Thread loads, {side} contact, F_a = {} kN, S_d = {} µm",
-                sig4(l.load * 1e-3),
-                sig4(l.sd * 1e6)
-            ),
-            "thread, by rank of its gap (1 = smallest gap)",
-            "elastic axial load (N)",
+    let (nom, bad) = (&l.nominal, &l.bad);
+    let nr = nom.roller_forces.len();
+    let stream = bad.stream.map_or("-".into(), |j| j.to_string());
+    let mut p = Panel::new(
+        format!(
+            "Roller loads at F_a = {} kN: error-free {}, worst of {} draws (stream {stream}) {}",
+            sig4(l.load * 1e-3),
+            sig4(nom.coefficient),
+            l.draws,
+            sig4(bad.coefficient)
+        ),
+        "roller",
+        "axial load of the roller (N)",
+    );
+    p.legend = Legend::UpperRight;
+    p.x = Axis::lin(0.5, nr as f64 + 0.5);
+    let by_roller = |f: &[f64]| -> Vec<(f64, f64)> {
+        f.iter()
+            .enumerate()
+            .map(|(k, &v)| ((k + 1) as f64, v.abs()))
+            .collect()
+    };
+    p.series.push(Series::new(
+        "without machining errors".to_string(),
+        by_roller(&nom.roller_forces),
+        PALETTE[0],
+        Style::LinePoints,
+    ));
+    p.series.push(Series::new(
+        format!("worst draw (stream {stream})"),
+        by_roller(&bad.roller_forces),
+        PALETTE[1],
+        Style::LinePoints,
+    ));
+    let mean = l.load.abs() / nr as f64;
+    p.series.push(Series::new(
+        "mean F_a / N".to_string(),
+        vec![(0.5, mean), (nr as f64 + 0.5, mean)],
+        PALETTE[2],
+        Style::Dashed,
+    ));
+    let mut panels = vec![p];
+    for (side, nominal, worst) in [
+        ("screw-roller", &nom.screw, &bad.screw),
+        ("roller-nut", &nom.nut, &bad.nut),
+    ] {
+        let n = worst.first().map_or(1, Vec::len);
+        let mut q = Panel::new(
+            format!("Thread loads of the worst draw along the nut, {side} contacts"),
+            "thread (1 at the nut's load end)",
+            "net axial load of the thread (N)",
         );
-        p.legend = Legend::UpperRight;
-        for (k, th) in loads.iter().enumerate() {
-            p.series.push(Series::new(
-                format!("roller {}: {:.0} N", k + 1, l.roller_forces[k]),
-                th.iter()
-                    .enumerate()
-                    .map(|(i, &f)| ((i + 1) as f64, f))
-                    .collect(),
+        q.legend = Legend::UpperRight;
+        q.x = Axis::lin(0.5, n as f64 + 0.5);
+        let along = |t: &[f64]| -> Vec<(f64, f64)> {
+            t.iter()
+                .enumerate()
+                .map(|(i, &f)| ((i + 1) as f64, f.abs()))
+                .collect()
+        };
+        for (k, t) in worst.iter().enumerate() {
+            q.series.push(Series::new(
+                format!("roller {}: {} N", k + 1, sig4(bad.roller_forces[k].abs())),
+                along(t),
                 PALETTE[k % PALETTE.len()],
                 Style::LinePoints,
             ));
         }
-        let n = loads.first().map_or(1, |t| t.len()) as f64;
-        p.x = Axis::lin(0.5, n + 0.5);
-        panels.push(p);
+        if let Some(t) = nominal.first() {
+            q.series.push(Series::new(
+                "without errors (every roller)".to_string(),
+                along(t),
+                BLACK,
+                Style::Dashed,
+            ));
+        }
+        panels.push(q);
     }
     Ok(Figure {
         file: "load_sharing.svg".into(),
-        svg: grid("load_sharing.svg", (1000, 900), 2, 1, &panels)?,
+        svg: grid("load_sharing.svg", (1000, 1250), 3, 1, &panels)?,
     })
 }

@@ -96,11 +96,25 @@ pub fn check_screw(name: &str, p: &Params, s: &Settings) {
     let load = s.operating_load;
     // Equilibrium carries the load.
     let ls = &study.load_sharing;
-    let sum: f64 = ls.roller_forces.iter().sum();
+    for case in [&ls.nominal, &ls.bad] {
+        let sum: f64 = case.roller_forces.iter().sum();
+        assert!(
+            // measured 3.24e-13, tolerance 3.2e-12
+            agreement::agrees((sum - load) / load, 3.2e-12),
+            "{name}: roller forces {sum} N against the load {load} N"
+        );
+        // The most loaded roller over the mean, from the roller forces here.
+        let max = case.roller_forces.iter().cloned().fold(f64::MIN, f64::max);
+        let c = max / (sum / case.roller_forces.len() as f64);
+        // the same quotient: tolerance 1e-14 (the round-off floor)
+        assert!(
+            (case.coefficient - c).abs() < 1e-14 * c,
+            "{name}: coefficient"
+        );
+    }
     assert!(
-        // measured 3.24e-13, tolerance 3.2e-12
-        agreement::agrees((sum - load) / load, 3.2e-12),
-        "{name}: roller forces {sum} N against the load {load} N"
+        ls.bad.coefficient >= ls.nominal.coefficient,
+        "{name}: worst draw"
     );
     // Kinematics from the paper's formulas: t = d_S/d_R, omega_e = omega t/(2(t+1)),
     // v = n_S p omega / (2 pi).
