@@ -657,7 +657,10 @@ pub fn index(s: &Study, params: &[ParamRow], runtime_s: f64) -> String {
         &format!(
             "Static equilibrium under the load, clearance {} mm; delta_emax is the largest flank penetration over every \
              thread of both interfaces with errors drawn from N(0, S_d) (draw j on stream j of seed {}), delta_max \
-             the same without errors. Mean and 5-95 % band over {} draws per point; triangles: the paper's Table 3.",
+             the same without errors. Mean and 5-95 % band over {} draws per point; triangles: the paper's Table 3 \
+             (these on the paper's model: uniform sharing, the per-thread draw). Dashed: the mean over the ISO 3408-3 \
+             accuracy classes of the component error model on the configured load sharing (docs/model.md A65-A67), \
+             where a lead drift can also relieve the elastic load concentration (ratios below 1).",
             short(i.clearance * 1e3, 3),
             i.seed,
             s.settings.error_draws

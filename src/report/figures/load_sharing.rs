@@ -12,17 +12,22 @@ pub fn load_sharing(study: &Study) -> Result<Figure> {
     let stream = bad.stream.map_or("-".into(), |j| j.to_string());
     let mut p = Panel::new(
         format!(
-            "Roller loads at F_a = {} kN: error-free {}, worst of {} draws (stream {stream}) {}",
+            "Roller loads at F_a = {} kN; load-sharing coefficient {} without errors, {} at the worst of {} draws",
             sig4(l.load * 1e-3),
             sig4(nom.coefficient),
-            l.draws,
-            sig4(bad.coefficient)
+            sig4(bad.coefficient),
+            l.draws
         ),
         "roller",
         "axial load of the roller (N)",
     );
-    p.legend = Legend::UpperRight;
+    // Headroom above the data for the legend.
+    let top = |v: &[f64]| v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
     p.x = Axis::lin(0.5, nr as f64 + 0.5);
+    p.y = Axis::lin(
+        0.0,
+        1.5 * top(&bad.roller_forces).max(top(&nom.roller_forces)),
+    );
     let by_roller = |f: &[f64]| -> Vec<(f64, f64)> {
         f.iter()
             .enumerate()
@@ -48,7 +53,7 @@ pub fn load_sharing(study: &Study) -> Result<Figure> {
         PALETTE[2],
         Style::Dashed,
     ));
-    let mut panels = vec![p];
+    let mut panels = vec![p.legend_where_empty()];
     for (side, nominal, worst) in [
         ("screw-roller", &nom.screw, &bad.screw),
         ("roller-nut", &nom.nut, &bad.nut),
@@ -59,8 +64,13 @@ pub fn load_sharing(study: &Study) -> Result<Figure> {
             "thread (1 at the nut's load end)",
             "net axial load of the thread (N)",
         );
-        q.legend = Legend::UpperRight;
         q.x = Axis::lin(0.5, n as f64 + 0.5);
+        let peak = worst
+            .iter()
+            .chain(nominal)
+            .map(|t| top(t))
+            .fold(0.0, f64::max);
+        q.y = Axis::lin(0.0, 1.6 * peak);
         let along = |t: &[f64]| -> Vec<(f64, f64)> {
             t.iter()
                 .enumerate()
@@ -83,7 +93,7 @@ pub fn load_sharing(study: &Study) -> Result<Figure> {
                 Style::Dashed,
             ));
         }
-        panels.push(q);
+        panels.push(q.legend_where_empty());
     }
     Ok(Figure {
         file: "load_sharing.svg".into(),

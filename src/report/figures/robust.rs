@@ -76,6 +76,7 @@ pub fn robust(study: &Study) -> Result<Figure> {
         .filter(|r| r.quantile_stiffness.is_none())
         .map(|r| r.grade.as_str())
         .collect();
+    let classes = table.rows.iter().any(|r| r.accuracy_class.is_some());
     let mut grades = Panel::new(
         format!(
             "Robust optimum per grade (target {} N/µm at the 5 % quantile: {}){}",
@@ -87,11 +88,21 @@ pub fn robust(study: &Study) -> Result<Figure> {
                 format!("; no feasible design at {}", none.join(", "))
             }
         ),
-        "grade (IT5 = 5 ... IT9 = 9)",
+        if classes {
+            "ISO 3408-3 accuracy class (component error model)"
+        } else {
+            "grade (IT5 = 5 ... IT9 = 9)"
+        },
         "5 % quantile of the band stiffness (N/µm)",
     );
     grades.legend = Legend::LowerLeft;
-    let it = |i: usize| 5.0 + i as f64;
+    // The row's abscissa: its accuracy class on the component model, IT number on the paper's.
+    let it = |i: usize| {
+        table.rows[i]
+            .accuracy_class
+            .map_or(5.0 + i as f64, f64::from)
+    };
+    let (x_lo, x_hi) = if classes { (0.5, 10.5) } else { (4.8, 9.2) };
     let feasible: Vec<(usize, &crate::robust::cvar::GradeRow)> = table
         .rows
         .iter()
@@ -138,11 +149,11 @@ pub fn robust(study: &Study) -> Result<Figure> {
     ));
     grades.series.push(Series::new(
         "target",
-        vec![(4.8, table.target * 1e-6), (9.2, table.target * 1e-6)],
+        vec![(x_lo, table.target * 1e-6), (x_hi, table.target * 1e-6)],
         PALETTE[3],
         Style::Dashed,
     ));
-    grades.x = Axis::lin(4.8, 9.2);
+    grades.x = Axis::lin(x_lo, x_hi);
     Ok(Figure {
         file: file.into(),
         svg: grid(file, (1000, 1100), 2, 1, &[cdf, grades])?,
