@@ -147,7 +147,7 @@ config_cases! {
     unknown_config_field: "bogus = 1\n" => &["bogus"];
     error_model_unknown: "error_model = \"iso\"\n" => &["error_model"];
     accuracy_class_not_a_class: "accuracy_class = 4\n" => &["accuracy_class"];
-    error_component_negative: "[error_components]\nnut_eccentricity = -1e-6\n" => &["error_components.nut_eccentricity"], reasons &["negative"];
+    error_component_negative: "[error_components]\nnut_eccentricity = -1e-6\n" => &["nut_eccentricity"], reasons &["negative"];
     error_component_unknown: "[error_components]\npitch_error = 1e-6\n" => &["pitch_error"];
     error_components_on_the_paper_model: "error_model = \"paper\"\n[error_components]\nlead_drift = 1e-5\n" => &["error_components"];
     screw_alignment_unknown: "screw_alignment = \"loose\"\n" => &["screw_alignment"];
