@@ -46,6 +46,26 @@ pub struct ForcePartials {
     pub elastic_z: f64,
 }
 
+/// The sums of a thread set's flanks while they are added up.
+#[derive(Default)]
+struct Acc {
+    axial: f64,
+    elastic: f64,
+    d: ForcePartials,
+}
+
+impl Acc {
+    fn finish(self) -> (ThreadSetForce, ForcePartials) {
+        (
+            ThreadSetForce {
+                axial: self.axial,
+                elastic_sum: self.elastic,
+            },
+            self.d,
+        )
+    }
+}
+
 impl FlankLaw {
     /// Axial force of the threads whose gaps are `gaps_sorted` (ascending, m) at interface
     /// displacement `z` (m) and rate `zdot` (m/s).
@@ -65,60 +85,64 @@ impl FlankLaw {
     ) -> (ThreadSetForce, ForcePartials) {
         let reach = z.abs();
         let inv_ramp = 1.0 / self.ramp_m;
-        let mut axial = 0.0;
-        let mut elastic = 0.0;
-        let mut d = ForcePartials::default();
+        let mut acc = Acc::default();
         for &e in gaps_sorted {
             if e >= reach {
                 break; // sorted: no later thread is in contact on either flank
             }
             let dp = z - e;
             if dp > 0.0 {
-                let s = dp.sqrt();
-                let el = self.k * dp * s;
-                let ramp = (dp * inv_ramp).min(1.0);
-                let damp = self.c * ramp * zdot;
-                if el + damp > 0.0 {
-                    axial += el + damp;
-                    if PARTIALS {
-                        let dramp = if dp * inv_ramp < 1.0 { inv_ramp } else { 0.0 };
-                        d.axial_z += 1.5 * self.k * s + self.c * dramp * zdot;
-                        d.axial_zdot += self.c * ramp;
-                    }
-                }
-                elastic += el;
-                if PARTIALS {
-                    d.elastic_z += 1.5 * self.k * s;
-                }
+                self.front_flank::<PARTIALS>(dp, zdot, inv_ramp, &mut acc);
             }
             let dm = -z - e;
             if dm > 0.0 {
-                let s = dm.sqrt();
-                let el = self.k * dm * s;
-                let ramp = (dm * inv_ramp).min(1.0);
-                let damp = self.c * ramp * zdot;
-                if el - damp > 0.0 {
-                    axial -= el - damp;
-                    if PARTIALS {
-                        // d(dm)/dz = -1.
-                        let dramp = if dm * inv_ramp < 1.0 { inv_ramp } else { 0.0 };
-                        d.axial_z += 1.5 * self.k * s - self.c * dramp * zdot;
-                        d.axial_zdot += self.c * ramp;
-                    }
-                }
-                elastic += el;
-                if PARTIALS {
-                    d.elastic_z -= 1.5 * self.k * s;
-                }
+                self.back_flank::<PARTIALS>(dm, zdot, inv_ramp, &mut acc);
             }
         }
-        (
-            ThreadSetForce {
-                axial,
-                elastic_sum: elastic,
-            },
-            d,
-        )
+        acc.finish()
+    }
+
+    /// One front flank at penetration `dp` > 0 (m) added to `acc`: Hertz plus the ramped
+    /// damping, never pulling (the one definition for the symmetric and the split gaps).
+    #[inline(always)]
+    fn front_flank<const PARTIALS: bool>(&self, dp: f64, zdot: f64, inv_ramp: f64, acc: &mut Acc) {
+        let s = dp.sqrt();
+        let el = self.k * dp * s;
+        let ramp = (dp * inv_ramp).min(1.0);
+        let damp = self.c * ramp * zdot;
+        if el + damp > 0.0 {
+            acc.axial += el + damp;
+            if PARTIALS {
+                let dramp = if dp * inv_ramp < 1.0 { inv_ramp } else { 0.0 };
+                acc.d.axial_z += 1.5 * self.k * s + self.c * dramp * zdot;
+                acc.d.axial_zdot += self.c * ramp;
+            }
+        }
+        acc.elastic += el;
+        if PARTIALS {
+            acc.d.elastic_z += 1.5 * self.k * s;
+        }
+    }
+
+    /// One back flank at penetration `dm` > 0 (m) added to `acc` (d(dm)/dz = -1).
+    #[inline(always)]
+    fn back_flank<const PARTIALS: bool>(&self, dm: f64, zdot: f64, inv_ramp: f64, acc: &mut Acc) {
+        let s = dm.sqrt();
+        let el = self.k * dm * s;
+        let ramp = (dm * inv_ramp).min(1.0);
+        let damp = self.c * ramp * zdot;
+        if el - damp > 0.0 {
+            acc.axial -= el - damp;
+            if PARTIALS {
+                let dramp = if dm * inv_ramp < 1.0 { inv_ramp } else { 0.0 };
+                acc.d.axial_z += 1.5 * self.k * s - self.c * dramp * zdot;
+                acc.d.axial_zdot += self.c * ramp;
+            }
+        }
+        acc.elastic += el;
+        if PARTIALS {
+            acc.d.elastic_z -= 1.5 * self.k * s;
+        }
     }
 
     /// Elastic force only (no damping) and its tangent stiffness dF/dz (N, N/m).
@@ -200,60 +224,22 @@ impl FlankLaw {
         zdot: f64,
     ) -> (ThreadSetForce, ForcePartials) {
         let inv_ramp = 1.0 / self.ramp_m;
-        let mut axial = 0.0;
-        let mut elastic = 0.0;
-        let mut d = ForcePartials::default();
+        let mut acc = Acc::default();
         for &t in f.front {
             let dp = z - t;
             if dp <= 0.0 {
                 break; // ascending: no later front flank touches
             }
-            let s = dp.sqrt();
-            let el = self.k * dp * s;
-            let ramp = (dp * inv_ramp).min(1.0);
-            let damp = self.c * ramp * zdot;
-            if el + damp > 0.0 {
-                axial += el + damp;
-                if PARTIALS {
-                    let dramp = if dp * inv_ramp < 1.0 { inv_ramp } else { 0.0 };
-                    d.axial_z += 1.5 * self.k * s + self.c * dramp * zdot;
-                    d.axial_zdot += self.c * ramp;
-                }
-            }
-            elastic += el;
-            if PARTIALS {
-                d.elastic_z += 1.5 * self.k * s;
-            }
+            self.front_flank::<PARTIALS>(dp, zdot, inv_ramp, &mut acc);
         }
         for &t in f.back {
             let dm = -z - t;
             if dm <= 0.0 {
                 break;
             }
-            let s = dm.sqrt();
-            let el = self.k * dm * s;
-            let ramp = (dm * inv_ramp).min(1.0);
-            let damp = self.c * ramp * zdot;
-            if el - damp > 0.0 {
-                axial -= el - damp;
-                if PARTIALS {
-                    let dramp = if dm * inv_ramp < 1.0 { inv_ramp } else { 0.0 };
-                    d.axial_z += 1.5 * self.k * s - self.c * dramp * zdot;
-                    d.axial_zdot += self.c * ramp;
-                }
-            }
-            elastic += el;
-            if PARTIALS {
-                d.elastic_z -= 1.5 * self.k * s;
-            }
+            self.back_flank::<PARTIALS>(dm, zdot, inv_ramp, &mut acc);
         }
-        (
-            ThreadSetForce {
-                axial,
-                elastic_sum: elastic,
-            },
-            d,
-        )
+        acc.finish()
     }
 
     /// [`Self::elastic_force_and_stiffness`] of threads with split flanks (N, N/m).

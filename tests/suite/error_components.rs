@@ -27,7 +27,6 @@ fn screw_with(
     alignment: ScrewAlignment,
     rollers: u32,
 ) -> Params {
-    let zero = Some(0.0);
     Params::resolve(Inputs {
         contact_angle: alpha_deg.to_radians(),
         load_sharing: sharing,
@@ -36,17 +35,23 @@ fn screw_with(
         rollers,
         sd: 0.0,
         error_model: ErrorModel::Components,
-        error_components: Some(ErrorComponentInputs {
-            lead_drift: zero,
-            lead_periodic: zero,
-            roller_diameter: zero,
-            roller_thread_position: zero,
-            screw_eccentricity: zero,
-            nut_eccentricity: zero,
-        }),
+        error_components: Some(zero_components()),
         ..Inputs::default()
     })
     .unwrap()
+}
+
+/// Every component's sd zero.
+fn zero_components() -> ErrorComponentInputs {
+    let zero = Some(0.0);
+    ErrorComponentInputs {
+        lead_drift: zero,
+        lead_periodic: zero,
+        roller_diameter: zero,
+        roller_thread_position: zero,
+        screw_eccentricity: zero,
+        nut_eccentricity: zero,
+    }
 }
 
 /// The errors of one hand-made component draw.
@@ -357,17 +362,9 @@ fn the_paper_model_is_the_per_thread_normal_draw_and_zero_components_change_noth
     assert!(!e.has_shifts());
     // The component model with every component zero: the same gaps, bit for bit, so its
     // network solves and models are the paper's.
-    let zero = Some(0.0);
     let q = Params::resolve(Inputs {
         error_model: ErrorModel::Components,
-        error_components: Some(ErrorComponentInputs {
-            lead_drift: zero,
-            lead_periodic: zero,
-            roller_diameter: zero,
-            roller_thread_position: zero,
-            screw_eccentricity: zero,
-            nut_eccentricity: zero,
-        }),
+        error_components: Some(zero_components()),
         ..inp
     })
     .unwrap();
