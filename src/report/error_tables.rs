@@ -20,13 +20,9 @@ pub fn classes(o: &mut String, s: &Study) {
             .errors_classes
             .iter()
             .map(|c| {
-                vec![
-                    c.grade.to_string(),
-                    format!("{}", c.study.load),
-                    n(c.study.ratio_mean, 4),
-                    format!("{} – {}", n(c.study.ratio_p05, 4), n(c.study.ratio_p95, 4)),
-                    n(c.study.delta_max * 1e6, 4),
-                ]
+                let mut row = vec![c.grade.to_string()];
+                row.extend(ratio_cells(c));
+                row
             })
             .collect();
         table(
@@ -42,6 +38,16 @@ pub fn classes(o: &mut String, s: &Study) {
             &rows,
         );
     }
+}
+
+/// A cell's load, mean ratio, 5-95 % band and delta_max (um): the columns both tables share.
+pub fn ratio_cells(c: &crate::review::ErrorCell) -> [String; 4] {
+    [
+        format!("{}", c.study.load),
+        n(c.study.ratio_mean, 4),
+        format!("{} – {}", n(c.study.ratio_p05, 4), n(c.study.ratio_p95, 4)),
+        n(c.study.delta_max * 1e6, 4),
+    ]
 }
 
 /// How the page names an error model.

@@ -848,14 +848,9 @@ pub fn index(s: &Study, params: &[ParamRow], runtime_s: f64) -> String {
         .errors
         .iter()
         .map(|c| {
-            vec![
-                c.grade.to_string(),
-                short(c.study.sd * 1e6, 3),
-                format!("{}", c.study.load),
-                n(c.study.ratio_mean, 4),
-                format!("{} – {}", n(c.study.ratio_p05, 4), n(c.study.ratio_p95, 4)),
-                n(c.study.delta_max * 1e6, 4),
-            ]
+            let mut row = vec![c.grade.to_string(), short(c.study.sd * 1e6, 3)];
+            row.extend(super::error_tables::ratio_cells(c));
+            row
         })
         .collect();
     table(
