@@ -304,25 +304,34 @@ impl Model {
     /// split flanks where threads are shifted.
     #[inline]
     pub fn threads_screw(&self, k: usize) -> ThreadGaps<'_> {
-        let r = k * self.threads..(k + 1) * self.threads;
-        match &self.shifted {
-            None => ThreadGaps::Symmetric(&self.gaps_screw[r]),
-            Some(s) => ThreadGaps::Split(SplitFlanks {
-                front: &s.front_screw[r.clone()],
-                back: &s.back_screw[r],
-            }),
-        }
+        let split = self
+            .shifted
+            .as_ref()
+            .map(|s| (&s.front_screw, &s.back_screw));
+        self.threads_of(k, &self.gaps_screw, split)
     }
 
     /// The rigid-body law's gaps of roller `k` on the nut side ([`Self::threads_screw`]).
     #[inline]
     pub fn threads_nut(&self, k: usize) -> ThreadGaps<'_> {
+        let split = self.shifted.as_ref().map(|s| (&s.front_nut, &s.back_nut));
+        self.threads_of(k, &self.gaps_nut, split)
+    }
+
+    /// Roller `k`'s slice of one interface's gaps, or of its split thresholds.
+    #[inline]
+    fn threads_of<'a>(
+        &self,
+        k: usize,
+        gaps: &'a [f64],
+        split: Option<(&'a Vec<f64>, &'a Vec<f64>)>,
+    ) -> ThreadGaps<'a> {
         let r = k * self.threads..(k + 1) * self.threads;
-        match &self.shifted {
-            None => ThreadGaps::Symmetric(&self.gaps_nut[r]),
-            Some(s) => ThreadGaps::Split(SplitFlanks {
-                front: &s.front_nut[r.clone()],
-                back: &s.back_nut[r],
+        match split {
+            None => ThreadGaps::Symmetric(&gaps[r]),
+            Some((front, back)) => ThreadGaps::Split(SplitFlanks {
+                front: &front[r.clone()],
+                back: &back[r],
             }),
         }
     }

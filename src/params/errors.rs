@@ -246,11 +246,6 @@ impl ErrorComponents {
             nut_eccentricity: Some(self.nut_eccentricity),
         }
     }
-
-    /// All zero (the paper's model has none of these components).
-    pub fn is_zero(&self) -> bool {
-        *self == ErrorComponents::default()
-    }
 }
 
 #[cfg(test)]
