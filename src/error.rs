@@ -30,6 +30,9 @@ pub enum Error {
         /// The system's reason.
         reason: String,
     },
+    /// The run was asked to stop ([`crate::cancel`]) before it finished.
+    #[error("interrupted before the run finished")]
+    Interrupted,
 }
 
 impl Error {
@@ -39,6 +42,17 @@ impl Error {
             field: field.into(),
             reason: reason.into(),
         }
+    }
+}
+
+impl Error {
+    /// Whether the run ended because it was asked to stop ([`crate::cancel`]), directly or in
+    /// an integrator.
+    pub fn is_interrupted(&self) -> bool {
+        matches!(
+            self,
+            Error::Interrupted | Error::Solver(crate::solver::SolverError::Interrupted { .. })
+        )
     }
 }
 

@@ -7,6 +7,7 @@
 //! [`fmu`] (the model as an FMI 2.0 co-simulation FMU) sits beside the report, after the analyses.
 //! Physics never formats and plotting never computes physics.
 
+pub mod cancel;
 pub mod contact;
 pub mod error;
 pub mod geometry;

@@ -117,9 +117,27 @@ pub fn friction(p: &Params, omega: f64, load: f64, t_end: Option<f64>) -> Result
     Ok((m, s))
 }
 
-/// A progress bar on stderr when it is a terminal (hidden otherwise).
+/// The bar every command's [`progress`] returns while one is installed (the Python package's
+/// progress callback reads its position, length and message from another thread; issue 30).
+static OBSERVED: std::sync::Mutex<Option<indicatif::ProgressBar>> = std::sync::Mutex::new(None);
+
+/// Installs `pb` (normally hidden) as the bar of every following command, or removes it
+/// (`None`): a caller that runs commands through [`super::run_json`] follows their progress.
+pub fn observe_progress(pb: Option<indicatif::ProgressBar>) {
+    if let Ok(mut slot) = OBSERVED.lock() {
+        *slot = pb;
+    }
+}
+
+/// A progress bar on stderr when it is a terminal (hidden otherwise), or the installed bar
+/// of [`observe_progress`].
 pub fn progress(len: u64, quiet: bool) -> indicatif::ProgressBar {
     use std::io::IsTerminal;
+    if let Some(pb) = OBSERVED.lock().ok().and_then(|s| s.clone()) {
+        pb.reset();
+        pb.set_length(len);
+        return pb;
+    }
     if quiet || !std::io::stderr().is_terminal() {
         return indicatif::ProgressBar::hidden();
     }

@@ -3,6 +3,7 @@
 //! human summary is printed.
 
 mod commands;
+pub use commands::observe_progress;
 mod shards;
 
 use crate::error::{Error, Result};
@@ -276,7 +277,7 @@ fn resolve(common: &Common) -> Result<Params> {
 
 /// Resolves the parameter set from the config at `config` and the override flags of `common`.
 fn resolve_config(config: Option<&std::path::Path>, common: &Common) -> Result<Params> {
-    let mut inputs = match config {
+    let inputs = match config {
         Some(path) => {
             let text = std::fs::read_to_string(path)
                 .map_err(|e| Error::bad("--config", format!("{}: {e}", path.display())))?;
@@ -284,6 +285,11 @@ fn resolve_config(config: Option<&std::path::Path>, common: &Common) -> Result<P
         }
         None => Inputs::default(),
     };
+    resolve_inputs(inputs, common)
+}
+
+/// Resolves `inputs` with the override flags of `common` applied.
+fn resolve_inputs(mut inputs: Inputs, common: &Common) -> Result<Params> {
     let o = Overrides {
         clearance: opt(&common.clearance, "--clearance", crate::units::parse_length)?,
         preload: opt(&common.preload, "--preload", crate::units::parse_force)?,
@@ -460,13 +466,7 @@ pub fn main_with(args: impl IntoIterator<Item = std::ffi::OsString>) -> i32 {
                 print!("{e}");
                 return 0;
             }
-            let text = e.to_string();
-            let line = text
-                .lines()
-                .next()
-                .unwrap_or("error")
-                .trim_start_matches("error: ");
-            eprintln!("rollerscrew: {line}");
+            eprintln!("rollerscrew: {}", clap_line(&e));
             return 2;
         }
     };
@@ -480,18 +480,96 @@ pub fn main_with(args: impl IntoIterator<Item = std::ffi::OsString>) -> i32 {
 }
 
 fn run(cli: &Cli) -> Result<()> {
+    let text = output(cli, None)?;
+    // A closed pipe (`| head`) ends the output quietly; it is not an error of the run.
+    use std::io::Write;
+    let mut stdout = std::io::stdout().lock();
+    let _ = writeln!(stdout, "{text}").and_then(|_| stdout.flush());
+    Ok(())
+}
+
+/// What the command `cli` prints: its JSON object with `--json`, else its summary line. The
+/// parameters come from `config_text` when given (a config's text, in place of the file of
+/// `--config`), else as `--config` and the override flags say.
+fn output(cli: &Cli, config_text: Option<&str>) -> Result<String> {
     let (params, (mut out, summary)) = match &cli.command {
         Command::Merge { parts } => {
             let (o, p) = shards::merge(parts)?;
             (p, o)
         }
         _ => {
-            let params = resolve(&cli.common)?;
+            let params = match config_text {
+                Some(text) => resolve_inputs(Inputs::from_toml(text)?, &cli.common)?,
+                None => resolve(&cli.common)?,
+            };
             let o = dispatch(cli, &params)?;
             (params, o)
         }
     };
-    finish(cli, &params, &mut out, summary)
+    Ok(finish(cli, &params, &mut out, summary))
+}
+
+/// How a run of [`run_json`] failed: the kind (for the caller's exception type) and the one
+/// line the binary prints after `rollerscrew: `.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunFailure {
+    /// What failed.
+    pub kind: FailureKind,
+    /// The binary's error line, without its `rollerscrew: ` prefix.
+    pub line: String,
+}
+
+/// The kinds of [`RunFailure`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FailureKind {
+    /// A flag or config field is unusable (the binary's exit status 2, naming the field).
+    BadInput,
+    /// A solver or an analysis failed (where and why).
+    Solver,
+    /// An output file could not be written.
+    Io,
+    /// The run was asked to stop ([`crate::cancel`]).
+    Interrupted,
+}
+
+/// Runs the command line `args` (the program name first, as `std::env::args`) as the binary
+/// does, `--json` added when missing, with `config_text` (a config's TOML text) in place of a
+/// `--config` file when given, and returns the JSON text the binary prints: the same bytes,
+/// from the same code (the Python package's entry point, issue 30).
+pub fn run_json(
+    args: &[String],
+    config_text: Option<&str>,
+) -> std::result::Result<String, RunFailure> {
+    let mut args = args.to_vec();
+    if !args.iter().any(|a| a == "--json") {
+        args.push("--json".into());
+    }
+    let cli = Cli::try_parse_from(&args).map_err(|e| RunFailure {
+        kind: FailureKind::BadInput,
+        line: clap_line(&e),
+    })?;
+    output(&cli, config_text).map_err(|e| RunFailure {
+        kind: if e.is_interrupted() {
+            FailureKind::Interrupted
+        } else {
+            match e {
+                Error::BadInput { .. } => FailureKind::BadInput,
+                Error::Io { .. } => FailureKind::Io,
+                _ => FailureKind::Solver,
+            }
+        },
+        line: e.to_string().replace('\n', " "),
+    })
+}
+
+/// The first line of a clap error, as the binary prints it.
+fn clap_line(e: &clap::Error) -> String {
+    let text = e.to_string();
+    text.lines()
+        .next()
+        .unwrap_or("error")
+        .trim_start_matches("error: ")
+        .to_string()
 }
 
 fn dispatch(cli: &Cli, params: &Params) -> Result<commands::Out> {
@@ -816,7 +894,7 @@ fn finish(
     params: &Params,
     out: &mut serde_json::Map<String, Value>,
     summary: String,
-) -> Result<()> {
+) -> String {
     // Every object echoes the run's values; where a command's own result uses an echo key
     // (optimise: `clearance`, `preload` of the optimum), the run's value is under `run_<key>`.
     for (k, v) in params.echo().to_map() {
@@ -826,14 +904,9 @@ fn finish(
             out.insert(k, v);
         }
     }
-    let text = if cli.common.json {
+    if cli.common.json {
         Value::Object(std::mem::take(out)).to_string()
     } else {
         summary
-    };
-    // A closed pipe (`| head`) ends the output quietly; it is not an error of the run.
-    use std::io::Write;
-    let mut stdout = std::io::stdout().lock();
-    let _ = writeln!(stdout, "{text}").and_then(|_| stdout.flush());
-    Ok(())
+    }
 }

@@ -100,9 +100,21 @@ impl InterfaceTable {
         if !(d >= self.delta[0] && d < self.delta[n - 1]) {
             return None;
         }
-        // partition_point: first node > d.
-        let j = self.delta.partition_point(|&x| x <= d);
-        Some(j - 1)
+        // The last node <= d (delta[0] <= d holds here), by a bisection of fixed length whose
+        // halving step compiles to a conditional move: the same index as a branching
+        // binary search, without its mispredicted branches (the right-hand side looks up
+        // two tables per roller per evaluation).
+        let (mut lo, mut len) = (0usize, n);
+        while len > 1 {
+            let half = len / 2;
+            lo = if self.delta[lo + half] <= d {
+                lo + half
+            } else {
+                lo
+            };
+            len -= half;
+        }
+        Some(lo)
     }
 
     /// Where deflection `d` (m) falls in the table: inside the clearance's flat interval,

@@ -31,13 +31,32 @@ fn fnv(mut h: u64, bytes: &[u8]) -> u64 {
 
 const FNV_OFFSET: u64 = 0xcbf2_9ce4_8422_2325;
 
-/// The hash of the running executable (computed once per process).
+/// The hash of the file holding the program's code (computed once per process).
 fn program_hash() -> Option<u64> {
+    // The file holding this code: the executable for the binary, the extension module in the
+    // Python package (whose executable is the interpreter, the same for every build of the
+    // module).
     static H: std::sync::OnceLock<Option<u64>> = std::sync::OnceLock::new();
     *H.get_or_init(|| {
-        let exe = std::env::current_exe().ok()?;
-        let bytes = std::fs::read(exe).ok()?;
+        let file = code_file().or_else(|| std::env::current_exe().ok())?;
+        let bytes = std::fs::read(file).ok()?;
         Some(fnv(FNV_OFFSET, &bytes))
+    })
+}
+
+/// The file mapped at this function's address (Linux: /proc/self/maps), `None` elsewhere.
+fn code_file() -> Option<PathBuf> {
+    let here = code_file as fn() -> Option<PathBuf> as usize;
+    let maps = std::fs::read_to_string("/proc/self/maps").ok()?;
+    maps.lines().find_map(|line| {
+        let mut f = line.split_whitespace();
+        let (lo, hi) = f.next()?.split_once('-')?;
+        let (lo, hi) = (
+            usize::from_str_radix(lo, 16).ok()?,
+            usize::from_str_radix(hi, 16).ok()?,
+        );
+        let path = f.nth(4)?;
+        (lo <= here && here < hi && path.starts_with('/')).then(|| PathBuf::from(path))
     })
 }
 

@@ -136,6 +136,11 @@ impl Staging {
     /// Swaps the staging directory in for the target: the old report is moved aside, the new
     /// one renamed into place, then the old one removed. On failure the old report is restored.
     pub fn commit(mut self) -> Result<()> {
+        // A run asked to stop ([`crate::cancel`]) may have finished its studies on failed
+        // integrations: it writes nothing.
+        if crate::cancel::requested() {
+            return Err(crate::error::Error::Interrupted);
+        }
         let parent = self.tmp.parent().unwrap_or(Path::new(".")).to_path_buf();
         let name = self
             .target

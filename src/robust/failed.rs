@@ -40,7 +40,11 @@ impl std::fmt::Display for FailedDraw {
 /// Whether `e` is one draw's own solver failing (the draw can be left out of the statistics)
 /// rather than an input that every draw shares.
 pub fn is_draw_failure(e: &Error) -> bool {
-    matches!(e, Error::Solver(_) | Error::Statics(_))
+    // A stop asked by the user ([`crate::cancel`]) is not the draw's failure: it ends the run.
+    !matches!(
+        e,
+        Error::Solver(crate::solver::SolverError::Interrupted { .. })
+    ) && matches!(e, Error::Solver(_) | Error::Statics(_))
 }
 
 /// Adds the failures among `rows` (one row of draw results per design) to `failed`, each draw

@@ -149,6 +149,9 @@ pub fn integrate_resumable<S: OdeSystem + ?Sized>(
     let mut err_old: f64 = 1e-4;
     let mut rejected_last = false;
     while t < t_end {
+        if crate::cancel::requested() {
+            return Err(SolverError::Interrupted { t });
+        }
         if stats.steps + stats.rejected >= opts.max_steps {
             return Err(SolverError::MaxSteps {
                 t,
@@ -250,6 +253,9 @@ pub fn integrate_mesh<S: OdeSystem + ?Sized>(
     let mut evals = 1;
     for pair in mesh.windows(2) {
         let (t, h) = (pair[0], pair[1] - pair[0]);
+        if crate::cancel::requested() {
+            return Err(SolverError::Interrupted { t });
+        }
         w.step(sys, t, h, y);
         evals += 6;
         if let Some(bad) = w.ynew.iter().position(|v| !v.is_finite()) {

@@ -53,6 +53,12 @@ pub enum SolverError {
         /// Steps attempted (accepted plus rejected).
         steps: usize,
     },
+    /// The run was asked to stop ([`crate::cancel`]).
+    #[error("interrupted at t = {t:.6e} s")]
+    Interrupted {
+        /// Simulated time (s).
+        t: f64,
+    },
 }
 
 /// Integrator settings.

@@ -94,60 +94,67 @@ fn spread_grows(model: ErrorModel) {
     }
 }
 
+/// The grade table of the shared default report (the component error model over the accuracy
+/// classes, each optimum verified by its own fresh Monte Carlo): the quantile stiffness of the
+/// robust optimum never rises as the class coarsens (allowed to wobble by the sum of the
+/// intervals' half-widths), a finer class is feasible whenever a coarser one is, and the
+/// table's grade is the coarsest class whose verified quantile meets the target.
 #[test]
-fn robust_optimum_beats_no_grid_design_and_grades_do_not_improve() {
+fn the_reports_grade_table_never_improves_as_the_class_coarsens() {
+    let summary = crate::common::default_report::summary();
+    let r = &summary["robust"];
+    let rows = r["grades"].as_array().expect("grade rows");
+    assert!(rows.len() >= 5, "{} rows", rows.len());
+    let k = |row: &serde_json::Value| row["quantile_stiffness"].as_f64();
+    let hw = |row: &serde_json::Value| {
+        let c = row["confidence"]
+            .as_array()
+            .expect("a feasible row has its interval");
+        0.5 * (c[1].as_f64().unwrap() - c[0].as_f64().unwrap())
+    };
+    for w in rows.windows(2) {
+        let (a, b) = (&w[0], &w[1]);
+        let Some(kb) = k(b) else {
+            continue;
+        };
+        let ka = k(a).unwrap_or_else(|| panic!("{} feasible but {} not", b["grade"], a["grade"]));
+        assert!(
+            kb <= ka + hw(a) + hw(b),
+            "{} {kb:e} above {} {ka:e}",
+            b["grade"],
+            a["grade"]
+        );
+    }
+    let target = r["target_stiffness"].as_f64().expect("target");
+    let coarsest = rows
+        .iter()
+        .rev()
+        .find(|row| k(row).is_some_and(|q| q >= target))
+        .map(|row| row["grade"].clone())
+        .unwrap_or(serde_json::Value::Null);
+    assert_eq!(r["grade"], coarsest, "target {target:e}");
+}
+
+/// The robust optimum of the finest class (the component error model, a one-point band, the
+/// torque budget binding) beats no grid design of either branch that meets the chance
+/// constraints by a fresh Monte Carlo, and its own fresh Monte Carlo does not refute its claim.
+#[test]
+fn robust_optimum_beats_no_grid_design() {
     let st = cvar::RobustSettings::default();
     // The torque budget binding, as before issue 28 (min_life 1e8 rev; with p = 3 the default
     // 1e9 binds first): at the life-bound optimum the IT5 claim 147.63 N/um lay 0.1 % above the
     // fresh Monte Carlo's interval [147.37, 147.50] N/um (open, docs/robust.md).
-    let cheap = |sd: f64| {
+    let p = {
         let mut inp = Inputs::from_toml("[design_limits]\nband_points = 1\nmin_life = 1e8\n")
             .expect("config");
-        inp.sd = sd;
+        inp.sd = ALL_GRADES[0].1;
+        inp.accuracy_class = rollerscrew::params::errors::ACCURACY_CLASSES[0];
         Params::resolve(inp).expect("params")
     };
-    let table = cvar::grades(&cheap(ALL_GRADES[0].1), &st, 1.0).unwrap();
-    // The quantile stiffness of the robust optimum never rises as the grade coarsens (each
-    // verified by its own fresh Monte Carlo; allowed to wobble by the sum of the intervals'
-    // half-widths).
-    eprintln!("{:#?}", table.rows);
-    for w in table.rows.windows(2) {
-        let (a, b) = (&w[0], &w[1]);
-        // A coarser grade with no feasible design did not improve; a finer grade is feasible
-        // whenever a coarser one is.
-        let Some(kb) = b.quantile_stiffness else {
-            continue;
-        };
-        let ka = a
-            .quantile_stiffness
-            .unwrap_or_else(|| panic!("{} feasible but {} not", b.grade, a.grade));
-        let hw = |r: &cvar::GradeRow| {
-            let c = r.confidence.unwrap();
-            0.5 * (c[1] - c[0])
-        };
-        assert!(
-            kb <= ka + hw(a) + hw(b),
-            "{} {kb:e} above {} {ka:e}",
-            b.grade,
-            a.grade
-        );
-    }
-    let coarsest = table
-        .rows
-        .iter()
-        .rev()
-        .find(|r| r.quantile_stiffness.is_some())
-        .map(|r| r.grade.clone());
-    assert_eq!(
-        table.grade, coarsest,
-        "a 1 N/m target is met by every feasible grade"
-    );
-
+    let o = cvar::optimise(&p, &st).expect("the finest class is feasible");
     // Among grid designs of both branches that meet the chance constraints by a fresh Monte
     // Carlo (other seed), none beats the robust optimum's verified quantile stiffness by more
     // than that Monte Carlo's half-width.
-    let p = cheap(ALL_GRADES[0].1);
-    let o = table.optima[0].as_ref().expect("IT5 is feasible");
     let v = &o.verification;
     let half = 0.5 * (v.confidence[1] - v.confidence[0]);
     let base = Setup::new(&p).unwrap();

@@ -34,6 +34,7 @@ fn finite_time_blow_up_is_reported_near_the_singularity() {
     let t = match &err {
         SolverError::StepTooSmall { t, .. } | SolverError::NonFinite { t, .. } => *t,
         SolverError::MaxSteps { t, .. } => *t,
+        SolverError::Interrupted { .. } => panic!("nothing asked the run to stop: {err}"),
     };
     assert!((t - 1.0).abs() < 1e-3, "stopped at {t}: {err}");
     assert!(err.to_string().contains("hint"));
