@@ -29,9 +29,10 @@ import time
 from typing import Any, Callable, Dict, Mapping, Optional, Sequence, Tuple, Union
 
 from . import _native
-from ._result import Result, Table
+from ._result import LineariseResult, LoadsResult, Result, StiffnessResult, Table
 
-__all__ = ["Screw", "Result", "Table", "SolverError", "__version__"]
+__all__ = ["Screw", "Result", "Table", "StiffnessResult", "LineariseResult", "LoadsResult",
+           "SolverError", "__version__"]
 
 SolverError = _native.SolverError
 __version__ = _native.version()
@@ -80,7 +81,8 @@ class _Bar:
             sys.stderr.flush()
 
 
-def _run(args: Sequence[str], config: str, progress: Union[None, bool, ProgressCallback]) -> Result:
+def _run(args: Sequence[str], config: str, progress: Union[None, bool, ProgressCallback],
+         kind: type = Result) -> Result:
     """Runs one command (``args`` after the program name) on ``config``; see :class:`Screw`."""
     argv = ["rollerscrew", *args, "--json"]
     with _RUN_LOCK:
@@ -105,7 +107,7 @@ def _run(args: Sequence[str], config: str, progress: Union[None, bool, ProgressC
                     if callback is not None:
                         done, total, msg = job.progress()
                         callback(done, total, msg)
-                    return Result.from_json(text)
+                    return kind.from_json(text)
                 done, total, msg = job.progress()
                 if callback is not None:
                     callback(done, total, msg)
@@ -160,8 +162,8 @@ class Screw:
         s._toml = _native.config_toml(self._toml, json.dumps(overrides))
         return s
 
-    def _cmd(self, args: Sequence[str], progress: Any = None) -> Result:
-        return _run(args, self._toml, progress)
+    def _cmd(self, args: Sequence[str], progress: Any = None, kind: type = Result) -> Any:
+        return _run(args, self._toml, progress, kind)
 
     @staticmethod
     def _flags(**flags: Any) -> list:
@@ -213,7 +215,7 @@ class Screw:
         ``sweep`` ``"up"``/``"down"`` starts each point from the previous one."""
         return self._cmd(["stiffness", *self._flags(freqs=list(freqs), amplitude=amplitude,
                                                      mean_load=mean_load, max_cycles=max_cycles,
-                                                     sweep=sweep)], progress)
+                                                     sweep=sweep)], progress, StiffnessResult)
 
     def frf(self, freqs: Tuple[float, float], amplitude: float, mean_load: float = 0.0,
             harmonics: Optional[int] = None, at: Optional[Sequence[float]] = None,
@@ -231,7 +233,8 @@ class Screw:
     def linearise(self, mean_load: float, omega: float = 0.0, *, progress: Any = None) -> Result:
         """Linearisation at the equilibrium under ``mean_load`` (N), screw speed ``omega``
         (rad/s): eigenvalues (1/s, complex), modes (Hz), static stiffness (N/m)."""
-        return self._cmd(["linearise", *self._flags(mean_load=mean_load, omega=omega)], progress)
+        return self._cmd(["linearise", *self._flags(mean_load=mean_load, omega=omega)], progress,
+                         LineariseResult)
 
     def compare(self, freqs: Sequence[float], amplitude: float, mean_load: float,
                 *, progress: Any = None) -> Result:
@@ -244,7 +247,7 @@ class Screw:
         """Static load distribution over threads and rollers under axial ``load`` (N);
         ``curve = (lo, hi, n)`` adds the load-deflection curve at n loads (N)."""
         c = None if curve is None else f"{_flag_value(float(curve[0]))}:{_flag_value(float(curve[1]))}:{int(curve[2])}"
-        return self._cmd(["loads", *self._flags(load=load, curve=c)], progress)
+        return self._cmd(["loads", *self._flags(load=load, curve=c)], progress, LoadsResult)
 
     def ratings(self, load: Optional[float] = None, duty: Optional[str] = None,
                 speed: Optional[float] = None, *, progress: Any = None) -> Result:

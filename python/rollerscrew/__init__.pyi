@@ -70,6 +70,9 @@ class LoadsResult(Result):
     static_stiffness: float
     deflection: float
 
+__all__ = ["Screw", "Result", "Table", "StiffnessResult", "LineariseResult", "LoadsResult",
+           "SolverError", "__version__"]
+
 class Screw:
     """A planetary roller screw: the embedded default with config keys changed (SI units)."""
     def __init__(self, config: Optional[Mapping[str, Any]] = ..., **overrides: Any) -> None: ...

@@ -192,3 +192,17 @@ class Result:
         keys = ", ".join(list(self._data)[:12])
         more = "" if len(self._data) <= 12 else f", ... ({len(self._data)} keys)"
         return f"Result({keys}{more})"
+
+
+class StiffnessResult(Result):
+    """``stiffness``: the columns of ``points`` (``f`` Hz, ``k``, ``k_elastic``, ``k_pp`` N/m,
+    ``phase`` rad, ``converged``, ``cycles``, ``steps``) read from the top level."""
+
+
+class LineariseResult(Result):
+    """``linearise``: ``eigenvalues`` (1/s) as a complex array, ``modes`` (Hz), the static
+    stiffness (N/m)."""
+
+
+class LoadsResult(Result):
+    """``loads``: per-thread (``threads``) and per-roller (``rollers``) axial loads (N)."""

@@ -125,6 +125,7 @@ def test_the_report_is_the_tools_report(tmp_path):
 def test_arrays_have_the_dtype_and_shape_of_their_json_lists():
     s = rollerscrew.Screw()
     st = s.stiffness(freqs=[100.0, 200.0, 400.0], amplitude=16e3)
+    assert isinstance(st, rollerscrew.StiffnessResult)
     raw = st.to_dict()["points"]
     for col in ("f", "k", "k_elastic", "k_pp", "phase"):
         a = getattr(st, col)
