@@ -22,11 +22,15 @@ the reason); a failed solver ``rollerscrew.SolverError``; Ctrl-C stops a long ru
 from __future__ import annotations
 
 import json
+import math
+import numbers
 import os
 import sys
 import threading
 import time
 from typing import Any, Callable, Dict, Mapping, Optional, Sequence, Tuple, Union
+
+import numpy as np
 
 from . import _native
 from ._result import LineariseResult, LoadsResult, Result, StiffnessResult, Table
@@ -45,14 +49,47 @@ _POLL_S = 0.1
 _BAR_AFTER_S = 1.0
 
 
+def _is_bool(v: Any) -> bool:
+    return isinstance(v, (bool, np.bool_))
+
+
 def _flag_value(v: Any) -> str:
-    if isinstance(v, bool):
+    """A flag's value as the command line takes it: a float by its shortest round-trip digits
+    (``repr`` of the Python float: the tool parses back the same bits), an integer as is, a list
+    comma-joined; NumPy scalars and arrays as their Python values."""
+    if isinstance(v, np.ndarray):
+        v = v.tolist()
+    elif isinstance(v, np.generic):
+        v = v.item()
+    if _is_bool(v):
         raise TypeError("a boolean is a switch, not a value")
-    if isinstance(v, float):
-        return repr(v)
+    if isinstance(v, numbers.Integral):
+        return str(int(v))
+    if isinstance(v, numbers.Real):
+        return repr(float(v))
     if isinstance(v, (list, tuple)):
         return ",".join(_flag_value(x) for x in v)
     return str(v)
+
+
+def _plain(v: Any, key: str = "") -> Any:
+    """A config value as JSON takes it (NumPy scalars and arrays as Python values); a
+    non-finite number is bad input naming its key, as the tool's config check would."""
+    if isinstance(v, np.ndarray):
+        v = v.tolist()
+    elif isinstance(v, np.generic):
+        v = v.item()
+    if isinstance(v, Mapping):
+        return {k: _plain(x, f"{key}.{k}" if key else str(k)) for k, x in v.items()}
+    if isinstance(v, (list, tuple)):
+        return [_plain(x, key) for x in v]
+    if isinstance(v, float) and not math.isfinite(v):
+        raise ValueError(f"{key}: {v} is not a finite number")
+    return v
+
+
+def _overrides_json(overrides: Mapping[str, Any]) -> str:
+    return json.dumps(_plain(dict(overrides)))
 
 
 class _Bar:
@@ -90,32 +127,54 @@ def _run(args: Sequence[str], config: str, progress: Union[None, bool, ProgressC
         t0 = time.monotonic()
         bar = _Bar() if progress is None or progress is True else None
         callback: Optional[ProgressCallback] = progress if callable(progress) else None
+        text = None
         try:
-            while True:
-                try:
-                    text = job.wait(_POLL_S)
-                except KeyboardInterrupt:
-                    # Raised by the run itself after a stop request (below), or by Python's
-                    # own signal check: either way the run must end before the lock is freed.
-                    _native.cancel()
-                    try:
-                        job.wait(None)
-                    except (KeyboardInterrupt, ValueError, SolverError, OSError):
-                        pass
-                    raise
-                if text is not None:
-                    if callback is not None:
-                        done, total, msg = job.progress()
-                        callback(done, total, msg)
-                    return kind.from_json(text)
+            while text is None:
+                text = job.wait(_POLL_S)
                 done, total, msg = job.progress()
                 if callback is not None:
                     callback(done, total, msg)
-                elif bar is not None and time.monotonic() - t0 > _BAR_AFTER_S:
+                elif bar is not None and text is None and time.monotonic() - t0 > _BAR_AFTER_S:
                     bar(done, total, msg)
+        except BaseException:
+            # Ctrl-C (raised by Python's signal check, or by the run itself after a stop
+            # request), or an error of the progress callback: the run is asked to stop, and
+            # it ends before the lock is freed, so that no run outlives its call. A second
+            # Ctrl-C while it winds down is taken too (the binding refuses a new run until
+            # the old one has ended).
+            _native.cancel()
+            while True:
+                try:
+                    if job.wait(_POLL_S) is not None:
+                        break
+                except (KeyboardInterrupt, ValueError, SolverError, OSError):
+                    break
+            raise
         finally:
             if bar is not None:
                 bar.close()
+    return kind.from_json(text)
+
+
+def _flags_like(overrides: Mapping[str, Any]) -> Dict[str, Any]:
+    """Keyword overrides as the tool's override flags act: a positive ``preload`` without a
+    ``clearance`` sets the clearance to 0, and a positive ``clearance`` without a ``preload``
+    the preload to 0 (``--preload`` replaces the clearance, ``--clearance`` ... the preload)."""
+    o = dict(overrides)
+    p, b = o.get("preload"), o.get("clearance")
+    if p is not None and "clearance" not in o and float(p) > 0.0:
+        o["clearance"] = 0.0
+    if b is not None and "preload" not in o and float(b) > 0.0:
+        o["preload"] = 0.0
+    return o
+
+
+def _given_part(resolved: Any, given: Any) -> Any:
+    """The part of ``resolved`` (the resolved inputs) under the keys of ``given`` (the config's
+    own keys), tables recursively."""
+    if isinstance(given, dict) and isinstance(resolved, dict):
+        return {k: _given_part(resolved[k], g) for k, g in given.items() if k in resolved}
+    return resolved
 
 
 class Screw:
@@ -134,17 +193,18 @@ class Screw:
     """
 
     def __init__(self, config: Optional[Mapping[str, Any]] = None, **overrides: Any):
-        merged: Dict[str, Any] = dict(config or {})
-        merged.update(overrides)
-        self._toml = _native.config_toml(None, json.dumps(merged))
+        text = _native.config_toml(None, _overrides_json(config or {}))
+        self._toml = _native.config_toml(text, _overrides_json(_flags_like(overrides)))
 
     @classmethod
     def from_toml(cls, path: Union[str, "os.PathLike[str]"], **overrides: Any) -> "Screw":
-        """The screw of the config file at ``path`` (TOML, as ``--config``), with ``overrides``."""
+        """The screw of the config file at ``path`` (TOML, as ``--config``), with ``overrides``
+        laid over its keys (a table merges key by key; ``preload`` replaces a clearance and
+        ``clearance`` a preload, as the tool's ``--preload`` and ``--clearance`` do)."""
         with open(path, encoding="utf-8") as f:
             text = f.read()
         s = cls.__new__(cls)
-        s._toml = _native.config_toml(text, json.dumps(overrides))
+        s._toml = _native.config_toml(text, _overrides_json(_flags_like(overrides)))
         return s
 
     @classmethod
@@ -157,9 +217,9 @@ class Screw:
         return self._toml
 
     def with_(self, **overrides: Any) -> "Screw":
-        """A copy with ``overrides`` laid over this screw's config."""
-        s = Screw.__new__(Screw)
-        s._toml = _native.config_toml(self._toml, json.dumps(overrides))
+        """A copy with ``overrides`` laid over this screw's config (as :meth:`from_toml`)."""
+        s = type(self).__new__(type(self))
+        s._toml = _native.config_toml(self._toml, _overrides_json(_flags_like(overrides)))
         return s
 
     def _cmd(self, args: Sequence[str], progress: Any = None, kind: type = Result) -> Any:
@@ -169,10 +229,10 @@ class Screw:
     def _flags(**flags: Any) -> list:
         out = []
         for name, v in flags.items():
-            if v is None or v is False:
+            if v is None or (_is_bool(v) and not v):
                 continue
             flag = "--" + name.replace("_", "-")
-            if v is True:
+            if _is_bool(v):
                 out.append(flag)
             else:
                 out.extend([flag, _flag_value(v)])
@@ -186,9 +246,14 @@ class Screw:
         return self._cmd(["params"], False)
 
     def params(self) -> Dict[str, Any]:
-        """The resolved config keys as a dict (``inputs`` of :meth:`parameters`):
-        ``Screw(**screw.params())`` resolves to the same set."""
-        return self.parameters().to_dict()["inputs"]
+        """The config keys this screw sets, with their resolved values (an accuracy grade such
+        as ``sd = "IT5"`` as its metres), as a dict: ``Screw(**screw.params())`` is the same
+        screw, the same keys given (some analyses read which keys a config gave: a catalogue
+        load rating, the operating point's source). Every key, given or defaulted, is
+        ``parameters().inputs``."""
+        resolved = self.parameters().to_dict()["inputs"]
+        given = json.loads(_native.config_json(self._toml))
+        return _given_part(resolved, given)
 
     # -- the commands --------------------------------------------------------------------
 
@@ -246,7 +311,12 @@ class Screw:
               *, progress: Any = None) -> Result:
         """Static load distribution over threads and rollers under axial ``load`` (N);
         ``curve = (lo, hi, n)`` adds the load-deflection curve at n loads (N)."""
-        c = None if curve is None else f"{_flag_value(float(curve[0]))}:{_flag_value(float(curve[1]))}:{int(curve[2])}"
+        c = None
+        if curve is not None:
+            lo, hi, n = curve
+            if isinstance(n, float) and not n.is_integer():
+                raise ValueError(f"--curve: the count {n} is not a whole number")
+            c = f"{_flag_value(float(lo))}:{_flag_value(float(hi))}:{_flag_value(int(n))}"
         return self._cmd(["loads", *self._flags(load=load, curve=c)], progress, LoadsResult)
 
     def ratings(self, load: Optional[float] = None, duty: Optional[str] = None,

@@ -5,7 +5,8 @@ Every result holds the exact JSON text the command-line tool prints with ``--jso
 converts on the way out, never in place:
 
 - a list of numbers becomes a float64 NumPy array (``null`` entries become NaN), a list of
-  integers an int64 array, a list of booleans a bool array;
+  integers an int64 array, a list of booleans a bool array; an empty list an empty float64
+  array (complex128 under an eigenvalue key); a list of strings stays a list;
 - a list of equal-length number lists becomes a 2-D float64 array; under a key naming
   eigenvalues (``eigenvalues``, ``zero_eigenvalues``) a list of ``[re, im]`` pairs becomes a
   complex128 array;
@@ -34,6 +35,10 @@ def _is_number(v: Any) -> bool:
 def _column(values: List[Any], key: str = "") -> Any:
     """A list as NumPy where its entries allow it (module rules), else the list itself."""
     if not values:
+        # An empty list: an empty array, complex under an eigenvalue key, float64 otherwise
+        # (what a list of strings would be when it has entries cannot be told from none).
+        if any(key.endswith(k) for k in _COMPLEX_KEYS):
+            return np.zeros(0, dtype=np.complex128)
         return np.zeros(0, dtype=np.float64)
     if all(isinstance(v, bool) for v in values):
         return np.array(values, dtype=bool)
@@ -173,8 +178,9 @@ class Result:
 
     def to_dataframe(self, table: Optional[str] = None) -> Any:
         """A table of the result as a pandas DataFrame: ``table`` names it (a key whose value
-        is a list of objects); by default the first such key (``points`` of ``stiffness``,
-        ``threads`` of ``loads``, ``draws`` of ``robust`` ...). pandas must be installed."""
+        is a list of objects); by default the one with the most rows (``points`` of
+        ``stiffness``, ``threads`` of ``loads``, ``grades`` of a robust grade table ...; the
+        first in key order among equals). pandas must be installed."""
         names = [
             k for k, v in self._data.items()
             if isinstance(v, list) and v and all(isinstance(r, dict) for r in v)
@@ -182,7 +188,7 @@ class Result:
         if table is None:
             if not names:
                 raise ValueError("this result has no table (no list of objects)")
-            table = names[0]
+            table = max(names, key=lambda k: len(self._data[k]))
         v = self._data.get(table)
         if not (isinstance(v, list) and all(isinstance(r, dict) for r in v)):
             raise ValueError(f"{table!r} is not a table of this result (tables: {', '.join(names)})")

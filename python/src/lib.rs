@@ -67,7 +67,11 @@ impl Job {
             };
             let got = match timeout_s {
                 None => rx.recv().map_err(|_| RecvTimeoutError::Disconnected),
-                Some(t) => rx.recv_timeout(Duration::from_secs_f64(t.max(0.0))),
+                // A timeout too long for a Duration (inf, 1e20 s) waits without one.
+                Some(t) => match Duration::try_from_secs_f64(t.max(0.0)) {
+                    Ok(d) => rx.recv_timeout(d),
+                    Err(_) => rx.recv().map_err(|_| RecvTimeoutError::Disconnected),
+                },
             };
             match got {
                 Ok(o) => {
@@ -105,17 +109,32 @@ impl Job {
     }
 }
 
+/// The thread of the last run started, so that a new run starts only once it has ended.
+static LAST: Mutex<Option<std::thread::JoinHandle<()>>> = Mutex::new(None);
+
 /// Starts the command line `args` (the program name first) on its own thread, with the config
 /// text `config` in place of a `--config` file. Runs are one at a time per process (the
-/// progress bar and the stop request are the process's): the Python layer serialises them.
+/// progress bar and the stop request are the process's): a run still going when a new one
+/// starts (its caller gave up on it) is asked to stop and waited for first, with the GIL
+/// released, so that it can neither withdraw the new run's bar nor have its own stop request
+/// withdrawn.
 #[pyfunction]
 #[pyo3(signature = (args, config=None))]
-fn start(args: Vec<String>, config: Option<String>) -> Job {
+fn start(py: Python<'_>, args: Vec<String>, config: Option<String>) -> Job {
+    let mut last = LAST.lock().unwrap_or_else(|e| e.into_inner());
+    if let Some(h) = last.take() {
+        if !h.is_finished() {
+            rollerscrew::cancel::request();
+        }
+        py.detach(|| {
+            let _ = h.join();
+        });
+    }
     rollerscrew::cancel::clear();
     let pb = indicatif::ProgressBar::hidden();
     rollerscrew::cli::observe_progress(Some(pb.clone()));
     let (tx, rx) = channel();
-    std::thread::spawn(move || {
+    *last = Some(std::thread::spawn(move || {
         let out = std::panic::catch_unwind(|| rollerscrew::cli::run_json(&args, config.as_deref()))
             .unwrap_or_else(|p| {
                 let what = p
@@ -130,7 +149,7 @@ fn start(args: Vec<String>, config: Option<String>) -> Job {
             });
         rollerscrew::cli::observe_progress(None);
         let _ = tx.send(out);
-    });
+    }));
     Job {
         rx: Mutex::new(Some(rx)),
         done: Mutex::new(None),
@@ -181,19 +200,18 @@ fn merge(
             serde_json::Value::Null => {
                 table.remove(&k);
             }
-            serde_json::Value::Object(inner) => {
-                let entry = table
-                    .entry(k.clone())
-                    .or_insert_with(|| toml::Value::Table(toml::Table::new()));
-                match entry {
-                    toml::Value::Table(t) => merge(t, inner, &format!("{name}."))?,
-                    other => {
-                        let mut t = toml::Table::new();
-                        merge(&mut t, inner, &format!("{name}."))?;
-                        *other = toml::Value::Table(t);
+            serde_json::Value::Object(inner) => match table.get_mut(&k) {
+                Some(toml::Value::Table(t)) => merge(t, inner, &format!("{name}."))?,
+                _ => {
+                    // A table the base does not have (or a value a table replaces): made only
+                    // when the overrides leave something in it.
+                    let mut t = toml::Table::new();
+                    merge(&mut t, inner, &format!("{name}."))?;
+                    if !t.is_empty() {
+                        table.insert(k, toml::Value::Table(t));
                     }
                 }
-            }
+            },
             v => {
                 let tv = toml::Value::try_from(&v).map_err(|e| {
                     PyValueError::new_err(format!("{name}: {v} cannot be a config value ({e})"))
@@ -203,6 +221,15 @@ fn merge(
         }
     }
     Ok(())
+}
+
+/// The keys and values of a config's TOML text as a JSON object (the keys a screw gives).
+#[pyfunction]
+fn config_json(text: &str) -> PyResult<String> {
+    let table: toml::Table = text.parse().map_err(|e: toml::de::Error| {
+        PyValueError::new_err(format!("config: {}", one_line(&e.to_string())))
+    })?;
+    serde_json::to_string(&table).map_err(|e| PyValueError::new_err(format!("config: {e}")))
 }
 
 /// The version of the rollerscrew crate this module was built from.
@@ -217,6 +244,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(start, m)?)?;
     m.add_function(wrap_pyfunction!(cancel, m)?)?;
     m.add_function(wrap_pyfunction!(config_toml, m)?)?;
+    m.add_function(wrap_pyfunction!(config_json, m)?)?;
     m.add_function(wrap_pyfunction!(version, m)?)?;
     m.add("SolverError", m.py().get_type::<SolverError>())?;
     Ok(())

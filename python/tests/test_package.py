@@ -162,18 +162,32 @@ def test_tables_become_dataframes():
 @pytest.mark.parametrize("overrides", [
     {},
     {"contact_angle": 0.6, "clearance": 10e-6, "error_model": "paper"},
-    {"preload": 2000.0, "preload_method": "double_nut", "rollers": 6},
+    {"preload": 2000.0, "preload_method": "double_nut", "rollers": 6, "sd": "IT6"},
+    # A table given in part, and a preload: the ratings read which keys were given (the
+    # catalogue rating, the operating point's source), so a round trip must keep them.
+    {"design_limits": {"mean_load": 2000.0}, "preload": 500.0},
 ])
 def test_a_screws_params_give_the_same_screw_back(overrides):
     s = rollerscrew.Screw(**overrides)
     p = s.params()
-    for k, v in overrides.items():
-        assert p[k] == v
+    assert set(p) <= set(overrides) | {"clearance", "preload"}
     again = rollerscrew.Screw(**p)
     assert again.params() == p
-    # The derived quantities too (the whole resolved set but the record of keys given).
-    a, b = s.parameters().to_dict(), again.parameters().to_dict()
-    assert a == b
+    # The whole resolved set with its derived quantities, and an analysis that reads which
+    # keys were given.
+    assert s.parameters().to_dict() == again.parameters().to_dict()
+    assert s.ratings(load=16e3).json == again.ratings(load=16e3).json
+
+
+def test_numpy_values_are_taken_as_their_python_values(tmp_path):
+    s = rollerscrew.Screw(clearance=np.float64(10e-6), rollers=np.int64(5))
+    r = s.stiffness(freqs=np.array([100.0, 200.0]), amplitude=np.float64(16e3))
+    status, out, err = cli(["stiffness", "--freqs", "100,200", "--amplitude", "16000"],
+                           s.toml(), tmp_path)
+    assert status == 0, err
+    assert r.json == out
+    with pytest.raises(ValueError, match="^clearance: nan"):
+        rollerscrew.Screw(clearance=float("nan"))
 
 
 def test_from_toml_reads_the_file_the_tool_reads(tmp_path):

@@ -113,6 +113,9 @@ pub fn solve_fixed<S: Periodic + ?Sized>(
     let sc = state_scales(sys, y0);
     let mut prev_step = f64::INFINITY;
     for it in 1..=set.max_iter {
+        if crate::cancel::requested() {
+            return Err("interrupted".into());
+        }
         let lin = aft::linearise(sys, grid, &y, omega);
         let m = y.len();
         let rn = (0..m)
@@ -361,6 +364,10 @@ pub fn trace<S: Periodic + ?Sized>(
     });
     let mut ds = set.ds_init;
     loop {
+        if crate::cancel::requested() {
+            branch.reason = Some("interrupted".into());
+            return branch;
+        }
         if branch.points.len() >= set.max_points {
             branch.reason = Some(format!(
                 "{} points without reaching the end",

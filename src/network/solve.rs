@@ -285,6 +285,9 @@ pub fn solve(net: &Network, f: f64, start_u: Option<&[f64]>) -> Result<Solution>
     let mut energy = assemble(net, &u, f, &mut g, Some(&mut raw));
     for it in 0..300 {
         iterations = it;
+        if crate::cancel::requested() {
+            return Err(Error::Interrupted);
+        }
         let res = g.iter().fold(0.0f64, |a, x| a.max(x.abs()));
         if res <= tol || (res <= 1e-9 * scale && res <= noise_floor(net, &u, &raw)) {
             break;

@@ -35,29 +35,48 @@ const FNV_OFFSET: u64 = 0xcbf2_9ce4_8422_2325;
 fn program_hash() -> Option<u64> {
     // The file holding this code: the executable for the binary, the extension module in the
     // Python package (whose executable is the interpreter, the same for every build of the
-    // module).
+    // module). Off Linux the executable: there the Python package's reports share the
+    // interpreter's key with every build of the module of the same version (docs/python.md).
     static H: std::sync::OnceLock<Option<u64>> = std::sync::OnceLock::new();
     *H.get_or_init(|| {
-        let file = code_file().or_else(|| std::env::current_exe().ok())?;
-        let bytes = std::fs::read(file).ok()?;
+        let bytes = if cfg!(target_os = "linux") {
+            code_bytes()?
+        } else {
+            std::fs::read(std::env::current_exe().ok()?).ok()?
+        };
         Some(fnv(FNV_OFFSET, &bytes))
     })
 }
 
-/// The file mapped at this function's address (Linux: /proc/self/maps), `None` elsewhere.
-fn code_file() -> Option<PathBuf> {
-    let here = code_file as fn() -> Option<PathBuf> as usize;
+/// The bytes of the file mapped at this function's address (Linux): read through the mapping's
+/// own entry under /proc/self/map_files, which is the file the running code was loaded from
+/// even when a rebuild has since replaced it on disk, else (where that entry cannot be opened)
+/// through the path /proc/self/maps names, unless the file was deleted or replaced since.
+/// `None` off Linux.
+fn code_bytes() -> Option<Vec<u8>> {
+    let here = code_bytes as fn() -> Option<Vec<u8>> as usize;
     let maps = std::fs::read_to_string("/proc/self/maps").ok()?;
-    maps.lines().find_map(|line| {
-        let mut f = line.split_whitespace();
-        let (lo, hi) = f.next()?.split_once('-')?;
-        let (lo, hi) = (
-            usize::from_str_radix(lo, 16).ok()?,
-            usize::from_str_radix(hi, 16).ok()?,
-        );
-        let path = f.nth(4)?;
-        (lo <= here && here < hi && path.starts_with('/')).then(|| PathBuf::from(path))
-    })
+    let line = maps.lines().find(|line| {
+        let range = line.split_whitespace().next().unwrap_or("");
+        let Some((lo, hi)) = range.split_once('-') else {
+            return false;
+        };
+        match (usize::from_str_radix(lo, 16), usize::from_str_radix(hi, 16)) {
+            (Ok(lo), Ok(hi)) => lo <= here && here < hi,
+            _ => false,
+        }
+    })?;
+    let range = line.split_whitespace().next()?;
+    if let Ok(b) = std::fs::read(format!("/proc/self/map_files/{range}")) {
+        return Some(b);
+    }
+    // address perms offset dev inode path: the path is the rest of the line (it may hold
+    // spaces); a replaced file is marked " (deleted)", and its new bytes are not this code's.
+    let path = line.splitn(6, char::is_whitespace).nth(5)?.trim_start();
+    if !path.starts_with('/') || path.ends_with(" (deleted)") {
+        return None;
+    }
+    std::fs::read(path).ok()
 }
 
 /// The cache directory, `None` when no location is known.
