@@ -45,6 +45,9 @@ __version__ = _native.version()
 ProgressCallback = Callable[[int, Optional[int], str], None]
 
 _RUN_LOCK = threading.Lock()
+# Set while this thread runs a command: a progress callback that starts another run would wait
+# on the lock forever.
+_IN_RUN = threading.local()
 _POLL_S = 0.1
 _BAR_AFTER_S = 1.0
 
@@ -122,8 +125,11 @@ def _run(args: Sequence[str], config: str, progress: Union[None, bool, ProgressC
          kind: type = Result) -> Result:
     """Runs one command (``args`` after the program name) on ``config``; see :class:`Screw`."""
     argv = ["rollerscrew", *args, "--json"]
+    if getattr(_IN_RUN, "active", False):
+        raise RuntimeError("a rollerscrew run cannot start inside another run's progress callback")
     with _RUN_LOCK:
         job = _native.start(argv, config)
+        _IN_RUN.active = True
         t0 = time.monotonic()
         bar = _Bar() if progress is None or progress is True else None
         callback: Optional[ProgressCallback] = progress if callable(progress) else None
@@ -151,6 +157,7 @@ def _run(args: Sequence[str], config: str, progress: Union[None, bool, ProgressC
                     break
             raise
         finally:
+            _IN_RUN.active = False
             if bar is not None:
                 bar.close()
     return kind.from_json(text)

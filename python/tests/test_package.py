@@ -256,6 +256,16 @@ def test_progress_callback_sees_the_work_done():
     assert [d for d, _, _ in seen] == sorted(d for d, _, _ in seen)
 
 
+def test_a_run_inside_a_progress_callback_is_refused_and_the_outer_run_stops():
+    def cb(done, total, msg):
+        rollerscrew.Screw().kinematics()  # raises: the outer run holds the lock
+
+    with pytest.raises(RuntimeError, match="inside another run"):
+        rollerscrew.Screw().stiffness(freqs=[10.0, 12.0], amplitude=16e3, progress=cb)
+    # The package is usable at once.
+    assert rollerscrew.Screw().kinematics().to_dict()["omega_s"] == 62.8
+
+
 def test_the_gil_is_released_during_a_run():
     # A Python thread keeps counting while the analysis runs in the main thread.
     counts = []
