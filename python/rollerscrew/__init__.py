@@ -124,7 +124,8 @@ class _Bar:
 def _run(args: Sequence[str], config: str, progress: Union[None, bool, ProgressCallback],
          kind: type = Result) -> Result:
     """Runs one command (``args`` after the program name) on ``config``; see :class:`Screw`."""
-    argv = ["rollerscrew", *args, "--json"]
+    # run_json adds `--json` itself (the one place that makes a run print its JSON object).
+    argv = ["rollerscrew", *args]
     if getattr(_IN_RUN, "active", False):
         raise RuntimeError("a rollerscrew run cannot start inside another run's progress callback")
     with _RUN_LOCK:

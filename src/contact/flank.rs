@@ -92,56 +92,45 @@ impl FlankLaw {
             }
             let dp = z - e;
             if dp > 0.0 {
-                self.front_flank::<PARTIALS>(dp, zdot, inv_ramp, &mut acc);
+                self.flank::<PARTIALS>(dp, 1.0, zdot, inv_ramp, &mut acc);
             }
             let dm = -z - e;
             if dm > 0.0 {
-                self.back_flank::<PARTIALS>(dm, zdot, inv_ramp, &mut acc);
+                self.flank::<PARTIALS>(dm, -1.0, zdot, inv_ramp, &mut acc);
             }
         }
         acc.finish()
     }
 
-    /// One front flank at penetration `dp` > 0 (m) added to `acc`: Hertz plus the ramped
-    /// damping, never pulling (the one definition for the symmetric and the split gaps).
+    /// One flank at penetration `d` > 0 (m) added to `acc`: Hertz plus the ramped damping, never
+    /// pulling (the one definition for both flanks of the symmetric and the split gaps). `dir`
+    /// is d(d)/dz: +1 for a front flank (pushing in +z), -1 for a back flank (pushing in -z), so
+    /// the flank's rate is `dir * zdot` and its axial force `dir` times its load.
     #[inline(always)]
-    fn front_flank<const PARTIALS: bool>(&self, dp: f64, zdot: f64, inv_ramp: f64, acc: &mut Acc) {
-        let s = dp.sqrt();
-        let el = self.k * dp * s;
-        let ramp = (dp * inv_ramp).min(1.0);
-        let damp = self.c * ramp * zdot;
-        if el + damp > 0.0 {
-            acc.axial += el + damp;
+    fn flank<const PARTIALS: bool>(
+        &self,
+        d: f64,
+        dir: f64,
+        zdot: f64,
+        inv_ramp: f64,
+        acc: &mut Acc,
+    ) {
+        let s = d.sqrt();
+        let el = self.k * d * s;
+        let ramp = (d * inv_ramp).min(1.0);
+        let v = dir * zdot;
+        let load = el + self.c * ramp * v;
+        if load > 0.0 {
+            acc.axial += dir * load;
             if PARTIALS {
-                let dramp = if dp * inv_ramp < 1.0 { inv_ramp } else { 0.0 };
-                acc.d.axial_z += 1.5 * self.k * s + self.c * dramp * zdot;
+                let dramp = if d * inv_ramp < 1.0 { inv_ramp } else { 0.0 };
+                acc.d.axial_z += 1.5 * self.k * s + self.c * dramp * v;
                 acc.d.axial_zdot += self.c * ramp;
             }
         }
         acc.elastic += el;
         if PARTIALS {
-            acc.d.elastic_z += 1.5 * self.k * s;
-        }
-    }
-
-    /// One back flank at penetration `dm` > 0 (m) added to `acc` (d(dm)/dz = -1).
-    #[inline(always)]
-    fn back_flank<const PARTIALS: bool>(&self, dm: f64, zdot: f64, inv_ramp: f64, acc: &mut Acc) {
-        let s = dm.sqrt();
-        let el = self.k * dm * s;
-        let ramp = (dm * inv_ramp).min(1.0);
-        let damp = self.c * ramp * zdot;
-        if el - damp > 0.0 {
-            acc.axial -= el - damp;
-            if PARTIALS {
-                let dramp = if dm * inv_ramp < 1.0 { inv_ramp } else { 0.0 };
-                acc.d.axial_z += 1.5 * self.k * s - self.c * dramp * zdot;
-                acc.d.axial_zdot += self.c * ramp;
-            }
-        }
-        acc.elastic += el;
-        if PARTIALS {
-            acc.d.elastic_z -= 1.5 * self.k * s;
+            acc.d.elastic_z += dir * (1.5 * self.k * s);
         }
     }
 
@@ -230,14 +219,14 @@ impl FlankLaw {
             if dp <= 0.0 {
                 break; // ascending: no later front flank touches
             }
-            self.front_flank::<PARTIALS>(dp, zdot, inv_ramp, &mut acc);
+            self.flank::<PARTIALS>(dp, 1.0, zdot, inv_ramp, &mut acc);
         }
         for &t in f.back {
             let dm = -z - t;
             if dm <= 0.0 {
                 break;
             }
-            self.back_flank::<PARTIALS>(dm, zdot, inv_ramp, &mut acc);
+            self.flank::<PARTIALS>(dm, -1.0, zdot, inv_ramp, &mut acc);
         }
         acc.finish()
     }

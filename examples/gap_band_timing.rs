@@ -1,0 +1,70 @@
+//! Times the robust section's band points on a clearance design, where the load cycle crosses
+//! the play and the points run in time (docs/performance.md, "The condensed tables' lookup"):
+//! the default screw at b = 2 um (or the clearance given, m), its two-point band, the
+//! error-free assembly and six component-model draws, each point from the static equilibrium
+//! and from the error-free point's final state.
+//!
+//!     cargo run --release --example gap_band_timing [-- 2e-6]
+use rollerscrew::contact::errors::MachiningErrors;
+use rollerscrew::experiments::{default_options, stiffness as st};
+use rollerscrew::model::Model;
+use rollerscrew::optimise::Design;
+use rollerscrew::params::Params;
+use rollerscrew::robust::Setup;
+use std::time::Instant;
+
+fn main() {
+    let b: f64 = std::env::args()
+        .nth(1)
+        .map_or(2e-6, |a| a.parse().expect("a clearance in m"));
+    let base = Params::default_set();
+    let mut inp = base.inputs.clone();
+    let mut lim = rollerscrew::optimise::limits_of(&base);
+    lim.band_points = 2;
+    inp.design_limits = Some(lim);
+    let p = Params::resolve(inp).expect("params");
+    let setup = Setup::new(&p)
+        .expect("setup")
+        .with_design(Design {
+            clearance: b,
+            preload: 0.0,
+        })
+        .expect("design");
+    let load = &setup.load;
+    println!(
+        "mean {} N, amplitude {} N, band {:?} Hz",
+        load.mean, load.amplitude, load.freqs
+    );
+    let pp = &setup.params;
+    let nominal = Model::with_errors(pp, &MachiningErrors::none(pp.rollers(), pp.threads()));
+    let s0 = st::StiffnessSetup {
+        amplitude_n: load.amplitude,
+        mean_n: load.mean,
+        tol: rollerscrew::optimise::surrogate::GAP_POINT_TOL,
+        ..Default::default()
+    };
+    let s = st::with_physics_bounds(&nominal, &s0).expect("bounds");
+    let opts = default_options(&nominal);
+    let t_all = Instant::now();
+    let mut finals = Vec::new();
+    for &f in &load.freqs {
+        let (pt, y) = st::point_from(&nominal, f, &s, &opts, None).expect("point");
+        println!(
+            "error-free f {f:.1} Hz: k {:.6e} N/m, {} cycles",
+            pt.k, pt.cycles
+        );
+        finals.push(y);
+    }
+    for j in 0..6u64 {
+        let m = Model::with_errors(pp, &MachiningErrors::of(pp, pp.inputs.seed, j));
+        for (i, &f) in load.freqs.iter().enumerate() {
+            let (a, _) = st::point_from(&m, f, &s, &opts, None).expect("point");
+            let (w, _) = st::point_from(&m, f, &s, &opts, Some(&finals[i])).expect("point");
+            println!(
+                "draw {j} f {f:.1} Hz: from rest k {:.6e} ({} cycles), from the error-free state k {:.6e} ({} cycles)",
+                a.k, a.cycles, w.k, w.cycles
+            );
+        }
+    }
+    println!("{:.3} s wall", t_all.elapsed().as_secs_f64());
+}
