@@ -149,7 +149,27 @@ fn noise_floor(net: &Network, u: &[f64], raw: &[f64]) -> f64 {
 /// column zero); false when not positive definite. Row i keeps 1 / d_i on its diagonal and
 /// L^T's unit-diagonal row beside it. Right-looking: each finished row updates the rows below
 /// it along contiguous slices; no square roots, one division per row.
+///
+/// The networks' bandwidths are small (one roller's network 4 entries per row, five rollers'
+/// 8), so those widths run a copy of the loop with the width a constant, which the compiler
+/// unrolls ([`band_ldlt_fixed`]): the same operations in the same order, so the same factor
+/// to the bit (tested against the generic loop).
 pub(crate) fn band_ldlt(h: &mut [f64], m: usize, w1: usize) -> bool {
+    match w1 {
+        2 => band_ldlt_fixed::<2>(h, m),
+        3 => band_ldlt_fixed::<3>(h, m),
+        4 => band_ldlt_fixed::<4>(h, m),
+        5 => band_ldlt_fixed::<5>(h, m),
+        6 => band_ldlt_fixed::<6>(h, m),
+        7 => band_ldlt_fixed::<7>(h, m),
+        8 => band_ldlt_fixed::<8>(h, m),
+        9 => band_ldlt_fixed::<9>(h, m),
+        _ => band_ldlt_generic(h, m, w1),
+    }
+}
+
+/// [`band_ldlt`] for any width.
+fn band_ldlt_generic(h: &mut [f64], m: usize, w1: usize) -> bool {
     let h = &mut h[..m * w1];
     for i in 0..m {
         let (head, tail) = h.split_at_mut((i + 1) * w1);
@@ -179,8 +199,79 @@ pub(crate) fn band_ldlt(h: &mut [f64], m: usize, w1: usize) -> bool {
     true
 }
 
-/// Solves L D L^T x = b in place with the factor of [`band_ldlt`].
+/// [`band_ldlt_generic`] with the width `W` a constant: the rows with a full band below them
+/// unrolled, the last `W - 1` rows by the generic loop's steps.
+fn band_ldlt_fixed<const W: usize>(h: &mut [f64], m: usize) -> bool {
+    let h = &mut h[..m * W];
+    let full = m.saturating_sub(W - 1);
+    for i in 0..full {
+        let (head, tail) = h.split_at_mut((i + 1) * W);
+        let row: &mut [f64; W] = (&mut head[i * W..]).try_into().expect("a row of W");
+        let tail = &mut tail[..(W - 1) * W];
+        let d = row[0];
+        if d <= 0.0 || !d.is_finite() {
+            return false;
+        }
+        let inv = 1.0 / d;
+        row[0] = inv;
+        for a in 1..W {
+            let ha = row[a];
+            if ha != 0.0 {
+                let la = ha * inv;
+                for b in a..W {
+                    tail[(a - 1) * W + (b - a)] -= la * row[b];
+                }
+            }
+        }
+        for x in &mut row[1..] {
+            *x *= inv;
+        }
+    }
+    for i in full..m {
+        let (head, tail) = h.split_at_mut((i + 1) * W);
+        let width = W.min(m - i);
+        let row = &mut head[i * W..i * W + width];
+        let d = row[0];
+        if d <= 0.0 || !d.is_finite() {
+            return false;
+        }
+        let inv = 1.0 / d;
+        row[0] = inv;
+        for a in 1..width {
+            let ha = row[a];
+            if ha != 0.0 {
+                let la = ha * inv;
+                let below = &mut tail[(a - 1) * W..(a - 1) * W + (width - a)];
+                for (t, &hb) in below.iter_mut().zip(&row[a..width]) {
+                    *t -= la * hb;
+                }
+            }
+        }
+        for x in &mut row[1..] {
+            *x *= inv;
+        }
+    }
+    true
+}
+
+/// Solves L D L^T x = b in place with the factor of [`band_ldlt`] (the small widths with the
+/// width a constant, as there).
 pub(crate) fn band_solve(h: &[f64], m: usize, w1: usize, b: &mut [f64]) {
+    match w1 {
+        2 => band_solve_fixed::<2>(h, m, b),
+        3 => band_solve_fixed::<3>(h, m, b),
+        4 => band_solve_fixed::<4>(h, m, b),
+        5 => band_solve_fixed::<5>(h, m, b),
+        6 => band_solve_fixed::<6>(h, m, b),
+        7 => band_solve_fixed::<7>(h, m, b),
+        8 => band_solve_fixed::<8>(h, m, b),
+        9 => band_solve_fixed::<9>(h, m, b),
+        _ => band_solve_generic(h, m, w1, b),
+    }
+}
+
+/// [`band_solve`] for any width.
+fn band_solve_generic(h: &[f64], m: usize, w1: usize, b: &mut [f64]) {
     let b = &mut b[..m];
     // L y = b, column-oriented: y_i final, then pushed into the rows below.
     for i in 0..m {
@@ -200,6 +291,49 @@ pub(crate) fn band_solve(h: &[f64], m: usize, w1: usize, b: &mut [f64]) {
             .zip(&b[i + 1..i + width])
             .map(|(l, x)| l * x)
             .sum();
+        b[i] = b[i] * row[0] - s;
+    }
+}
+
+/// [`band_solve_generic`] with the width `W` a constant (the same operations in the same
+/// order: the sum of each back substitution row from its first term on, as `Iterator::sum`).
+fn band_solve_fixed<const W: usize>(h: &[f64], m: usize, b: &mut [f64]) {
+    let b = &mut b[..m];
+    let h = &h[..m * W];
+    let full = m.saturating_sub(W - 1);
+    for i in 0..full {
+        let row: &[f64; W] = h[i * W..(i + 1) * W].try_into().expect("a row of W");
+        let yi = b[i];
+        let below = &mut b[i + 1..i + W];
+        for a in 1..W {
+            below[a - 1] -= row[a] * yi;
+        }
+    }
+    for i in full..m {
+        let width = W.min(m - i);
+        let row = &h[i * W..i * W + width];
+        let yi = b[i];
+        for (bj, &l) in b[i + 1..i + width].iter_mut().zip(&row[1..]) {
+            *bj -= l * yi;
+        }
+    }
+    for i in (full..m).rev() {
+        let width = W.min(m - i);
+        let row = &h[i * W..i * W + width];
+        let s: f64 = row[1..]
+            .iter()
+            .zip(&b[i + 1..i + width])
+            .map(|(l, x)| l * x)
+            .sum();
+        b[i] = b[i] * row[0] - s;
+    }
+    for i in (0..full).rev() {
+        let row: &[f64; W] = h[i * W..(i + 1) * W].try_into().expect("a row of W");
+        let x = &b[i + 1..i + W];
+        let mut s = -0.0;
+        for a in 1..W {
+            s += row[a] * x[a - 1];
+        }
         b[i] = b[i] * row[0] - s;
     }
 }
@@ -473,4 +607,87 @@ pub fn sensitivity(net: &Network, sol: &Solution) -> Result<Vec<f64>> {
 pub fn energy(net: &Network, u: &[f64], f: f64) -> f64 {
     let mut g = vec![0.0; net.nvar];
     assemble(net, u, f, &mut g, None)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A symmetric positive definite band matrix of `m` rows and half-bandwidth `w1 - 1` (rows of
+    /// the upper band), diagonally dominant, from a fixed sequence of pseudo-random entries.
+    fn spd_band(m: usize, w1: usize, seed: u64) -> Vec<f64> {
+        let mut x = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        let mut next = || {
+            x = x
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (x >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let mut h = vec![0.0; m * w1];
+        for i in 0..m {
+            for a in 1..w1.min(m - i) {
+                h[i * w1 + a] = next() * 1e9;
+            }
+        }
+        for i in 0..m {
+            // Dominance: the diagonal above the sum of its row's and column's off-diagonal moduli.
+            let mut s = 0.0;
+            for a in 1..w1 {
+                if i + a < m {
+                    s += h[i * w1 + a].abs();
+                }
+                if i >= a {
+                    s += h[(i - a) * w1 + a].abs();
+                }
+            }
+            h[i * w1] = s + 1e9 * (1.0 + next().abs());
+        }
+        h
+    }
+
+    #[test]
+    fn fixed_width_factor_and_solve_equal_the_generic_ones_to_the_bit() {
+        for w1 in 2..=9 {
+            for m in [1, 2, w1 - 1, w1, w1 + 1, 59, 60] {
+                if m == 0 {
+                    continue;
+                }
+                let raw = spd_band(m, w1, (w1 * 100 + m) as u64);
+                let (mut a, mut b) = (raw.clone(), raw.clone());
+                assert!(band_ldlt(&mut a, m, w1));
+                assert!(band_ldlt_generic(&mut b, m, w1));
+                assert!(a.iter().zip(&b).all(|(x, y)| x.to_bits() == y.to_bits()));
+                let rhs: Vec<f64> = (0..m).map(|i| (i as f64 * 0.37).sin() * 1e3).collect();
+                let (mut x, mut y) = (rhs.clone(), rhs.clone());
+                band_solve(&a, m, w1, &mut x);
+                band_solve_generic(&b, m, w1, &mut y);
+                assert!(x.iter().zip(&y).all(|(p, q)| p.to_bits() == q.to_bits()));
+                // And the solve solves: H x = b to round-off (a second, independent check).
+                let mut hx = vec![0.0; m];
+                for i in 0..m {
+                    hx[i] += raw[i * w1] * x[i];
+                    for a in 1..w1.min(m - i) {
+                        hx[i] += raw[i * w1 + a] * x[i + a];
+                        hx[i + a] += raw[i * w1 + a] * x[i];
+                    }
+                }
+                let scale = rhs.iter().fold(1.0f64, |s, v| s.max(v.abs()));
+                for (p, q) in hx.iter().zip(&rhs) {
+                    assert!((p - q).abs() <= 1e-9 * scale, "w1 {w1} m {m}: {p} vs {q}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_matrix_that_is_not_positive_definite_is_refused_at_every_width() {
+        for w1 in 2..=10 {
+            let m = 12;
+            let mut h = spd_band(m, w1, 7);
+            h[5 * w1] = -1.0;
+            assert!(!band_ldlt(&mut h, m, w1));
+        }
+    }
 }
