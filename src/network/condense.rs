@@ -92,7 +92,7 @@ enum Segment {
 
 impl InterfaceTable {
     /// Interval index j with delta_j <= d < delta_j+1, or None outside the table.
-    #[inline]
+    #[inline(always)]
     fn interval(&self, d: f64) -> Option<usize> {
         let n = self.delta.len();
         // Written so that a NaN deflection falls outside (and propagates as NaN) instead of
@@ -119,7 +119,7 @@ impl InterfaceTable {
 
     /// Where deflection `d` (m) falls in the table: inside the clearance's flat interval,
     /// inside a Hermite segment, or beyond an end (linear extrapolation from that node).
-    #[inline]
+    #[inline(always)]
     fn segment(&self, d: f64) -> Segment {
         let n = self.delta.len();
         match self.interval(d) {
@@ -149,7 +149,7 @@ impl InterfaceTable {
     }
 
     /// [`Self::elastic_force_and_stiffness`] in a located segment.
-    #[inline]
+    #[inline(always)]
     fn elastic_in(&self, seg: Segment) -> (f64, f64) {
         match seg {
             Segment::Gap(_) => (0.0, 0.0),
@@ -172,7 +172,7 @@ impl InterfaceTable {
     }
 
     /// [`Self::column`] in the segment `seg` located for `d`.
-    #[inline]
+    #[inline(always)]
     fn column_in(&self, col: &[f64], seg: Segment, d: f64) -> f64 {
         let lerp = |j: usize, t: f64| col[j] + t * (col[j + 1] - col[j]);
         match seg {
@@ -257,7 +257,7 @@ impl InterfaceTable {
 
     /// Slope of the linear interpolation of `col` in the segment `seg` (per m of deflection);
     /// 0 beyond the ends, where the column is held.
-    #[inline]
+    #[inline(always)]
     fn column_slope(&self, col: &[f64], seg: Segment) -> f64 {
         match seg {
             Segment::Inside { j, h, .. } => (col[j + 1] - col[j]) / h,
