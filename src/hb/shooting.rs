@@ -411,15 +411,52 @@ pub fn solve<S: Periodic + ?Sized>(
     opts: &Options,
     set: &ShootSettings,
 ) -> Result<Orbit, String> {
-    let rf = reference(sys, start, omega, opts).map_err(|e| e.to_string())?;
+    solve_or_distance(sys, omega, start, opts, set).map_err(|f| f.message)
+}
+
+/// Why [`solve_or_distance`] found no orbit, and how far its start was from one.
+#[derive(Debug, Clone, PartialEq)]
+pub struct NoOrbit {
+    /// What failed, and where.
+    pub message: String,
+    /// The start's return distance: |Phi(start) - start| over the adaptive period from the
+    /// start, relative to that period's scales ([`scales_of`]); infinite where that period
+    /// could not be integrated.
+    pub return_distance: f64,
+    /// Those scales (state units; empty where that period could not be integrated).
+    pub scale: Vec<f64>,
+}
+
+/// [`solve`], with the start's return distance where it fails (`vibro::shoot_after`'s rule for
+/// when settling a time run further stops paying): the same operations, as `solve` is this.
+pub fn solve_or_distance<S: Periodic + ?Sized>(
+    sys: &S,
+    omega: f64,
+    start: &[f64],
+    opts: &Options,
+    set: &ShootSettings,
+) -> Result<Orbit, NoOrbit> {
+    let rf = reference(sys, start, omega, opts).map_err(|e| NoOrbit {
+        message: e.to_string(),
+        return_distance: f64::INFINITY,
+        scale: Vec::new(),
+    })?;
     let scale = scales_of(sys, &rf);
-    let o = newton_on_mesh(sys, omega, start.to_vec(), &rf.mesh, &scale, set)?;
+    let failed = |message: String| {
+        let r: Vec<f64> = rf.end.iter().zip(start).map(|(e, s)| e - s).collect();
+        NoOrbit {
+            message,
+            return_distance: residual_norm(&r, &scale),
+            scale: scale.clone(),
+        }
+    };
+    let o = newton_on_mesh(sys, omega, start.to_vec(), &rf.mesh, &scale, set).map_err(failed)?;
     if o.iterations <= 1 {
         return Ok(o);
     }
-    let rf = reference(sys, &o.y0, omega, opts).map_err(|e| e.to_string())?;
-    let scale = scales_of(sys, &rf);
-    let again = newton_on_mesh(sys, omega, o.y0, &rf.mesh, &scale, set)?;
+    let rf2 = reference(sys, &o.y0, omega, opts).map_err(|e| failed(e.to_string()))?;
+    let scale2 = scales_of(sys, &rf2);
+    let again = newton_on_mesh(sys, omega, o.y0, &rf2.mesh, &scale2, set).map_err(failed)?;
     Ok(Orbit {
         iterations: o.iterations + again.iterations,
         ..again
@@ -561,6 +598,41 @@ pub fn settle<S: Periodic + ?Sized>(
         |_| Control::Continue,
     )?;
     Ok(y)
+}
+
+/// [`settle`], with the states at the ends of the last `k` periods before its end (dense
+/// output of the same steps: the final state is `settle`'s to the bit); `ends[j]` is the state
+/// j + 1 periods before the end (fewer where `periods` <= `k`).
+pub fn settle_with_ends<S: Periodic + ?Sized>(
+    sys: &S,
+    y0: &[f64],
+    omega: f64,
+    periods: usize,
+    opts: &Options,
+    k: usize,
+) -> Result<(Vec<f64>, Vec<Vec<f64>>), SolverError> {
+    let mut y = y0.to_vec();
+    let ode = InPhase { sys, omega };
+    let targets: Vec<f64> = (1..=k.min(periods.saturating_sub(1)))
+        .map(|j| TAU * (periods - j) as f64)
+        .collect();
+    let mut ends = vec![vec![0.0; y.len()]; targets.len()];
+    dopri5::integrate(
+        &ode,
+        0.0,
+        &mut y,
+        TAU * periods as f64,
+        &in_phase(opts, omega),
+        |sv| {
+            for (t, e) in targets.iter().zip(ends.iter_mut()) {
+                if *t > sv.t0 && *t <= sv.t1 {
+                    sv.interpolate_all(*t, e);
+                }
+            }
+            Control::Continue
+        },
+    )?;
+    Ok((y, ends))
 }
 
 /// One corrector on the fixed `mesh` from the predicted (scaled) point `zp`, on the hyperplane

@@ -95,9 +95,82 @@ pub const SETTLE_PERIODS: usize = 40;
 /// 40 periods, as the periods there are long and the runs settle.
 pub const SETTLE_ATTEMPTS: usize = 4;
 
+/// Periods p of the settled run's repetition test ([`settled_response`]): its states at the
+/// ends of the last this many periods are compared with its final state.
+pub const SETTLED_MAX_PERIODS: usize = 8;
+
+/// A settled run whose final state repeats the one p periods earlier (2 <= p <=
+/// [`SETTLED_MAX_PERIODS`]) to this share of every state's scale, and the one a period earlier
+/// not, has settled on a response of p periods, and settling further does not reach an orbit of
+/// one period. Measured on issue 27's 16 mm screw across its 12 um play
+/// (examples/configs/clearance_16mm.toml): responses of 3 periods at 23.6 and 308 Hz and of 5
+/// at 68.8 Hz repeat to 5e-5 to 7.7e-4 after every further attempt up to 600 periods, while
+/// the run that did reach an orbit of one period later (the default's 3257 Hz across 0.02 mm,
+/// converged after 120 periods) came closest to a repetition at 4.6e-2 (after 2 periods,
+/// 40 periods in): the threshold lies between the two, 6.5 times above the first.
+pub const SUBHARMONIC_TOL: f64 = 5e-3;
+
+/// A run settled for at least [`APERIODIC_AFTER_PERIODS`] whose final state repeats none of the
+/// last [`SETTLED_MAX_PERIODS`] period ends to this share of every state's scale is not
+/// periodic (of up to that many periods), and settling further is given up: the share that
+/// the shooting branch's restarts use for the same decision (`TraceSettings::aperiodic`).
+pub const APERIODIC_TOL: f64 = 0.05;
+
+/// Periods of settling after which [`APERIODIC_TOL`] applies: the first two attempts (40 + 80),
+/// over which a slow bristle mode of multiplier 0.9 per period (the slowest that
+/// [`SETTLE_PERIODS`] is for) decays by 0.9^120 = 3e-6. Measured: on the default every run that
+/// reached an orbit of one period had reached it by then (3257 Hz, after 120), and at 4036 and
+/// 5000 Hz every run still 0.12 to 0.62 of its scales from any repetition after 120 periods
+/// was no nearer after 600; on the 16 mm screw likewise from 29 to 1116 Hz.
+pub const APERIODIC_AFTER_PERIODS: usize = 120;
+
+/// What a settling run's final state says about the response ([`settled_response`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Settled {
+    /// It repeats the state `periods` periods before (not the one a period before) to
+    /// `distance` of the scales: a response of that many periods.
+    Subharmonic { periods: usize, distance: f64 },
+    /// Settled at least [`APERIODIC_AFTER_PERIODS`] and `distance` (the nearest repetition, of
+    /// the scales) above [`APERIODIC_TOL`]: not periodic.
+    Aperiodic { distance: f64 },
+    /// Neither: Newton is tried from it (and settling may go on).
+    Open,
+}
+
+/// The response of a run settled for `settled` periods, from its final state `y`, the states at
+/// the ends of the periods before it (`ends[j]`, j + 1 periods before) and the state scales
+/// `scale` (all state units; an empty `scale` says nothing: [`Settled::Open`]).
+pub fn settled_response(y: &[f64], ends: &[Vec<f64>], scale: &[f64], settled: usize) -> Settled {
+    if scale.len() != y.len() || ends.is_empty() {
+        return Settled::Open;
+    }
+    let d: Vec<f64> = ends
+        .iter()
+        .map(|e| {
+            let r: Vec<f64> = y.iter().zip(e).map(|(a, b)| a - b).collect();
+            shooting::residual_norm(&r, scale)
+        })
+        .collect();
+    if d[0] > SUBHARMONIC_TOL {
+        if let Some(p) = (1..d.len()).find(|&j| d[j] <= SUBHARMONIC_TOL) {
+            return Settled::Subharmonic {
+                periods: p + 1,
+                distance: d[p],
+            };
+        }
+    }
+    let nearest = d.iter().copied().fold(f64::INFINITY, f64::min);
+    if settled >= APERIODIC_AFTER_PERIODS && nearest > APERIODIC_TOL {
+        return Settled::Aperiodic { distance: nearest };
+    }
+    Settled::Open
+}
+
 /// Newton on the period map from the end of the `stiffness` time run at `f_hz` from `y0`, and,
 /// where it fails, again after the run is continued by [`SETTLE_PERIODS`] periods, then twice
-/// as many, up to [`SETTLE_ATTEMPTS`] times above the ringing frequency (once below).
+/// as many, up to [`SETTLE_ATTEMPTS`] times above the ringing frequency (once below); where
+/// Newton fails from a settled state that repeats after several periods or, after
+/// [`APERIODIC_AFTER_PERIODS`], after none ([`settled_response`]), the settling stops there.
 fn shoot_after_time_run(
     sys: &HeldScrew,
     f_hz: f64,
@@ -135,16 +208,45 @@ fn shoot_after(
     };
     let mut errors = Vec::new();
     let (mut periods, mut continued) = (SETTLE_PERIODS, 0);
+    let mut ends: Vec<Vec<f64>> = Vec::new();
     for attempt in 0..=attempts {
-        match shooting::solve(sys, omega, &y, opts, &set) {
+        let scale = match shooting::solve_or_distance(sys, omega, &y, opts, &set) {
             Ok(o) => return Ok(o),
-            Err(e) if attempt == 0 => errors.push(e),
-            Err(e) => errors.push(format!("after {continued} more periods: {e}")),
+            Err(e) if attempt == 0 => {
+                errors.push(e.message);
+                e.scale
+            }
+            Err(e) => {
+                errors.push(format!("after {continued} more periods: {}", e.message));
+                e.scale
+            }
+        };
+        // Newton has been tried from the settled state (near a response of several periods
+        // it may still find an orbit of one, unstable: measured at 308 and 3257 Hz on the
+        // default); settling further is given up where the run has settled on another one.
+        match settled_response(&y, &ends, &scale, continued) {
+            Settled::Subharmonic {
+                periods: p,
+                distance,
+            } => {
+                errors.push(format!(
+                    "the run repeats after {p} periods (to {distance:.1e} of the scales), not after one: a response of {p} periods"
+                ));
+                break;
+            }
+            Settled::Aperiodic { distance } => {
+                errors.push(format!(
+                    "the run returns after none of 1 to {SETTLED_MAX_PERIODS} periods (nearest {distance:.1e} of the scales): not periodic"
+                ));
+                break;
+            }
+            Settled::Open => {}
         }
         if attempt == attempts {
             break;
         }
-        y = shooting::settle(sys, &y, omega, periods, opts).map_err(|e| e.to_string())?;
+        (y, ends) = shooting::settle_with_ends(sys, &y, omega, periods, opts, SETTLED_MAX_PERIODS)
+            .map_err(|e| e.to_string())?;
         continued += periods;
         periods *= 2;
     }
@@ -605,6 +707,61 @@ mod tests {
     use super::*;
     use crate::model::Model;
     use crate::params::{Inputs, Params};
+
+    /// The states of a sequence s_n at n = N - 1, ..., N - 8 as `ends` for the final state s_N.
+    fn ends_of(s: impl Fn(i64) -> Vec<f64>, n: i64) -> (Vec<f64>, Vec<Vec<f64>>) {
+        (s(n), (1..=8).map(|j| s(n - j)).collect())
+    }
+
+    /// The settled run's classification on sequences whose repetition is known by construction:
+    /// a rotation by a third of a turn repeats after 3 periods, exactly or to a perturbation
+    /// below the tolerance, and not where the perturbation exceeds it; a steady state repeats
+    /// after one (Newton's case); a drift repeats after none, which counts only after the
+    /// aperiodic rule's settling time; a missing scale says nothing.
+    #[test]
+    fn a_settled_run_is_told_subharmonic_aperiodic_or_open() {
+        let scale = vec![1.0, 1.0];
+        let third = |eps: f64| {
+            move |n: i64| {
+                let a = TAU * n as f64 / 3.0;
+                // A drift of eps a period breaks a repetition after p periods by p eps.
+                vec![a.cos() + eps * n as f64, a.sin()]
+            }
+        };
+        let (y, ends) = ends_of(third(0.0), 40);
+        match settled_response(&y, &ends, &scale, 40) {
+            Settled::Subharmonic { periods, distance } => {
+                assert_eq!(periods, 3);
+                assert!(distance < 1e-12, "{distance}");
+            }
+            other => panic!("{other:?}"),
+        }
+        // 3 eps = 0.6 tol repeats; 3 eps = 1.5 tol does not (nor 6 eps), and the nearest
+        // return (1.5 tol after 3 periods) is inside the aperiodic share: the run stays open.
+        let (y, ends) = ends_of(third(0.2 * SUBHARMONIC_TOL), 40);
+        assert!(matches!(
+            settled_response(&y, &ends, &scale, 40),
+            Settled::Subharmonic { periods: 3, .. }
+        ));
+        let (y, ends) = ends_of(third(0.5 * SUBHARMONIC_TOL), 120);
+        assert_eq!(settled_response(&y, &ends, &scale, 120), Settled::Open);
+        // A steady state (one period's change below the tolerance): Newton's case.
+        let steady = |n: i64| vec![1.0 + 1e-4 * 0.5f64.powi(n as i32), 0.5];
+        let (y, ends) = ends_of(steady, 40);
+        assert_eq!(settled_response(&y, &ends, &scale, 40), Settled::Open);
+        // A drift of 0.3 scales a period: nearest return 0.3 after one period.
+        let drift = |n: i64| vec![0.3 * n as f64, 0.0];
+        let (y, ends) = ends_of(drift, 120);
+        match settled_response(&y, &ends, &scale, APERIODIC_AFTER_PERIODS) {
+            Settled::Aperiodic { distance } => assert!((distance - 0.3).abs() < 1e-12),
+            other => panic!("{other:?}"),
+        }
+        assert_eq!(
+            settled_response(&y, &ends, &scale, APERIODIC_AFTER_PERIODS - 1),
+            Settled::Open
+        );
+        assert_eq!(settled_response(&y, &ends, &[], 600), Settled::Open);
+    }
 
     /// The run check of an unstable mark on the PRS across 0.02 mm: at 559.66 Hz (an orbit the
     /// variational equation marks unstable, 1.86) the perturbed run leaves; at 500 Hz (stable,

@@ -548,3 +548,41 @@ fn a_shooting_branch_ends_inside_its_range() {
     // Measured 9.2e-8 of 1.695 (5.4e-8 relative), tolerance 5e-7 of the orbit's size.
     assert!(agrees(res / amp, 5e-7), "{res:e}");
 }
+
+/// `shooting::settle_with_ends` (the settling runs' repetition test, `vibro::settled_response`):
+/// its final state is `settle`'s to the bit (the same steps, the ends read from the dense
+/// output), and its state j + 1 periods before the end agrees with a separate run of that many
+/// periods fewer (whose last step lands on the period's end instead of interpolating across it).
+#[test]
+fn settled_period_ends_match_separate_runs() {
+    use rollerscrew::hb::shooting;
+    let sys = Oscillator;
+    let opts = Options {
+        rtol: 1e-9,
+        atol: vec![1e-11, 1e-11],
+        h_init: None,
+        h_min: 1e-14,
+        h_max: 0.05,
+        max_steps: 10_000_000,
+    };
+    let (w, periods) = (1.1, 30);
+    let y0 = [0.3, -0.2];
+    let (end, ends) = shooting::settle_with_ends(&sys, &y0, w, periods, &opts, 8).expect("run");
+    let alone = shooting::settle(&sys, &y0, w, periods, &opts).expect("run");
+    assert_eq!(end, alone);
+    assert_eq!(ends.len(), 8);
+    let mut worst = 0.0f64;
+    for (j, e) in ends.iter().enumerate() {
+        let other = shooting::settle(&sys, &y0, w, periods - j - 1, &opts).expect("run");
+        let d = e
+            .iter()
+            .zip(&other)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        worst = worst.max(d);
+    }
+    let amp = end.iter().map(|v| v.abs()).fold(0.0, f64::max);
+    eprintln!("period ends against separate runs: {worst:.2e} of {amp:.3}");
+    // Measured 8.25e-9 of 1.227 (6.7e-9 relative), tolerance 7e-8 of the orbit's size.
+    assert!(worst / amp < 7e-8, "{worst:e}");
+}
