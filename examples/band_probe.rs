@@ -59,16 +59,19 @@ fn main() {
         let t = Instant::now();
         let start = robust::nominal_start(&sd).expect("start");
         let t_start = t.elapsed().as_secs_f64();
-        let hs: Vec<String> = start.as_ref().map_or(vec![], |s| {
-            s.points
-                .iter()
-                .map(|q| {
-                    q.as_ref().map_or("-".into(), |q| {
-                        format!("H{} {:.1e}", q.grid.harmonics, q.h_change)
+        let hs: Vec<String> = start
+            .as_ref()
+            .and_then(|s| s.balance.as_ref())
+            .map_or(vec![], |s| {
+                s.points
+                    .iter()
+                    .map(|q| {
+                        q.as_ref().map_or("-".into(), |q| {
+                            format!("H{} {:.1e}", q.grid.harmonics, q.h_change)
+                        })
                     })
-                })
-                .collect()
-        });
+                    .collect()
+            });
         let (mut tb, mut tt, mut worst, mut bal) = (0.0, 0.0, 0.0f64, 0);
         for j in 0..draws {
             let pp = &sd.params;

@@ -4,7 +4,10 @@
 //! error-free assembly and six component-model draws, each point from the static equilibrium
 //! and from the error-free point's final state.
 //!
-//!     cargo run --release --example gap_band_timing [-- 2e-6]
+//! With a config (TOML) as the second argument, its screw at its own design and band instead
+//! (the clearance argument then replaces its clearance unless it is `own`).
+//!
+//!     cargo run --release --example gap_band_timing [-- 2e-6 [examples/configs/clearance_16mm.toml]]
 use rollerscrew::contact::errors::MachiningErrors;
 use rollerscrew::experiments::{default_options, stiffness as st};
 use rollerscrew::model::Model;
@@ -14,14 +17,29 @@ use rollerscrew::robust::Setup;
 use std::time::Instant;
 
 fn main() {
-    let b: f64 = std::env::args()
-        .nth(1)
-        .map_or(2e-6, |a| a.parse().expect("a clearance in m"));
-    let base = Params::default_set();
+    let arg = std::env::args().nth(1);
+    let config = std::env::args().nth(2);
+    let base = match &config {
+        Some(path) => Params::resolve(
+            rollerscrew::params::Inputs::from_toml(
+                &std::fs::read_to_string(path).expect("a readable config"),
+            )
+            .expect("a valid config"),
+        )
+        .expect("valid parameters"),
+        None => Params::default_set(),
+    };
+    let b: f64 = match arg.as_deref() {
+        Some("own") => base.inputs.clearance,
+        Some(a) => a.parse().expect("a clearance in m"),
+        None => 2e-6,
+    };
     let mut inp = base.inputs.clone();
-    let mut lim = rollerscrew::optimise::limits_of(&base);
-    lim.band_points = 2;
-    inp.design_limits = Some(lim);
+    if config.is_none() {
+        let mut lim = rollerscrew::optimise::limits_of(&base);
+        lim.band_points = 2;
+        inp.design_limits = Some(lim);
+    }
     let p = Params::resolve(inp).expect("params");
     let setup = Setup::new(&p)
         .expect("setup")
@@ -61,8 +79,8 @@ fn main() {
             let (a, _) = st::point_from(&m, f, &s, &opts, None).expect("point");
             let (w, _) = st::point_from(&m, f, &s, &opts, Some(&finals[i])).expect("point");
             println!(
-                "draw {j} f {f:.1} Hz: from rest k {:.6e} ({} cycles), from the error-free state k {:.6e} ({} cycles)",
-                a.k, a.cycles, w.k, w.cycles
+                "draw {j} f {f:.1} Hz: from rest k {:.6e} ({} cycles, {} steps), from the error-free state k {:.6e} ({} cycles, {} steps), difference {:.1e}",
+                a.k, a.cycles, a.steps, w.k, w.cycles, w.steps, (w.k - a.k) / a.k
             );
         }
     }

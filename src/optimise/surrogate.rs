@@ -154,16 +154,66 @@ pub fn band_start(model: &Model, load: &DesignLoad) -> Result<Option<BandStart>>
     BandStart::new(model, load.mean, load.amplitude, &load.freqs)
 }
 
-/// [`band_stiffness_of`] with the harmonic-balance points started from `start` (solved on a
-/// reference model of the same design, for example its error-free assembly; `None` runs every
-/// point in time).
+/// The starts of a design's band points on a reference model of the design (its error-free
+/// assembly), shared by every draw: the harmonic-balance start where the load cycle keeps its
+/// loaded flanks, and otherwise the reference's own time runs' final states where those runs
+/// needed more than their minimum cycles (docs/model.md A68).
+#[derive(Debug)]
+pub struct BandStarts {
+    /// The harmonic-balance start ([`band_start`]), `None` where the load cycle changes its
+    /// loaded flanks.
+    pub balance: Option<BandStart>,
+    /// Per band frequency, the state (at forcing phase 0) from which a draw's time run starts
+    /// instead of the static equilibrium ([`time_starts`]); empty with a balance start.
+    pub time: Vec<Option<Vec<f64>>>,
+}
+
+impl BandStarts {
+    /// The starts of the band of `load` on the reference `model`: [`band_start`], and
+    /// [`time_starts`] where it has none.
+    pub fn new(model: &Model, load: &DesignLoad) -> BandStarts {
+        let balance = band_start(model, load).unwrap_or(None);
+        let time = if balance.is_none() {
+            time_starts(model, load)
+        } else {
+            Vec::new()
+        };
+        BandStarts { balance, time }
+    }
+}
+
+/// Per band frequency of `load`, the final state of the reference `model`'s own time run (the
+/// band's setup, from the static equilibrium) where that run converged after more than its
+/// minimum cycles; `None` where it converged at once (a draw's run from the equilibrium then
+/// converges as fast, and its numbers stay those of a run from rest), did not converge, or
+/// failed. A draw's run started there carries only its own errors' share of the transient:
+/// measured on issue 27's 16 mm screw (`cargo run --release --example gap_band_timing -- own
+/// examples/configs/clearance_16mm.toml`), 29 -> 8, 68 -> 26 and 44 -> 24 cycles at 50 and
+/// 88.9 Hz, k within 4.1e-5 of the runs from rest (the time points' own tolerance is 1e-3).
+pub fn time_starts(model: &Model, load: &DesignLoad) -> Vec<Option<Vec<f64>>> {
+    let Ok((setup, opts)) = time_setup(model, load) else {
+        return vec![None; load.freqs.len()];
+    };
+    load.freqs
+        .iter()
+        .map(|&f| match st::point_from(model, f, &setup, &opts, None) {
+            Ok((pt, y)) if pt.converged && pt.cycles > setup.min_cycles => Some(y),
+            _ => None,
+        })
+        .collect()
+}
+
+/// [`band_stiffness_of`] with the points started from `start` (solved on a reference model of
+/// the same design, for example its error-free assembly, [`BandStarts`]; `None` runs every
+/// point in time from the static equilibrium).
 pub fn band_stiffness_from(
     model: &Model,
     load: &DesignLoad,
     design: Design,
-    start: Option<&BandStart>,
+    start: Option<&BandStarts>,
 ) -> Result<BandStiffness> {
-    let held = match start {
+    let balance = start.and_then(|s| s.balance.as_ref());
+    let held = match balance {
         Some(_) => Some(crate::hb::band::held(model, load.mean, load.amplitude)?),
         None => None,
     };
@@ -172,7 +222,7 @@ pub fn band_stiffness_from(
     let mut time = None;
     let mut converged = true;
     for (i, &f) in load.freqs.iter().enumerate() {
-        if let Some(kb) = start.zip(held.as_ref()).and_then(|(s, h)| s.k_at(h, i)) {
+        if let Some(kb) = balance.zip(held.as_ref()).and_then(|(s, h)| s.k_at(h, i)) {
             balanced += 1;
             k.push(kb);
             continue;
@@ -181,7 +231,8 @@ pub fn band_stiffness_from(
             time = Some(time_setup(model, load)?);
         }
         let (setup, opts) = time.as_ref().expect("set");
-        let pt = st::point(model, f, setup, opts)?;
+        let warm = start.and_then(|s| s.time.get(i)).and_then(Option::as_deref);
+        let (pt, _) = st::point_from(model, f, setup, opts, warm)?;
         converged &= pt.converged;
         k.push(pt.k);
     }

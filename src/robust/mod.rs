@@ -14,11 +14,10 @@ pub mod stats;
 
 use crate::contact::errors::MachiningErrors;
 use crate::error::{Error, Result};
-use crate::hb::band::BandStart;
 use crate::model::Model;
 use crate::network::{self, Network};
 use crate::optimise::limits::{self, DesignLimits};
-use crate::optimise::surrogate::{self, BandMethod, DesignLoad};
+use crate::optimise::surrogate::{self, BandMethod, BandStarts, DesignLoad};
 use crate::optimise::{limits_of, Design};
 use crate::params::Params;
 pub use failed::{is_draw_failure, FailedDraw};
@@ -140,7 +139,7 @@ pub fn draw(setup: &Setup, seed: u64, j: u64) -> Result<DrawMetrics> {
 }
 
 /// [`draw`] with the band's harmonic-balance start given ([`nominal_start`] of `setup`).
-fn draw_from(setup: &Setup, seed: u64, j: u64, start: Option<&BandStart>) -> Result<DrawMetrics> {
+fn draw_from(setup: &Setup, seed: u64, j: u64, start: Option<&BandStarts>) -> Result<DrawMetrics> {
     let (errors, model) = model_of(setup, seed, j);
     Ok(DrawMetrics {
         band_stiffness: band_on(setup, &model, start)?,
@@ -161,23 +160,26 @@ fn model_of(setup: &Setup, seed: u64, j: u64) -> (MachiningErrors, Model) {
 /// design of `setup`: the draw's nonlinear periodic responses, nearly all of its cost. The
 /// harmonic-balance points start from `start`, the design's error-free solution
 /// ([`nominal_start`]); without one, every point runs in time.
-fn band_on(setup: &Setup, model: &Model, start: Option<&BandStart>) -> Result<f64> {
+fn band_on(setup: &Setup, model: &Model, start: Option<&BandStarts>) -> Result<f64> {
     Ok(surrogate::band_stiffness_from(model, &setup.load, setup.design(), start)?.k_mean)
 }
 
-/// The harmonic-balance start of the band of `setup`'s design on its error-free assembly
-/// (`hb::band::BandStart`, docs/model.md A59): every draw of the design starts its chord Newton
-/// there. `None` with [`BandMethod::Time`], where the load cycle changes its loaded flanks, or where the error-free
-/// assembly has no static equilibrium under the mean load: those draws run in time, and their
-/// own runs say where and why they fail.
-pub fn nominal_start(setup: &Setup) -> Result<Option<BandStart>> {
+/// The band starts of `setup`'s design on its error-free assembly ([`BandStarts`]): the
+/// harmonic-balance start (`hb::band::BandStart`, docs/model.md A59), from which every draw of
+/// the design starts its chord Newton; where the load cycle changes its loaded flanks, the
+/// error-free assembly's own time runs' final states where they needed more than their minimum
+/// cycles (A68), from which every draw's time run starts. `None` with [`BandMethod::Time`]
+/// (every draw in time from its static equilibrium, the reference method). Where the error-free
+/// assembly has no static equilibrium under the mean load the starts are empty: the draws run
+/// in time from their own equilibria, and their own runs say where and why they fail.
+pub fn nominal_start(setup: &Setup) -> Result<Option<BandStarts>> {
     if setup.band_method == BandMethod::Time {
         return Ok(None);
     }
     let p = &setup.params;
     let errors = MachiningErrors::none(p.rollers(), p.threads());
     let model = Model::with_errors(p, &errors);
-    Ok(surrogate::band_start(&model, &setup.load).unwrap_or(None))
+    Ok(Some(BandStarts::new(&model, &setup.load)))
 }
 
 /// The metrics of a draw (its errors and model, [`model_of`]) that the limits need, the band
@@ -315,7 +317,7 @@ pub fn try_band_draws(
     setup: &Setup,
     seed: u64,
     js: &[u64],
-    start: Option<&BandStart>,
+    start: Option<&BandStarts>,
 ) -> Result<Vec<std::result::Result<f64, FailedDraw>>> {
     par_try(setup, seed, js, |j| {
         band_on(setup, &model_of(setup, seed, j).1, start)

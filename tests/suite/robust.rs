@@ -280,7 +280,7 @@ fn held_band_points_by_harmonic_balance_agree_with_the_time_runs() {
             let sd = setup.with_design(d).expect("design");
             let start = robust::nominal_start(&sd).expect("start");
             assert!(
-                start.is_some(),
+                start.as_ref().is_some_and(|s| s.balance.is_some()),
                 "{name} x{factor}: harmonic balance applies"
             );
             let pp = &sd.params;
