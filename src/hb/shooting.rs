@@ -587,17 +587,7 @@ pub fn settle<S: Periodic + ?Sized>(
     periods: usize,
     opts: &Options,
 ) -> Result<Vec<f64>, SolverError> {
-    let mut y = y0.to_vec();
-    let ode = InPhase { sys, omega };
-    dopri5::integrate(
-        &ode,
-        0.0,
-        &mut y,
-        TAU * periods as f64,
-        &in_phase(opts, omega),
-        |_| Control::Continue,
-    )?;
-    Ok(y)
+    settle_with_ends(sys, y0, omega, periods, opts, 0).map(|(y, _)| y)
 }
 
 /// [`settle`], with the states at the ends of the last `k` periods before its end (dense

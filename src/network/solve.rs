@@ -171,30 +171,36 @@ pub(crate) fn band_ldlt(h: &mut [f64], m: usize, w1: usize) -> bool {
 /// [`band_ldlt`] for any width.
 fn band_ldlt_generic(h: &mut [f64], m: usize, w1: usize) -> bool {
     let h = &mut h[..m * w1];
-    for i in 0..m {
-        let (head, tail) = h.split_at_mut((i + 1) * w1);
-        let width = w1.min(m - i);
-        let row = &mut head[i * w1..i * w1 + width];
-        let d = row[0];
-        if d <= 0.0 || !d.is_finite() {
-            return false;
-        }
-        let inv = 1.0 / d;
-        row[0] = inv;
-        // Row i + a of the trailing band loses h_ia h_ib / d_i at its column b - a.
-        for a in 1..width {
-            let ha = row[a];
-            if ha != 0.0 {
-                let la = ha * inv;
-                let below = &mut tail[(a - 1) * w1..(a - 1) * w1 + (width - a)];
-                for (t, &hb) in below.iter_mut().zip(&row[a..width]) {
-                    *t -= la * hb;
-                }
+    (0..m).all(|i| ldlt_row(h, i, w1, w1.min(m - i)))
+}
+
+/// Row `i` of the factor in place (its `width` entries of a band `w1` wide): the pivot
+/// inverted, the trailing band below it updated, the row scaled by the inverse; false where the
+/// pivot is not positive and finite. The one step of the generic loop and of the fixed-width
+/// loop's last rows.
+#[inline(always)]
+fn ldlt_row(h: &mut [f64], i: usize, w1: usize, width: usize) -> bool {
+    let (head, tail) = h.split_at_mut((i + 1) * w1);
+    let row = &mut head[i * w1..i * w1 + width];
+    let d = row[0];
+    if d <= 0.0 || !d.is_finite() {
+        return false;
+    }
+    let inv = 1.0 / d;
+    row[0] = inv;
+    // Row i + a of the trailing band loses h_ia h_ib / d_i at its column b - a.
+    for a in 1..width {
+        let ha = row[a];
+        if ha != 0.0 {
+            let la = ha * inv;
+            let below = &mut tail[(a - 1) * w1..(a - 1) * w1 + (width - a)];
+            for (t, &hb) in below.iter_mut().zip(&row[a..width]) {
+                *t -= la * hb;
             }
         }
-        for x in &mut row[1..] {
-            *x *= inv;
-        }
+    }
+    for x in &mut row[1..] {
+        *x *= inv;
     }
     true
 }
@@ -227,31 +233,7 @@ fn band_ldlt_fixed<const W: usize>(h: &mut [f64], m: usize) -> bool {
             *x *= inv;
         }
     }
-    for i in full..m {
-        let (head, tail) = h.split_at_mut((i + 1) * W);
-        let width = W.min(m - i);
-        let row = &mut head[i * W..i * W + width];
-        let d = row[0];
-        if d <= 0.0 || !d.is_finite() {
-            return false;
-        }
-        let inv = 1.0 / d;
-        row[0] = inv;
-        for a in 1..width {
-            let ha = row[a];
-            if ha != 0.0 {
-                let la = ha * inv;
-                let below = &mut tail[(a - 1) * W..(a - 1) * W + (width - a)];
-                for (t, &hb) in below.iter_mut().zip(&row[a..width]) {
-                    *t -= la * hb;
-                }
-            }
-        }
-        for x in &mut row[1..] {
-            *x *= inv;
-        }
-    }
-    true
+    (full..m).all(|i| ldlt_row(h, i, W, W.min(m - i)))
 }
 
 /// Solves L D L^T x = b in place with the factor of [`band_ldlt`] (the small widths with the

@@ -492,14 +492,7 @@ fn stability_marks_are_confirmed_against_the_piecewise_linear_monodromy() {
 fn a_shooting_branch_ends_inside_its_range() {
     use rollerscrew::hb::shooting::{self, ShootSettings, TraceSettings};
     let sys = Oscillator;
-    let opts = Options {
-        rtol: 1e-9,
-        atol: vec![1e-11, 1e-11],
-        h_init: None,
-        h_min: 1e-14,
-        h_max: 0.05,
-        max_steps: 10_000_000,
-    };
+    let opts = shooting_options();
     let (lo, hi) = (1.0, 1.3);
     let x = *hand_amplitudes(lo).last().expect("a root at w = 1");
     let g = guess_h1(x, lo);
@@ -549,6 +542,18 @@ fn a_shooting_branch_ends_inside_its_range() {
     assert!(agrees(res / amp, 5e-7), "{res:e}");
 }
 
+/// Integrator options of the shooting tests: tight tolerances, steps up to 0.05 of the phase.
+fn shooting_options() -> Options {
+    Options {
+        rtol: 1e-9,
+        atol: vec![1e-11, 1e-11],
+        h_init: None,
+        h_min: 1e-14,
+        h_max: 0.05,
+        max_steps: 10_000_000,
+    }
+}
+
 /// `shooting::settle_with_ends` (the settling runs' repetition test, `vibro::settled_response`):
 /// its final state is `settle`'s to the bit (the same steps, the ends read from the dense
 /// output), and its state j + 1 periods before the end agrees with a separate run of that many
@@ -557,14 +562,7 @@ fn a_shooting_branch_ends_inside_its_range() {
 fn settled_period_ends_match_separate_runs() {
     use rollerscrew::hb::shooting;
     let sys = Oscillator;
-    let opts = Options {
-        rtol: 1e-9,
-        atol: vec![1e-11, 1e-11],
-        h_init: None,
-        h_min: 1e-14,
-        h_max: 0.05,
-        max_steps: 10_000_000,
-    };
+    let opts = shooting_options();
     let (w, periods) = (1.1, 30);
     let y0 = [0.3, -0.2];
     let (end, ends) = shooting::settle_with_ends(&sys, &y0, w, periods, &opts, 8).expect("run");
