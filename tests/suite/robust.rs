@@ -393,3 +393,72 @@ fn the_grade_table_on_harmonic_balance_matches_the_one_on_time_runs() {
     eprintln!("quantiles within {worst:.2e}");
     assert!(worst < 2.0e-5, "quantiles differ by {worst:e}");
 }
+
+/// docs/model.md A68: on a clearance design whose load cycle crosses the play (the default at
+/// b = 2 um, a two-point band, so every point runs in time), each draw's band points started
+/// from the error-free assembly's final states agree with the same draws' runs from rest
+/// within the time points' own tolerance across a gap; a warm start exists exactly where the
+/// error-free run, made here on its own, converged after more than its minimum cycles.
+#[test]
+fn warm_started_band_points_agree_with_the_runs_from_rest() {
+    use rollerscrew::contact::errors::MachiningErrors;
+    use rollerscrew::experiments::{default_options, stiffness as st};
+    use rollerscrew::model::Model;
+    use rollerscrew::optimise::surrogate;
+    let base = Params::default_set();
+    let mut inp = base.inputs.clone();
+    let mut lim = rollerscrew::optimise::limits_of(&base);
+    lim.band_points = 2;
+    inp.design_limits = Some(lim);
+    let p = Params::resolve(inp).expect("params");
+    let d = Design {
+        clearance: 2e-6,
+        preload: 0.0,
+    };
+    let sd = Setup::new(&p)
+        .expect("setup")
+        .with_design(d)
+        .expect("design");
+    let pp = &sd.params;
+    let nominal = Model::with_errors(pp, &MachiningErrors::none(pp.rollers(), pp.threads()));
+    let starts = surrogate::BandStarts::new(&nominal, &sd.load);
+    assert!(starts.balance.is_none(), "the cycle crosses the play");
+    // The rule, from the error-free runs made here with the band's own setup.
+    let setup = st::with_physics_bounds(
+        &nominal,
+        &st::StiffnessSetup {
+            amplitude_n: sd.load.amplitude,
+            mean_n: sd.load.mean,
+            tol: surrogate::GAP_POINT_TOL,
+            ..Default::default()
+        },
+    )
+    .expect("bounds");
+    let opts = default_options(&nominal);
+    for (i, &f) in sd.load.freqs.iter().enumerate() {
+        let (pt, _) = st::point_from(&nominal, f, &setup, &opts, None).expect("point");
+        assert_eq!(
+            starts.time[i].is_some(),
+            pt.converged && pt.cycles > setup.min_cycles,
+            "{f} Hz: {} cycles",
+            pt.cycles
+        );
+    }
+    assert!(
+        starts.time.iter().any(Option::is_some),
+        "no warm start to test"
+    );
+    let mut worst = 0.0f64;
+    for j in 0..3 {
+        let m = Model::with_errors(pp, &MachiningErrors::of(pp, pp.inputs.seed, j));
+        let warm = surrogate::band_stiffness_from(&m, &sd.load, d, Some(&starts)).expect("warm");
+        let rest = surrogate::band_stiffness_from(&m, &sd.load, d, None).expect("rest");
+        for (a, b) in warm.k.iter().zip(&rest.k) {
+            worst = worst.max(((a - b) / b).abs());
+        }
+    }
+    eprintln!("warm against rest: {worst:.2e}");
+    // Measured 2.98e-5 (3 draws, 50 and 500 Hz), tolerance 3e-4: ten times that, and below the
+    // time points' own 1e-3 across a gap (surrogate::GAP_POINT_TOL).
+    assert!(worst < 3e-4, "{worst:e}");
+}
