@@ -411,25 +411,23 @@ pub fn solve<S: Periodic + ?Sized>(
     opts: &Options,
     set: &ShootSettings,
 ) -> Result<Orbit, String> {
-    solve_or_distance(sys, omega, start, opts, set).map_err(|f| f.message)
+    solve_or_scales(sys, omega, start, opts, set).map_err(|f| f.message)
 }
 
-/// Why [`solve_or_distance`] found no orbit, and how far its start was from one.
+/// Why [`solve_or_scales`] found no orbit, with the scales of its start.
 #[derive(Debug, Clone, PartialEq)]
 pub struct NoOrbit {
     /// What failed, and where.
     pub message: String,
-    /// The start's return distance: |Phi(start) - start| over the adaptive period from the
-    /// start, relative to that period's scales ([`scales_of`]); infinite where that period
-    /// could not be integrated.
-    pub return_distance: f64,
-    /// Those scales (state units; empty where that period could not be integrated).
+    /// The scales of the adaptive period from the start ([`scales_of`], state units): what the
+    /// caller measures the start's repetitions against (`vibro::settled_response`); empty where
+    /// that period could not be integrated.
     pub scale: Vec<f64>,
 }
 
-/// [`solve`], with the start's return distance where it fails (`vibro::shoot_after`'s rule for
-/// when settling a time run further stops paying): the same operations, as `solve` is this.
-pub fn solve_or_distance<S: Periodic + ?Sized>(
+/// [`solve`], with the scales of the start where it fails (the same operations: `solve` is
+/// this without them).
+pub fn solve_or_scales<S: Periodic + ?Sized>(
     sys: &S,
     omega: f64,
     start: &[f64],
@@ -438,17 +436,12 @@ pub fn solve_or_distance<S: Periodic + ?Sized>(
 ) -> Result<Orbit, NoOrbit> {
     let rf = reference(sys, start, omega, opts).map_err(|e| NoOrbit {
         message: e.to_string(),
-        return_distance: f64::INFINITY,
         scale: Vec::new(),
     })?;
     let scale = scales_of(sys, &rf);
-    let failed = |message: String| {
-        let r: Vec<f64> = rf.end.iter().zip(start).map(|(e, s)| e - s).collect();
-        NoOrbit {
-            message,
-            return_distance: residual_norm(&r, &scale),
-            scale: scale.clone(),
-        }
+    let failed = |message: String| NoOrbit {
+        message,
+        scale: scale.clone(),
     };
     let o = newton_on_mesh(sys, omega, start.to_vec(), &rf.mesh, &scale, set).map_err(failed)?;
     if o.iterations <= 1 {
@@ -466,6 +459,11 @@ pub fn solve_or_distance<S: Periodic + ?Sized>(
 /// A restart rule of [`trace`]: the state at tau = 0 from which a restart at w (rad/s) shoots,
 /// from the state reached so far.
 pub type Restart<'a> = dyn Fn(&[f64], f64) -> Result<Vec<f64>, String> + 'a;
+
+/// A time run whose state comes back after a period (or, for `vibro::settled_response`, after
+/// any of its last few periods) no nearer than this share of its scales is not periodic: no
+/// orbit is shot for from it ([`TraceSettings::aperiodic`]'s default).
+pub const APERIODIC: f64 = 0.05;
 
 /// Settings of a shooting branch.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -514,7 +512,7 @@ impl Default for TraceSettings {
             restart_dlog_f: 0.01,
             restart_periods: 4,
             max_gap_dlog_f: 0.4,
-            aperiodic: 0.05,
+            aperiodic: APERIODIC,
         }
     }
 }

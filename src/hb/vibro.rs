@@ -92,7 +92,8 @@ pub const SETTLE_PERIODS: usize = 40;
 /// 1e-5), and Newton converges from some of its states and not from others. Measured at 4036
 /// Hz across 0.02 mm from the equilibrium: Newton failed after 40, 80 and 640 periods and
 /// converged after 160 and 320, each time to k = 200.26 N/um (A38). Below, one attempt after
-/// 40 periods, as the periods there are long and the runs settle.
+/// 40 periods, as the periods there are long and the runs settle. The attempts stop early where
+/// the settled run repeats after several periods or after none ([`settled_response`]).
 pub const SETTLE_ATTEMPTS: usize = 4;
 
 /// Periods p of the settled run's repetition test ([`settled_response`]): its states at the
@@ -113,8 +114,8 @@ pub const SUBHARMONIC_TOL: f64 = 5e-3;
 /// A run settled for at least [`APERIODIC_AFTER_PERIODS`] whose final state repeats none of the
 /// last [`SETTLED_MAX_PERIODS`] period ends to this share of every state's scale is not
 /// periodic (of up to that many periods), and settling further is given up: the share that
-/// the shooting branch's restarts use for the same decision (`TraceSettings::aperiodic`).
-pub const APERIODIC_TOL: f64 = 0.05;
+/// the shooting branch's restarts use for the same decision ([`shooting::APERIODIC`]).
+pub const APERIODIC_TOL: f64 = shooting::APERIODIC;
 
 /// Periods of settling after which [`APERIODIC_TOL`] applies: the first two attempts (40 + 80),
 /// over which a slow bristle mode of multiplier 0.9 per period (the slowest that
@@ -210,7 +211,7 @@ fn shoot_after(
     let (mut periods, mut continued) = (SETTLE_PERIODS, 0);
     let mut ends: Vec<Vec<f64>> = Vec::new();
     for attempt in 0..=attempts {
-        let scale = match shooting::solve_or_distance(sys, omega, &y, opts, &set) {
+        let scale = match shooting::solve_or_scales(sys, omega, &y, opts, &set) {
             Ok(o) => return Ok(o),
             Err(e) if attempt == 0 => {
                 errors.push(e.message);

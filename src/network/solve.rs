@@ -151,9 +151,9 @@ fn noise_floor(net: &Network, u: &[f64], raw: &[f64]) -> f64 {
 /// it along contiguous slices; no square roots, one division per row.
 ///
 /// The networks' bandwidths are small (one roller's network 4 entries per row, five rollers'
-/// 8), so those widths run a copy of the loop with the width a constant, which the compiler
-/// unrolls ([`band_ldlt_fixed`]): the same operations in the same order, so the same factor
-/// to the bit (tested against the generic loop).
+/// 8), so those widths run the same row step ([`ldlt_row`]) with the width a constant, which
+/// the compiler unrolls ([`band_ldlt_fixed`]): the same operations in the same order, so the
+/// same factor to the bit (tested against the generic loop).
 pub(crate) fn band_ldlt(h: &mut [f64], m: usize, w1: usize) -> bool {
     match w1 {
         2 => band_ldlt_fixed::<2>(h, m),
@@ -176,8 +176,7 @@ fn band_ldlt_generic(h: &mut [f64], m: usize, w1: usize) -> bool {
 
 /// Row `i` of the factor in place (its `width` entries of a band `w1` wide): the pivot
 /// inverted, the trailing band below it updated, the row scaled by the inverse; false where the
-/// pivot is not positive and finite. The one step of the generic loop and of the fixed-width
-/// loop's last rows.
+/// pivot is not positive and finite. The one step of the generic and the fixed-width loops.
 #[inline(always)]
 fn ldlt_row(h: &mut [f64], i: usize, w1: usize, width: usize) -> bool {
     let (head, tail) = h.split_at_mut((i + 1) * w1);
@@ -206,34 +205,12 @@ fn ldlt_row(h: &mut [f64], i: usize, w1: usize, width: usize) -> bool {
 }
 
 /// [`band_ldlt_generic`] with the width `W` a constant: the rows with a full band below them
-/// unrolled, the last `W - 1` rows by the generic loop's steps.
+/// by [`ldlt_row`] at the constant width (unrolled once inlined), the last `W - 1` rows at
+/// their own widths.
 fn band_ldlt_fixed<const W: usize>(h: &mut [f64], m: usize) -> bool {
     let h = &mut h[..m * W];
     let full = m.saturating_sub(W - 1);
-    for i in 0..full {
-        let (head, tail) = h.split_at_mut((i + 1) * W);
-        let row: &mut [f64; W] = (&mut head[i * W..]).try_into().expect("a row of W");
-        let tail = &mut tail[..(W - 1) * W];
-        let d = row[0];
-        if d <= 0.0 || !d.is_finite() {
-            return false;
-        }
-        let inv = 1.0 / d;
-        row[0] = inv;
-        for a in 1..W {
-            let ha = row[a];
-            if ha != 0.0 {
-                let la = ha * inv;
-                for b in a..W {
-                    tail[(a - 1) * W + (b - a)] -= la * row[b];
-                }
-            }
-        }
-        for x in &mut row[1..] {
-            *x *= inv;
-        }
-    }
-    (full..m).all(|i| ldlt_row(h, i, W, W.min(m - i)))
+    (0..full).all(|i| ldlt_row(h, i, W, W)) && (full..m).all(|i| ldlt_row(h, i, W, W.min(m - i)))
 }
 
 /// Solves L D L^T x = b in place with the factor of [`band_ldlt`] (the small widths with the
@@ -257,66 +234,53 @@ fn band_solve_generic(h: &[f64], m: usize, w1: usize, b: &mut [f64]) {
     let b = &mut b[..m];
     // L y = b, column-oriented: y_i final, then pushed into the rows below.
     for i in 0..m {
-        let width = w1.min(m - i);
-        let row = &h[i * w1..i * w1 + width];
-        let yi = b[i];
-        for (bj, &l) in b[i + 1..i + width].iter_mut().zip(&row[1..]) {
-            *bj -= l * yi;
-        }
+        forward_row(h, b, i, w1, w1.min(m - i));
     }
     // D z = y, then L^T x = z.
     for i in (0..m).rev() {
-        let width = w1.min(m - i);
-        let row = &h[i * w1..i * w1 + width];
-        let s: f64 = row[1..]
-            .iter()
-            .zip(&b[i + 1..i + width])
-            .map(|(l, x)| l * x)
-            .sum();
-        b[i] = b[i] * row[0] - s;
+        back_row(h, b, i, w1, w1.min(m - i));
     }
 }
 
-/// [`band_solve_generic`] with the width `W` a constant (the same operations in the same
-/// order: the sum of each back substitution row from its first term on, as `Iterator::sum`).
+/// Row `i` of L y = b (its `width` entries of a band `w1` wide): y_i pushed into the rows below.
+#[inline(always)]
+fn forward_row(h: &[f64], b: &mut [f64], i: usize, w1: usize, width: usize) {
+    let row = &h[i * w1..i * w1 + width];
+    let yi = b[i];
+    for (bj, &l) in b[i + 1..i + width].iter_mut().zip(&row[1..]) {
+        *bj -= l * yi;
+    }
+}
+
+/// Row `i` of D z = y and L^T x = z (its `width` entries of a band `w1` wide).
+#[inline(always)]
+fn back_row(h: &[f64], b: &mut [f64], i: usize, w1: usize, width: usize) {
+    let row = &h[i * w1..i * w1 + width];
+    let s: f64 = row[1..]
+        .iter()
+        .zip(&b[i + 1..i + width])
+        .map(|(l, x)| l * x)
+        .sum();
+    b[i] = b[i] * row[0] - s;
+}
+
+/// [`band_solve_generic`] with the width `W` a constant: the rows with a full band below them at
+/// the constant width (unrolled once inlined), the last `W - 1` rows at their own widths.
 fn band_solve_fixed<const W: usize>(h: &[f64], m: usize, b: &mut [f64]) {
     let b = &mut b[..m];
     let h = &h[..m * W];
     let full = m.saturating_sub(W - 1);
     for i in 0..full {
-        let row: &[f64; W] = h[i * W..(i + 1) * W].try_into().expect("a row of W");
-        let yi = b[i];
-        let below = &mut b[i + 1..i + W];
-        for a in 1..W {
-            below[a - 1] -= row[a] * yi;
-        }
+        forward_row(h, b, i, W, W);
     }
     for i in full..m {
-        let width = W.min(m - i);
-        let row = &h[i * W..i * W + width];
-        let yi = b[i];
-        for (bj, &l) in b[i + 1..i + width].iter_mut().zip(&row[1..]) {
-            *bj -= l * yi;
-        }
+        forward_row(h, b, i, W, W.min(m - i));
     }
     for i in (full..m).rev() {
-        let width = W.min(m - i);
-        let row = &h[i * W..i * W + width];
-        let s: f64 = row[1..]
-            .iter()
-            .zip(&b[i + 1..i + width])
-            .map(|(l, x)| l * x)
-            .sum();
-        b[i] = b[i] * row[0] - s;
+        back_row(h, b, i, W, W.min(m - i));
     }
     for i in (0..full).rev() {
-        let row: &[f64; W] = h[i * W..(i + 1) * W].try_into().expect("a row of W");
-        let x = &b[i + 1..i + W];
-        let mut s = -0.0;
-        for a in 1..W {
-            s += row[a] * x[a - 1];
-        }
-        b[i] = b[i] * row[0] - s;
+        back_row(h, b, i, W, W);
     }
 }
 
