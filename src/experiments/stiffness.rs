@@ -68,11 +68,13 @@ impl Default for StiffnessSetup {
 pub struct StiffnessPoint {
     /// Frequency (Hz).
     pub f: f64,
-    /// F0 / |X1| (N/m), X1 the first harmonic of the deformation x.
+    /// F0 / |X1| (N/m), X1 the first harmonic of the deformation x over the last cycle (at a
+    /// cycle limit on a response of P periods, over its last P cycles: docs/model.md A69).
     pub k: f64,
     /// F0 / |X1_el| (N/m) from the elastic deformation (no gap traverse).
     pub k_elastic: f64,
-    /// Peak-to-peak stiffness (F_max - F_min) / (x_max - x_min) over the last cycle (N/m).
+    /// Peak-to-peak stiffness (F_max - F_min) / (x_max - x_min) over the last cycle, or the
+    /// last P cycles as `k` (N/m).
     pub k_pp: f64,
     /// arg(X1 / F1) (rad), negative for a lag.
     pub phase: f64,
@@ -107,6 +109,35 @@ pub fn first_harmonic(x: &[f64]) -> Complex64 {
         .map(|(j, &v)| Complex64::from_polar(v, -2.0 * PI * j as f64 / m))
         .sum::<Complex64>()
         * (2.0 / m)
+}
+
+/// Longest repetition period (cycles) that [`repetition_period`] looks for.
+pub const MAX_REPETITION_PERIODS: usize = 8;
+
+/// The smallest P in 1 ..= [`MAX_REPETITION_PERIODS`] with which the latest 2P of the
+/// per-cycle first harmonics `x1` repeat: |x1[i] - x1[i - P]| <= `tol` times the largest |x1|
+/// among them for each of the latest P cycles; `None` where none does (or too few cycles ran).
+/// A response of P periods (a subharmonic one, docs/model.md A69) has a first harmonic that
+/// differs from cycle to cycle but repeats after P of them.
+pub fn repetition_period(x1: &[Complex64], tol: f64) -> Option<usize> {
+    let n = x1.len();
+    (1..=MAX_REPETITION_PERIODS)
+        .take_while(|&p| 2 * p <= n)
+        .find(|&p| {
+            let last = &x1[n - 2 * p..];
+            let size = last.iter().map(|v| v.norm()).fold(0.0, f64::max);
+            (0..p).all(|i| (last[p + i] - last[i]).norm() <= tol * size)
+        })
+}
+
+/// One plain cycle of a time run: the first harmonics of the deformation and of its elastic
+/// part, and the deformation's extremes (m).
+#[derive(Debug, Clone, Copy)]
+struct CycleRecord {
+    x1: Complex64,
+    xe1: Complex64,
+    max: f64,
+    min: f64,
 }
 
 /// Chord steps are taken only where the slowest free transient keeps more than this share of
@@ -372,6 +403,7 @@ pub fn point_from(
         fallback: Vec<f64>,
         residual: f64,
         amp: f64,
+        record: CycleRecord,
     }
     let mut trial: Option<Trial> = None;
     let mut y_start = y.clone();
@@ -385,6 +417,8 @@ pub fn point_from(
     // (a chord step, or a fallback from one): the convergence test looks at the latest
     // `window` changes among them.
     let mut amps: Vec<f64> = Vec::new();
+    // The same cycles' records, for the repetition test at the cycle limit.
+    let mut records: Vec<CycleRecord> = Vec::new();
     // Without chord steps (a load cycle across a gap) the transient decays at its own rate
     // and may beat or wander: the first harmonic must hold over one ringing decay time
     // (`duration::settle_window`). With them, the chord step removes the linear transient
@@ -442,6 +476,8 @@ pub fn point_from(
                 y_start.copy_from_slice(&y);
                 amps.clear();
                 amps.push(t.amp);
+                records.clear();
+                records.push(t.record);
                 chord = None;
                 starts.restart(&y);
                 jumped = false;
@@ -459,10 +495,16 @@ pub fn point_from(
         cycles += 1;
         let x1 = first_harmonic(&x);
         let amp = x1.norm();
-        last = Some((x1, first_harmonic(&x_el)));
+        let xe1 = first_harmonic(&x_el);
+        last = Some((x1, xe1));
+        let (max, min) = x
+            .iter()
+            .fold((f64::MIN, f64::MAX), |(a, b), &v| (a.max(v), b.min(v)));
+        let record = CycleRecord { x1, xe1, max, min };
         // The latest `window` + 1 cycles of the time run itself (no chord step between them)
         // must agree: a chord step only ever changes where the next run of cycles starts.
         amps.push(amp);
+        records.push(record);
         // The spread of the latest `window` + 1 amplitudes (NaN until there are that many).
         let change = if amps.len() > window {
             let recent = &amps[amps.len() - window - 1..];
@@ -477,6 +519,8 @@ pub fn point_from(
             jumped = false;
             amps.clear();
             amps.push(amp);
+            records.clear();
+            records.push(record);
             y_start.copy_from_slice(&y);
             continue;
         }
@@ -489,6 +533,8 @@ pub fn point_from(
                 y.copy_from_slice(&trial.fallback);
                 amps.clear();
                 amps.push(trial.amp);
+                records.clear();
+                records.push(trial.record);
                 chord = None;
                 starts.restart(&y);
                 y_start.copy_from_slice(&y);
@@ -542,6 +588,7 @@ pub fn point_from(
                 fallback: y.clone(),
                 residual: res,
                 amp,
+                record,
             });
             let d = step.correction(&r);
             for ((yi, y0), di) in y.iter_mut().zip(&y_start).zip(&d) {
@@ -558,6 +605,7 @@ pub fn point_from(
                     fallback: y.clone(),
                     residual: res,
                     amp,
+                    record,
                 });
                 y.copy_from_slice(&target);
                 jumped = true;
@@ -567,12 +615,25 @@ pub fn point_from(
         }
         y_start.copy_from_slice(&y);
     }
-    let (x1, xe1) = last.expect("at least one cycle");
-    // F1 of F0 sin(w t) under the same projection is -i F0.
-    let f1 = Complex64::new(0.0, -setup.amplitude_n);
-    let (xmax, xmin) = x
+    let (mut x1, mut xe1) = last.expect("at least one cycle");
+    let (mut xmax, mut xmin) = x
         .iter()
         .fold((f64::MIN, f64::MAX), |(a, b), &v| (a.max(v), b.min(v)));
+    if !converged {
+        // At the cycle limit on a response of P > 1 periods the last cycle is one of P
+        // different ones: the first harmonic at the forcing frequency over the whole response
+        // is the mean of its P cycles' (A69), the extremes those of the P cycles.
+        let x1s: Vec<Complex64> = records.iter().map(|r| r.x1).collect();
+        if let Some(p) = repetition_period(&x1s, setup.tol).filter(|&p| p > 1) {
+            let window = &records[records.len() - p..];
+            x1 = window.iter().map(|r| r.x1).sum::<Complex64>() / p as f64;
+            xe1 = window.iter().map(|r| r.xe1).sum::<Complex64>() / p as f64;
+            xmax = window.iter().map(|r| r.max).fold(f64::MIN, f64::max);
+            xmin = window.iter().map(|r| r.min).fold(f64::MAX, f64::min);
+        }
+    }
+    // F1 of F0 sin(w t) under the same projection is -i F0.
+    let f1 = Complex64::new(0.0, -setup.amplitude_n);
     Ok((
         StiffnessPoint {
             f: f_hz,
@@ -841,6 +902,31 @@ pub fn summarise(points: Vec<StiffnessPoint>) -> Sweep {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Sequences whose repetition is known by construction: a constant one repeats after one
+    /// cycle, an alternating one after two (and so, first, not after one), three phasors in
+    /// turn after three; a change above the tolerance in the last cycle breaks the repetition,
+    /// one below it does not; too few cycles say nothing.
+    #[test]
+    fn repetition_period_finds_the_smallest_period_of_the_last_cycles() {
+        let c = |re: f64, im: f64| Complex64::new(re, im);
+        let a = [c(1.0, 0.5), c(0.3, -0.2), c(-0.4, 0.9)];
+        let seq = |p: usize, n: usize| (0..n).map(|i| a[i % p]).collect::<Vec<_>>();
+        assert_eq!(repetition_period(&seq(1, 10), 1e-3), Some(1));
+        assert_eq!(repetition_period(&seq(2, 10), 1e-3), Some(2));
+        assert_eq!(repetition_period(&seq(3, 10), 1e-3), Some(3));
+        assert_eq!(repetition_period(&seq(3, 5), 1e-3), None);
+        // |a0| = 1.118 is the largest phasor: 2e-3 of it breaks the repetition at 1e-3, and
+        // 5e-4 of it does not.
+        let size = a[0].norm();
+        let mut s = seq(2, 10);
+        s[9] += 2e-3 * size;
+        // Every period compares the last cycle with an unchanged one.
+        assert_eq!(repetition_period(&s, 1e-3), None);
+        let mut s = seq(2, 10);
+        s[9] += 5e-4 * size;
+        assert_eq!(repetition_period(&s, 1e-3), Some(2));
+    }
 
     /// MPE on the iterates of an affine map x -> A x + b whose transient has k components
     /// (A of rank k: two rotating-decaying pairs in 5 states) recovers the fixed point

@@ -47,6 +47,7 @@ mod robust;
 mod shards;
 mod slurm;
 mod solver_faults;
+mod subharmonic;
 
 /// Produces the shared default report (`common::default_report`) at the start of the run: the
 /// harness starts tests in the order of their names and this name sorts before every module's,
