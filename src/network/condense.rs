@@ -47,6 +47,31 @@ pub struct InterfaceTable {
     pub c: f64,
     /// Elastic flank load at the end of the damping ramp (N).
     pub ramp_force: f64,
+    /// The interval the latest lookup found, tried first by the next ([`SegmentHint`]).
+    pub hint: SegmentHint,
+}
+
+/// The interval index of a table's latest lookup. Successive right-hand sides of an integration
+/// look a table up at nearby deflections, mostly inside one interval, so the lookup tests this
+/// interval before it bisects. It only shortens the search: the interval a deflection falls in
+/// is unique (the nodes ascend strictly), so the result is that of the bisection to the bit,
+/// whatever the hint holds, and threads sharing a table (relaxed loads and stores, no ordering
+/// needed) cannot change a number. Not part of the law: clones copy it and equality ignores it.
+#[derive(Debug, Default)]
+pub struct SegmentHint(std::sync::atomic::AtomicUsize);
+
+impl Clone for SegmentHint {
+    fn clone(&self) -> Self {
+        SegmentHint(std::sync::atomic::AtomicUsize::new(
+            self.0.load(std::sync::atomic::Ordering::Relaxed),
+        ))
+    }
+}
+
+impl PartialEq for SegmentHint {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
 }
 
 #[inline]
@@ -100,6 +125,10 @@ impl InterfaceTable {
         if !(d >= self.delta[0] && d < self.delta[n - 1]) {
             return None;
         }
+        let hint = self.hint.0.load(std::sync::atomic::Ordering::Relaxed);
+        if hint + 1 < n && self.delta[hint] <= d && d < self.delta[hint + 1] {
+            return Some(hint);
+        }
         // The last node <= d (delta[0] <= d holds here), by a bisection of fixed length whose
         // halving step compiles to a conditional move: the same index as a branching
         // binary search, without its mispredicted branches (the right-hand side looks up
@@ -114,6 +143,7 @@ impl InterfaceTable {
             };
             len -= half;
         }
+        self.hint.0.store(lo, std::sync::atomic::Ordering::Relaxed);
         Some(lo)
     }
 
@@ -593,6 +623,7 @@ pub(crate) fn roller_law_with(
             flanks: n as f64,
             c,
             ramp_force: rf,
+            hint: SegmentHint::default(),
         }
     };
     let screw = table(
@@ -688,6 +719,48 @@ mod tests {
     /// (u, F) without a spacer): every column of both interfaces' tables at every node,
     /// for a clearance and an interference preload with machining errors; a double nut (spacer
     /// interference, not even) is never mirrored.
+    /// The lookup's interval is the unique one whatever the hint holds: for deflections at,
+    /// between, just beside and outside the nodes (and NaN), with the hint set to every interval
+    /// first, `interval` returns what a linear scan written here finds (the last node <= d, none
+    /// outside [delta_0, delta_last)), on a clearance table (with its gap) and a preload's.
+    #[test]
+    fn the_lookup_finds_the_same_interval_whatever_its_hint() {
+        for (clearance, preload) in [(2e-5, 0.0), (0.0, 2000.0)] {
+            let p = Params::resolve(Inputs {
+                clearance,
+                preload,
+                ..Inputs::default()
+            })
+            .unwrap();
+            let e = MachiningErrors::of(&p, 3, 1);
+            let law = roller_law(&p, &e, 0).unwrap();
+            for t in [&law.screw, &law.nut] {
+                let n = t.delta.len();
+                let scan = |d: f64| -> Option<usize> {
+                    if !(d >= t.delta[0] && d < t.delta[n - 1]) {
+                        return None;
+                    }
+                    (0..n - 1).rev().find(|&j| t.delta[j] <= d)
+                };
+                let mut ds = vec![f64::NAN, t.delta[0] - 1e-9, t.delta[n - 1] + 1e-9];
+                for j in 0..n {
+                    ds.push(t.delta[j]);
+                    ds.push(t.delta[j].next_up());
+                    ds.push(t.delta[j].next_down());
+                    if j + 1 < n {
+                        ds.push(0.5 * (t.delta[j] + t.delta[j + 1]));
+                    }
+                }
+                for h in 0..n - 1 {
+                    for &d in &ds {
+                        t.hint.0.store(h, std::sync::atomic::Ordering::Relaxed);
+                        assert_eq!(t.interval(d), scan(d), "d {d:e}, hint {h}");
+                    }
+                }
+            }
+        }
+    }
+
     #[test]
     fn mirrored_branch_equals_the_solved_one() {
         for (clearance, preload) in [(2e-5, 0.0), (0.0, 2000.0)] {
