@@ -9,7 +9,7 @@
 //!
 //!     cargo run --release --example band_shoot_probe -- examples/configs/clearance_16mm.toml [settle] [draws]
 use rollerscrew::contact::errors::MachiningErrors;
-use rollerscrew::experiments::{default_options, stiffness as st};
+use rollerscrew::experiments::stiffness as st;
 use rollerscrew::hb::prs::{orbit_point, FrfSetup, HeldScrew};
 use rollerscrew::hb::shooting::{self, ShootSettings};
 use rollerscrew::model::Model;
@@ -40,14 +40,7 @@ fn main() {
     );
     let nominal = Model::with_errors(pp, &MachiningErrors::none(pp.rollers(), pp.threads()));
     println!("dim {}", nominal.dim());
-    let s0 = st::StiffnessSetup {
-        amplitude_n: load.amplitude,
-        mean_n: load.mean,
-        tol: rollerscrew::optimise::surrogate::GAP_POINT_TOL,
-        ..Default::default()
-    };
-    let s = st::with_physics_bounds(&nominal, &s0).expect("bounds");
-    let opts = default_options(&nominal);
+    let (s, opts) = rollerscrew::optimise::surrogate::time_setup(&nominal, load).expect("bounds");
     let warm = rollerscrew::optimise::surrogate::time_starts(&nominal, load);
     let set = ShootSettings {
         tol: rollerscrew::hb::vibro::SHOOT_TOL,

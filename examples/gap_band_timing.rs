@@ -9,7 +9,7 @@
 //!
 //!     cargo run --release --example gap_band_timing [-- 2e-6 [examples/configs/clearance_16mm.toml]]
 use rollerscrew::contact::errors::MachiningErrors;
-use rollerscrew::experiments::{default_options, stiffness as st};
+use rollerscrew::experiments::stiffness as st;
 use rollerscrew::model::Model;
 use rollerscrew::optimise::Design;
 use rollerscrew::params::Params;
@@ -55,14 +55,7 @@ fn main() {
     );
     let pp = &setup.params;
     let nominal = Model::with_errors(pp, &MachiningErrors::none(pp.rollers(), pp.threads()));
-    let s0 = st::StiffnessSetup {
-        amplitude_n: load.amplitude,
-        mean_n: load.mean,
-        tol: rollerscrew::optimise::surrogate::GAP_POINT_TOL,
-        ..Default::default()
-    };
-    let s = st::with_physics_bounds(&nominal, &s0).expect("bounds");
-    let opts = default_options(&nominal);
+    let (s, opts) = rollerscrew::optimise::surrogate::time_setup(&nominal, load).expect("bounds");
     let t_all = Instant::now();
     let mut finals = Vec::new();
     for &f in &load.freqs {

@@ -245,9 +245,10 @@ pub fn band_stiffness_from(
     })
 }
 
-/// The time runs' setup and integrator options: points whose cycle crosses a gap use
-/// [`GAP_POINT_TOL`], the others [`POINT_TOL`].
-fn time_setup(
+/// The time runs' setup and integrator options of `load`'s band points on `model` (its physics
+/// bounds set): points whose cycle crosses a gap use [`GAP_POINT_TOL`], the others
+/// [`POINT_TOL`].
+pub fn time_setup(
     model: &Model,
     load: &DesignLoad,
 ) -> Result<(st::StiffnessSetup, crate::solver::Options)> {

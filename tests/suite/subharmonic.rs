@@ -7,15 +7,10 @@ use num_complex::Complex64;
 use rollerscrew::contact::errors::MachiningErrors;
 use rollerscrew::experiments::{default_options, stiffness as st};
 use rollerscrew::model::Model;
-use rollerscrew::params::{Inputs, Params};
+use rollerscrew::params::Params;
 
 fn screw_16mm() -> Params {
-    let path = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/examples/configs/clearance_16mm.toml"
-    );
-    let text = std::fs::read_to_string(path).expect("config");
-    Params::resolve(Inputs::from_toml(&text).expect("parses")).expect("resolves")
+    Params::resolve(crate::common::configs::inputs("clearance_16mm")).expect("resolves")
 }
 
 /// The first-harmonic phasor X1 of one point: F0 / k in size, arg(X1 / F1) = phase against
