@@ -358,10 +358,6 @@ fn ladder(f_max: f64, per_side: usize, with_zero: bool) -> Vec<f64> {
     all
 }
 
-/// A table node more than this many times the load of the node before it starts from
-/// `solve::rigid_start` instead of that node's tangent.
-const FAR_STEP: f64 = 8.0;
-
 /// Table nodes per load sign.
 pub const NODES_PER_SIDE: usize = 32;
 
@@ -454,24 +450,13 @@ pub(crate) fn roller_law_with(
     let branch = |order: Vec<usize>, mut prev: Option<(f64, Vec<f64>, Vec<f64>)>| {
         let mut out: Vec<(usize, Node)> = Vec::with_capacity(order.len());
         for j in order {
-            // Along the previous node's tangent, unless the load grows by more than
-            // FAR_STEP times from there (from a branch's end node at 1e-9 of the range to
-            // the next, 2.4e5 times): there the contacts that close on the way make the
-            // tangent useless, and the rigid start (`solve::rigid_start`) is the better guess,
-            // as it is at a branch's first node.
-            let start = prev
-                .as_ref()
-                .filter(|(f0, _, _)| loads[j].abs() <= FAR_STEP * f0.abs())
-                .map_or_else(
-                    || solve::rigid_start(&net, loads[j]),
-                    |(f0, u0, du)| {
-                        u0.iter()
-                            .zip(du)
-                            .map(|(u, d)| u + d * (loads[j] - f0))
-                            .collect::<Vec<f64>>()
-                    },
-                );
-            let s = solve::solve(&net, loads[j], Some(&start))?;
+            let start = prev.as_ref().map(|(f0, u0, du)| {
+                u0.iter()
+                    .zip(du)
+                    .map(|(u, d)| u + d * (loads[j] - f0))
+                    .collect::<Vec<f64>>()
+            });
+            let s = solve::solve(&net, loads[j], start.as_deref())?;
             let du = solve::sensitivity(&net, &s)?;
             prev = Some((loads[j], s.u.clone(), du.clone()));
             out.push((j, (s, du)));
