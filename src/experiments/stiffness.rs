@@ -576,6 +576,9 @@ pub fn point_from(
                 });
                 chord = None;
                 y_start.copy_from_slice(&y);
+                // The nudge moves the state too: the repetition test at a cycle limit looks
+                // only at the cycles after it.
+                records.clear();
                 continue;
             } else {
                 converged = true;
