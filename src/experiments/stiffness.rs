@@ -130,14 +130,29 @@ pub fn repetition_period(x1: &[Complex64], tol: f64) -> Option<usize> {
         })
 }
 
-/// One plain cycle of a time run: the first harmonics of the deformation and of its elastic
-/// part, and the deformation's extremes (m).
+/// One plain cycle of a time run (or several, [`CycleRecord::over`]): the first harmonics of
+/// the deformation and of its elastic part, and the deformation's extremes (m).
 #[derive(Debug, Clone, Copy)]
 struct CycleRecord {
     x1: Complex64,
     xe1: Complex64,
     max: f64,
     min: f64,
+}
+
+impl CycleRecord {
+    /// The consecutive cycles `window` as one: the first harmonics at the forcing frequency
+    /// over all of them (the mean of theirs, each cycle projected at the same forcing phase)
+    /// and their extremes.
+    fn over(window: &[CycleRecord]) -> CycleRecord {
+        let n = window.len() as f64;
+        CycleRecord {
+            x1: window.iter().map(|r| r.x1).sum::<Complex64>() / n,
+            xe1: window.iter().map(|r| r.xe1).sum::<Complex64>() / n,
+            max: window.iter().map(|r| r.max).fold(f64::MIN, f64::max),
+            min: window.iter().map(|r| r.min).fold(f64::MAX, f64::min),
+        }
+    }
 }
 
 /// Chord steps are taken only where the slowest free transient keeps more than this share of
@@ -389,11 +404,10 @@ pub fn point_from(
             .filter(|c| c.slowest_multiplier > CHORD_MIN_MULTIPLIER),
         _ => None,
     };
-    // Verification after a chord run: the cycle that passed (its samples and harmonics) and
-    // the cycle residuals since the nudge.
+    // Verification after a chord run: the cycle that passed and the cycle residuals since the
+    // nudge.
     struct Verify {
-        x: Vec<f64>,
-        last: (Complex64, Complex64),
+        last: CycleRecord,
         residuals: Vec<f64>,
     }
     let mut verify: Option<Verify> = None;
@@ -496,11 +510,11 @@ pub fn point_from(
         let x1 = first_harmonic(&x);
         let amp = x1.norm();
         let xe1 = first_harmonic(&x_el);
-        last = Some((x1, xe1));
         let (max, min) = x
             .iter()
             .fold((f64::MIN, f64::MAX), |(a, b), &v| (a.max(v), b.min(v)));
         let record = CycleRecord { x1, xe1, max, min };
+        last = Some(record);
         // The latest `window` + 1 cycles of the time run itself (no chord step between them)
         // must agree: a chord step only ever changes where the next run of cycles starts.
         amps.push(amp);
@@ -558,7 +572,6 @@ pub fn point_from(
                 } else {
                     // Report the cycle that passed, before the nudge.
                     let v = verify.take().expect("verification under way");
-                    x = v.x;
                     last = Some(v.last);
                     converged = true;
                     break;
@@ -570,7 +583,6 @@ pub fn point_from(
                     *yi += VERIFY_NUDGE * (*yi - ye);
                 }
                 verify = Some(Verify {
-                    x: x.clone(),
                     last: last.expect("a cycle ran"),
                     residuals: Vec::with_capacity(VERIFY_CYCLES),
                 });
@@ -618,23 +630,22 @@ pub fn point_from(
         }
         y_start.copy_from_slice(&y);
     }
-    let (mut x1, mut xe1) = last.expect("at least one cycle");
-    let (mut xmax, mut xmin) = x
-        .iter()
-        .fold((f64::MIN, f64::MAX), |(a, b), &v| (a.max(v), b.min(v)));
+    let mut out = last.expect("at least one cycle");
     if !converged {
         // At the cycle limit on a response of P > 1 periods the last cycle is one of P
         // different ones: the first harmonic at the forcing frequency over the whole response
         // is the mean of its P cycles' (A69), the extremes those of the P cycles.
         let x1s: Vec<Complex64> = records.iter().map(|r| r.x1).collect();
         if let Some(p) = repetition_period(&x1s, setup.tol).filter(|&p| p > 1) {
-            let window = &records[records.len() - p..];
-            x1 = window.iter().map(|r| r.x1).sum::<Complex64>() / p as f64;
-            xe1 = window.iter().map(|r| r.xe1).sum::<Complex64>() / p as f64;
-            xmax = window.iter().map(|r| r.max).fold(f64::MIN, f64::max);
-            xmin = window.iter().map(|r| r.min).fold(f64::MAX, f64::min);
+            out = CycleRecord::over(&records[records.len() - p..]);
         }
     }
+    let CycleRecord {
+        x1,
+        xe1,
+        max: xmax,
+        min: xmin,
+    } = out;
     // F1 of F0 sin(w t) under the same projection is -i F0.
     let f1 = Complex64::new(0.0, -setup.amplitude_n);
     Ok((

@@ -48,7 +48,7 @@ pub struct InterfaceTable {
     /// Elastic flank load at the end of the damping ramp (N).
     pub ramp_force: f64,
     /// The interval the latest lookup found, tried first by the next ([`SegmentHint`]).
-    pub hint: SegmentHint,
+    pub(crate) hint: SegmentHint,
 }
 
 /// The interval index of a table's latest lookup. Successive right-hand sides of an integration
@@ -58,7 +58,7 @@ pub struct InterfaceTable {
 /// whatever the hint holds, and threads sharing a table (relaxed loads and stores, no ordering
 /// needed) cannot change a number. Not part of the law: clones copy it and equality ignores it.
 #[derive(Debug, Default)]
-pub struct SegmentHint(std::sync::atomic::AtomicUsize);
+pub(crate) struct SegmentHint(std::sync::atomic::AtomicUsize);
 
 impl Clone for SegmentHint {
     fn clone(&self) -> Self {
@@ -715,10 +715,6 @@ mod tests {
         (a - b).abs() / b.abs().max(1e-300)
     }
 
-    /// The mirrored negative branch equals the solved one (the network's potential is even in
-    /// (u, F) without a spacer): every column of both interfaces' tables at every node,
-    /// for a clearance and an interference preload with machining errors; a double nut (spacer
-    /// interference, not even) is never mirrored.
     /// The lookup's interval is the unique one whatever the hint holds: for deflections at,
     /// between, just beside and outside the nodes (and NaN), with the hint set to every interval
     /// first, `interval` returns what a linear scan written here finds (the last node <= d, none
@@ -761,6 +757,10 @@ mod tests {
         }
     }
 
+    /// The mirrored negative branch equals the solved one (the network's potential is even in
+    /// (u, F) without a spacer): every column of both interfaces' tables at every node,
+    /// for a clearance and an interference preload with machining errors; a double nut (spacer
+    /// interference, not even) is never mirrored.
     #[test]
     fn mirrored_branch_equals_the_solved_one() {
         for (clearance, preload) in [(2e-5, 0.0), (0.0, 2000.0)] {
