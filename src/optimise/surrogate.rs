@@ -188,8 +188,8 @@ impl BandStarts {
 /// converges as fast, and its numbers stay those of a run from rest), did not converge, or
 /// failed. A draw's run started there carries only its own errors' share of the transient:
 /// measured on issue 27's 16 mm screw (`cargo run --release --example gap_band_timing -- own
-/// examples/configs/clearance_16mm.toml`), 29 -> 8, 68 -> 26 and 44 -> 24 cycles at 50 and
-/// 88.9 Hz, k within 4.1e-5 of the runs from rest (the time points' own tolerance is 1e-3).
+/// examples/configs/clearance_16mm.toml`), 29 -> 8, 68 -> 26 and 44 -> 24 cycles at 50, 88.9
+/// and 158.1 Hz, k within 4.1e-5 of the runs from rest (the time points' own tolerance is 1e-3).
 pub fn time_starts(model: &Model, load: &DesignLoad) -> Vec<Option<Vec<f64>>> {
     let Ok((setup, opts)) = time_setup(model, load) else {
         return vec![None; load.freqs.len()];
