@@ -183,6 +183,21 @@ impl Model {
 
     /// Builds the model with the given machining errors.
     pub fn with_errors(params: &Params, errors: &MachiningErrors) -> Model {
+        Model::with_errors_from(params, errors, None).0
+    }
+
+    /// [`Model::with_errors`], its thread network's table nodes started from `warm`, the nodes
+    /// of the same assembly and errors at a smaller clearance
+    /// (`network::condense::roller_laws_from`), and its own nodes for the next clearance
+    /// (`None` where the model has no network or its build failed).
+    pub fn with_errors_from(
+        params: &Params,
+        errors: &MachiningErrors,
+        warm: Option<&[crate::network::condense::LadderSolutions]>,
+    ) -> (
+        Model,
+        Option<Vec<crate::network::condense::LadderSolutions>>,
+    ) {
         let inp = &params.inputs;
         let (nr, nt) = (params.rollers(), params.threads());
         let base_s = params.base_gap_m(params.k_screw);
@@ -214,9 +229,13 @@ impl Model {
         let sa = inp.contact_angle.sin();
         let needs_network = inp.load_sharing == crate::params::LoadSharing::Elastic
             || (inp.preload > 0.0 && inp.preload_method == crate::params::PreloadMethod::DoubleNut);
+        let mut nodes = None;
         let (condensed, condense_error) = if needs_network {
-            match crate::network::condense::roller_laws(params, errors) {
-                Ok(l) => (Some(std::sync::Arc::new(l)), None),
+            match crate::network::condense::roller_laws_from(params, errors, warm) {
+                Ok((l, solved)) => {
+                    nodes = solved;
+                    (Some(std::sync::Arc::new(l)), None)
+                }
                 // The bare message: `statics::solve` raises it as `Error::Statics` again, whose
                 // display adds the "static equilibrium: " prefix once (it was doubled).
                 Err(crate::error::Error::Statics(m)) => (None, Some(m)),
@@ -225,7 +244,7 @@ impl Model {
         } else {
             (None, None)
         };
-        Model {
+        let model = Model {
             condensed,
             condense_error,
             rollers: nr,
@@ -270,7 +289,8 @@ impl Model {
             normal_per_axial_nut: 1.0 / (sa * params.helix_nut_rad.cos()),
             friction,
             params: params.clone(),
-        }
+        };
+        (model, nodes)
     }
 
     /// Number of states 6 + 3N.

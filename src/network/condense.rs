@@ -358,6 +358,10 @@ fn ladder(f_max: f64, per_side: usize, with_zero: bool) -> Vec<f64> {
     all
 }
 
+/// A table node more than this many times the load of the node before it starts from
+/// `solve::rigid_start` instead of that node's tangent.
+const FAR_STEP: f64 = 8.0;
+
 /// Table nodes per load sign.
 pub const NODES_PER_SIDE: usize = 32;
 
@@ -371,7 +375,7 @@ pub fn table_range(p: &Params) -> f64 {
 
 /// Builds the condensed law of roller position `k` of `p` with machining errors `errors`.
 pub fn roller_law(p: &Params, errors: &MachiningErrors, k: usize) -> Result<RollerLaw> {
-    roller_law_with(p, errors, k, true, None)
+    Ok(roller_law_with(p, errors, k, true, None, None)?.0)
 }
 
 /// Whether the network's potential is even, Pi(-u; -F) = Pi(u; F): no spacer (its
@@ -404,21 +408,82 @@ fn mirrored(s: &solve::Solution) -> solve::Solution {
     }
 }
 
+/// The network solutions of one roller position's table nodes at one clearance, kept so that
+/// the same roller's table at another clearance starts from them ([`roller_laws_from`]).
+#[derive(Debug, Clone)]
+pub struct LadderSolutions {
+    /// The clearance the nodes were solved at (m).
+    clearance_m: f64,
+    /// The node loads (N), the ladder of the table.
+    loads: Vec<f64>,
+    /// The unknowns at each node.
+    u: Vec<Vec<f64>>,
+}
+
+/// How far each unknown of a clearance network moves when every flank's gap grows by one unit
+/// at a positive load (a negative load moves them the other way): the rollers by one, the nut
+/// by two, the screw not at all (each interface's approach grows by the growth of its gaps, so
+/// every flank's penetration stays what it was). `None` when an unknown is shared by nodes of
+/// two bodies.
+fn clearance_pattern(net: &Network) -> Option<Vec<f64>> {
+    let (n, nr) = (net.spec.threads, net.spec.rollers);
+    let mut pat = vec![f64::NAN; net.nvar];
+    let mut put = |nd: usize, w: f64| -> bool {
+        let v = net.node_var[nd];
+        if v == super::FIXED {
+            return w == 0.0;
+        }
+        if pat[v].is_nan() || pat[v] == w {
+            pat[v] = w;
+            true
+        } else {
+            false
+        }
+    };
+    for i in 0..n {
+        if !put(super::node_screw(n, i), 0.0) || !put(super::node_nut(n, i), 2.0) {
+            return None;
+        }
+        for k in 0..nr {
+            if !put(super::node_roller(n, k, i), 1.0) {
+                return None;
+            }
+        }
+    }
+    pat.iter().all(|w| w.is_finite()).then_some(pat)
+}
+
 /// [`roller_law`]; `mirror` takes the negative branch of an even network ([`is_even`]) as the
-/// mirror of the positive one instead of solving it.
+/// mirror of the positive one instead of solving it. With `warm`, the same roller position's
+/// nodes at another clearance of otherwise the same assembly, each node's Newton iteration
+/// starts from the solution of that node's load there moved by the growth of the gaps
+/// ([`clearance_pattern`]): where no flank opposing the load touches in either network, that
+/// is the solution of this network itself (up to rounding), so the node needs no Newton step
+/// (elsewhere, near zero load where some flanks interfere, it is a close start). It is only a
+/// start: every node is still solved to the same residual. Returns the law and its nodes'
+/// solutions.
 pub(crate) fn roller_law_with(
     p: &Params,
     errors: &MachiningErrors,
     k: usize,
     mirror: bool,
     offsets: Option<(f64, f64)>,
-) -> Result<RollerLaw> {
+    warm: Option<&LadderSolutions>,
+) -> Result<(RollerLaw, LadderSolutions)> {
     let net = Network::from_params(p, errors, Some(k))?;
     let mirror = mirror && is_even(&net);
     let n = p.threads();
     // A gap separates the two branches when nothing is loaded at zero force.
     let has_gap = p.inputs.preload <= 0.0 && net.contacts.iter().all(|c| c.open_at_rest());
     let loads = ladder(table_range(p), NODES_PER_SIDE, !has_gap);
+    // The warm start applies between two clearances (no preload, no spacer), at the nodes of
+    // the same load (the ladders differ only near zero where one network has a gap and the
+    // other not).
+    let warm_start = warm.filter(|_| p.inputs.preload <= 0.0).and_then(|w| {
+        let pat = clearance_pattern(&net)?;
+        let growth = p.inputs.clearance - w.clearance_m;
+        Some((w, pat, growth))
+    });
     let attach = attach_thread(p, n);
     let roller_nodes: Vec<usize> = (0..n).map(|i| super::node_roller(n, 0, i)).collect();
     let mean_of = |net: &Network, u: &[f64], d: Option<&[f64]>| -> f64 {
@@ -450,13 +515,39 @@ pub(crate) fn roller_law_with(
     let branch = |order: Vec<usize>, mut prev: Option<(f64, Vec<f64>, Vec<f64>)>| {
         let mut out: Vec<(usize, Node)> = Vec::with_capacity(order.len());
         for j in order {
-            let start = prev.as_ref().map(|(f0, u0, du)| {
-                u0.iter()
-                    .zip(du)
-                    .map(|(u, d)| u + d * (loads[j] - f0))
-                    .collect::<Vec<f64>>()
+            // Along the previous node's tangent, unless the load grows by more than
+            // FAR_STEP times from there (from a branch's end node at 1e-9 of the range to
+            // the next, 2.4e5 times): there the contacts that close on the way make the
+            // tangent useless, and the rigid start (`solve::rigid_start`) is the better guess,
+            // as it is at a branch's first node.
+            let moved = warm_start.as_ref().and_then(|(w, pat, growth)| {
+                let i = w.loads.partition_point(|&f| f < loads[j]);
+                let at = w.loads.get(i).filter(|&&f| f == loads[j] && f != 0.0)?;
+                let by = growth * at.signum();
+                Some(
+                    w.u[i]
+                        .iter()
+                        .zip(pat)
+                        .map(|(u, m)| u + m * by)
+                        .collect::<Vec<f64>>(),
+                )
             });
-            let s = solve::solve(&net, loads[j], start.as_deref())?;
+            let start = match moved {
+                Some(u) => u,
+                None => prev
+                    .as_ref()
+                    .filter(|(f0, _, _)| loads[j].abs() <= FAR_STEP * f0.abs())
+                    .map_or_else(
+                        || solve::rigid_start(&net, loads[j]),
+                        |(f0, u0, du)| {
+                            u0.iter()
+                                .zip(du)
+                                .map(|(u, d)| u + d * (loads[j] - f0))
+                                .collect::<Vec<f64>>()
+                        },
+                    ),
+            };
+            let s = solve::solve(&net, loads[j], Some(&start))?;
             let du = solve::sensitivity(&net, &s)?;
             prev = Some((loads[j], s.u.clone(), du.clone()));
             out.push((j, (s, du)));
@@ -509,6 +600,14 @@ pub(crate) fn roller_law_with(
             stored = (flank[0] + 0.5 * springs, flank[1] + 0.5 * springs);
         }
     }
+    let solved = LadderSolutions {
+        clearance_m: p.inputs.clearance,
+        loads: loads.clone(),
+        u: sols
+            .iter()
+            .map(|s| s.as_ref().expect("every load solved").0.u.clone())
+            .collect(),
+    };
     for (j, s) in sols.into_iter().enumerate() {
         let (s, du) = s.expect("every load solved");
         let rbar = mean_of(&net, &s.u, None);
@@ -651,7 +750,7 @@ pub(crate) fn roller_law_with(
             ));
         }
     }
-    Ok(RollerLaw { screw, nut })
+    Ok((RollerLaw { screw, nut }, solved))
 }
 
 /// The thread (of `n`) where the screw's load leaves the threaded zone: the nut's load end
@@ -685,10 +784,22 @@ fn zero_load_offsets(p: &Params, k: usize) -> Result<(f64, f64)> {
 /// The condensed laws of every roller of `p` with errors `errors` (one computation shared by all
 /// rollers when the errors are zero).
 pub fn roller_laws(p: &Params, errors: &MachiningErrors) -> Result<Vec<RollerLaw>> {
+    Ok(roller_laws_from(p, errors, None)?.0)
+}
+
+/// [`roller_laws`] with each roller position's nodes started from `warm`, that position's
+/// nodes at a smaller clearance of the same assembly and errors ([`roller_law_with`]), and
+/// the nodes' solutions for the next clearance (none when the errors are zero: then one
+/// computation serves every roller).
+pub fn roller_laws_from(
+    p: &Params,
+    errors: &MachiningErrors,
+    warm: Option<&[LadderSolutions]>,
+) -> Result<(Vec<RollerLaw>, Option<Vec<LadderSolutions>>)> {
     let nr = p.rollers();
     if errors.is_zero() {
         let one = roller_law(p, errors, 0)?;
-        return Ok(vec![one; nr]);
+        return Ok((vec![one; nr], None));
     }
     use rayon::prelude::*;
     // The error-free network's zero-load offsets (A58), the same for every roller position:
@@ -700,10 +811,14 @@ pub fn roller_laws(p: &Params, errors: &MachiningErrors) -> Result<Vec<RollerLaw
     } else {
         None
     };
-    (0..nr)
+    let warm = warm.filter(|w| w.len() == nr);
+    let (laws, solved): (Vec<RollerLaw>, Vec<LadderSolutions>) = (0..nr)
         .into_par_iter()
-        .map(|k| roller_law_with(p, errors, k, true, offsets))
-        .collect()
+        .map(|k| roller_law_with(p, errors, k, true, offsets, warm.map(|w| &w[k])))
+        .collect::<Result<Vec<_>>>()?
+        .into_iter()
+        .unzip();
+    Ok((laws, Some(solved)))
 }
 
 #[cfg(test)]
@@ -757,6 +872,90 @@ mod tests {
         }
     }
 
+    /// A clearance grown by g moves every flank's gap by g, and with it, where no flank
+    /// opposing the load touches, the network's solution at every node load rigidly: the
+    /// rollers by g and the nut by 2 g along the load, so each table's deflection moves by g
+    /// (by -g on the negative branch) and its force, tangent, penetration, excess and
+    /// potential stay. Checked on tables solved from scratch at both clearances, for both
+    /// error models (the paper's gaps, an even network whose negative branch is mirrored; the
+    /// components' thread shifts, both branches solved); the tables started from the smaller
+    /// clearance's nodes ([`roller_laws_from`]) agree with those solved from scratch.
+    #[test]
+    fn a_wider_clearance_moves_the_tables_by_its_growth() {
+        use crate::params::ErrorModel;
+        for error_model in [ErrorModel::Paper, ErrorModel::Components] {
+            let at = |clearance: f64| {
+                Params::resolve(Inputs {
+                    clearance,
+                    error_model,
+                    sd: 1e-6,
+                    load_sharing: LoadSharing::Elastic,
+                    ..Inputs::default()
+                })
+                .unwrap()
+            };
+            // Both with a gap at every flank (the move is exact), and from a clearance that
+            // some threads' errors close (near zero load the smaller network's opposing flanks
+            // touch, and its ladder has a zero node: the start is only close there).
+            for (c1, c2, exact) in [(1.2e-5, 2.0e-5, true), (2e-7, 6e-6, false)] {
+                let (p1, p2) = (at(c1), at(c2));
+                let e = MachiningErrors::of(&p1, 5, 2);
+                assert_eq!(e, MachiningErrors::of(&p2, 5, 2));
+                let (small, nodes) = roller_laws_from(&p1, &e, None).unwrap();
+                let (wide, _) = roller_laws_from(&p2, &e, None).unwrap();
+                let (warm, _) = roller_laws_from(&p2, &e, nodes.as_deref()).unwrap();
+                let g = c2 - c1;
+                let (mut moved, mut same, mut started): (f64, f64, f64) = (0.0, 0.0, 0.0);
+                for k in 0..p1.rollers() {
+                    let pairs = [
+                        (&small[k].screw, &wide[k].screw, &warm[k].screw),
+                        (&small[k].nut, &wide[k].nut, &warm[k].nut),
+                    ];
+                    for (a, b, w) in pairs {
+                        assert_eq!(w.force, b.force);
+                        // Potentials against the table's largest: near the zero-force point
+                        // they are small differences of large energies.
+                        let scale = b.potential.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+                        for j in 0..b.delta.len() {
+                            started = started
+                                .max((w.delta[j] - b.delta[j]).abs() / c2)
+                                .max(rel(w.tangent[j], b.tangent[j]))
+                                .max((w.potential[j] - b.potential[j]).abs() / scale);
+                        }
+                        if !exact {
+                            continue;
+                        }
+                        assert_eq!(a.force, b.force);
+                        assert_eq!(a.gap_after, b.gap_after);
+                        for j in 0..a.delta.len() {
+                            let by = g * a.force[j].signum();
+                            moved = moved.max((b.delta[j] - (a.delta[j] + by)).abs() / c2);
+                            same = same
+                                .max(rel(b.tangent[j], a.tangent[j]))
+                                .max((b.penetration[j] - a.penetration[j]).abs() / c2)
+                                .max(
+                                    (b.elastic_excess[j] - a.elastic_excess[j]).abs()
+                                        / b.force[j].abs(),
+                                )
+                                .max((b.potential[j] - a.potential[j]).abs() / scale);
+                        }
+                    }
+                }
+                // Measured (paper, components), exact: moved 3.0e-11, 2.9e-11; same 1.9e-9,
+                // 2.3e-9; started 1.0e-9, 1.7e-9; not exact: started 1.4e-10, 2.7e-9. A node solved
+                // from scratch stops within the network solver's residual (at the 6 N node
+                // 1e-9 of its load), which the move alone does not add.
+                let case = format!("{error_model:?}, {c1:e} -> {c2:e}");
+                assert!(
+                    moved < 3e-10,
+                    "{case}: deflections off the move by {moved:e}"
+                );
+                assert!(same < 2e-8, "{case}: other columns changed by {same:e}");
+                assert!(started < 1e-8, "{case}: warm tables off by {started:e}");
+            }
+        }
+    }
+
     /// The mirrored negative branch equals the solved one (the network's potential is even in
     /// (u, F) without a spacer): every column of both interfaces' tables at every node,
     /// for a clearance and an interference preload with machining errors; a double nut (spacer
@@ -775,8 +974,8 @@ mod tests {
             for k in [0, 3] {
                 let net = Network::from_params(&p, &e, Some(k)).unwrap();
                 assert!(is_even(&net));
-                let a = roller_law_with(&p, &e, k, true, None).unwrap();
-                let b = roller_law_with(&p, &e, k, false, None).unwrap();
+                let a = roller_law_with(&p, &e, k, true, None, None).unwrap().0;
+                let b = roller_law_with(&p, &e, k, false, None, None).unwrap().0;
                 for (ta, tb) in [(&a.screw, &b.screw), (&a.nut, &b.nut)] {
                     assert_eq!(ta.delta.len(), tb.delta.len());
                     let scale = tb.delta.iter().fold(0.0f64, |m, d| m.max(d.abs()));

@@ -339,6 +339,111 @@ fn start(net: &Network, f: f64) -> Vec<f64> {
     u
 }
 
+/// A start for the condensed tables' ladder (`condense`): the bodies rigid, each interface's
+/// rollers at the one offset a at which its contacts carry the external load, sum over the contacts of Q(a + s - g) - Q(-a - s - g) = f
+/// ([`rigid_offset`]): with machining errors at a small load only the threads with the
+/// smallest gaps touch, where a start from the mean gap would press half of them in by the
+/// errors' spread.
+pub(crate) fn rigid_start(net: &Network, f: f64) -> Vec<f64> {
+    let n = net.spec.threads;
+    let nr = net.spec.rollers;
+    let (mut screw, mut nut) = (Vec::new(), Vec::new());
+    for (j, c) in net.contacts.iter().enumerate() {
+        if j % 2 == 0 {
+            screw.push(*c);
+        } else {
+            nut.push(*c);
+        }
+    }
+    let a_sr = rigid_offset(&screw, f);
+    let a_rn = rigid_offset(&nut, f);
+    let mut u = vec![0.0; net.nvar];
+    for i in 0..n {
+        for k in 0..nr {
+            let v = net.node_var[super::node_roller(n, k, i)];
+            if v != FIXED {
+                u[v] = a_sr;
+            }
+        }
+        let v = net.node_var[super::node_nut(n, i)];
+        if v != FIXED {
+            u[v] = a_sr + a_rn;
+        }
+    }
+    u
+}
+
+/// The common approach a (m) at which the rigid `contacts` carry the load `f` (N): the root of
+/// the increasing sum of their flank loads, by Newton's method safeguarded by bisection within
+/// a bracket grown from the contact that closes first; 0 without contacts or load.
+fn rigid_offset(contacts: &[super::Contact], f: f64) -> f64 {
+    if contacts.is_empty() || f == 0.0 {
+        return 0.0;
+    }
+    let carried = |a: f64| -> (f64, f64) {
+        contacts.iter().fold((0.0, 0.0), |(q, t), c| {
+            let (dp, dm) = c.flanks(a);
+            let (qp, tp) = c.law.load(dp);
+            let (qm, tm) = c.law.load(dm);
+            (q + qp - qm, t + tp + tm)
+        })
+    };
+    // One contact alone carrying |f| bounds the root: every other contact only adds load.
+    let reach = contacts[0].law.approach(f.abs());
+    let first = if f > 0.0 {
+        contacts
+            .iter()
+            .map(|c| c.gap - c.shift)
+            .fold(f64::INFINITY, f64::min)
+    } else {
+        contacts
+            .iter()
+            .map(|c| -(c.gap + c.shift))
+            .fold(f64::NEG_INFINITY, f64::max)
+    };
+    let (mut lo, mut hi) = if f > 0.0 {
+        (first.min(0.0) - reach, first + reach)
+    } else {
+        (first - reach, first.max(0.0) + reach)
+    };
+    // Grow the bracket until it holds the root (interference can put it outside).
+    for _ in 0..60 {
+        if carried(lo).0 <= f {
+            break;
+        }
+        lo -= 2.0 * reach.max(hi - lo);
+    }
+    for _ in 0..60 {
+        if carried(hi).0 >= f {
+            break;
+        }
+        hi += 2.0 * reach.max(hi - lo);
+    }
+    let mut a = if f > 0.0 { hi } else { lo };
+    for _ in 0..100 {
+        let (q, t) = carried(a);
+        let r = q - f;
+        if r.abs() <= 1e-9 * f.abs() {
+            break;
+        }
+        if r > 0.0 {
+            hi = a;
+        } else {
+            lo = a;
+        }
+        let newton = if t > 0.0 { a - r / t } else { f64::NAN };
+        a = if newton > lo && newton < hi {
+            newton
+        } else {
+            0.5 * (lo + hi)
+        };
+        if hi - lo <= 1e-15 * hi.abs().max(lo.abs()) {
+            break;
+        }
+    }
+    a
+}
+
 /// The equilibrium of `net` under external load `f` (N), from `start` (a previous solution's
 /// unknowns) or from the mean-load estimate.
 pub fn solve(net: &Network, f: f64, start_u: Option<&[f64]>) -> Result<Solution> {
@@ -558,6 +663,51 @@ pub fn energy(net: &Network, u: &[f64], f: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The rigid offset carries the load: with equal gaps each of m contacts carries f / m, so
+    /// a = g + approach(f / m) (the law's own inverse, written as the Hertz and tooth terms
+    /// here); with spread gaps and shifts, either sign of the load and an interference, the
+    /// flank loads at the offset sum to f within 1e-9 of it (the iteration's own stop), or of
+    /// 1e-7 times the flank loads where the interference's flanks carry much more than f.
+    #[test]
+    fn the_rigid_offset_carries_the_load() {
+        use super::super::{Contact, ContactLaw};
+        let (k, c) = (1.2e10, 2e-10);
+        let law = ContactLaw::new(k, c);
+        let contact = |gap: f64, shift: f64| Contact {
+            p: 0,
+            q: 1,
+            law,
+            gap,
+            shift,
+        };
+        let m = 8;
+        let equal: Vec<Contact> = (0..m).map(|_| contact(3e-6, 0.0)).collect();
+        for f in [1e-3, 50.0, 4000.0] {
+            let q = f / m as f64;
+            let hand = 3e-6 + (q / k).powf(2.0 / 3.0) + c * q;
+            let a = rigid_offset(&equal, f);
+            assert!(((a - hand) / hand).abs() < 1e-9, "{a:e} vs {hand:e}");
+        }
+        let spread: Vec<Contact> = (0..m)
+            .map(|i| contact(-1e-6 + 0.4e-6 * i as f64, 0.2e-6 * (i % 3) as f64))
+            .collect();
+        for f in [1e-6, 3.0, 800.0, -5.0, -2500.0] {
+            let a = rigid_offset(&spread, f);
+            let (carried, total) = spread.iter().fold((0.0, 0.0), |(q, t), c| {
+                let (dp, dm) = c.flanks(a);
+                let (qp, qm) = (c.law.load(dp).0, c.law.load(dm).0);
+                (q + qp - qm, t + qp + qm)
+            });
+            // Against f, or against the flank loads where the interference's opposing flanks
+            // carry far more than f (their rounding then sets the floor).
+            let scale = f.abs().max(1e-7 * total);
+            assert!(
+                (carried - f).abs() <= 1e-9 * scale,
+                "f {f}: {carried} ({total})"
+            );
+        }
+    }
 
     /// A symmetric positive definite band matrix of `m` rows and half-bandwidth `w1 - 1` (rows of
     /// the upper band), diagonally dominant, from a fixed sequence of pseudo-random entries.

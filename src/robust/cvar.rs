@@ -24,8 +24,8 @@
 
 use super::failed::{enough_draws, note_failures, solved_everywhere, FailedDraw};
 use super::{
-    stats, try_band_draws, try_band_on, try_draws, try_limit_draws_keeping_models, RobustStudy,
-    Setup,
+    stats, try_band_draws, try_band_on, try_draws, try_limit_draws_keeping_models,
+    try_limit_draws_keeping_models_over, RobustStudy, Setup,
 };
 use crate::error::{Error, Result};
 use crate::optimise::conic::{BranchProblem, Constraint};
@@ -481,8 +481,19 @@ fn solve_branch(
     // Each draw's model at each grid design, kept for the band runs of phase 2.
     let mut models: Vec<Vec<Option<crate::model::Model>>> = Vec::with_capacity(grid.len());
     for &x in &grid {
-        let sk = setup.with_design(design_of(branch, x))?;
-        let (metrics, built): (Vec<_>, Vec<_>) = try_limit_draws_keeping_models(&sk, seed, &all)?
+        designs.push(setup.with_design(design_of(branch, x))?);
+    }
+    // The clearance designs of a draw share its tables' nodes (each clearance's started from
+    // the one before, the grid ascending); the preloads' networks differ at every flank.
+    let kept = match branch {
+        Branch::Clearance => try_limit_draws_keeping_models_over(&designs, seed, &all)?,
+        Branch::Preloaded => designs
+            .iter()
+            .map(|sk| try_limit_draws_keeping_models(sk, seed, &all))
+            .collect::<Result<Vec<_>>>()?,
+    };
+    for per_draw in kept {
+        let (metrics, built): (Vec<_>, Vec<_>) = per_draw
             .into_iter()
             .map(|r| match r {
                 Ok((m, model)) => (Ok(m), Some(model)),
@@ -491,7 +502,6 @@ fn solve_branch(
             .unzip();
         raw.push(metrics);
         models.push(built);
-        designs.push(sk);
     }
     note_failures(&raw, &mut failed);
     let keep = solved_everywhere(&raw);

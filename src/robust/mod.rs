@@ -279,6 +279,58 @@ pub fn try_limit_draws_keeping_models(
     })
 }
 
+/// A draw's limits' metrics with its model, or its failure.
+pub type KeptDraw = std::result::Result<(DrawMetrics, Model), FailedDraw>;
+
+/// [`try_limit_draws_keeping_models`] at each of `designs`, clearances of one assembly in
+/// ascending order (the clearance branch's grid), indexed `[design][draw]`. Each draw's models
+/// are built one after the other, the thread network's table nodes of each clearance started
+/// from those of the clearance before (`network::condense::roller_laws_from`): every node is
+/// still solved to the network's residual, so the models are those built one by one up to
+/// that residual. A draw is one task, so the result does not depend on the thread count.
+pub fn try_limit_draws_keeping_models_over(
+    designs: &[Setup],
+    seed: u64,
+    js: &[u64],
+) -> Result<Vec<Vec<KeptDraw>>> {
+    use rayon::prelude::*;
+    type Kept = KeptDraw;
+    let per_draw: Vec<Vec<Kept>> = js
+        .par_iter()
+        .map(|&j| -> Result<Vec<Kept>> {
+            let mut warm: Option<Vec<crate::network::condense::LadderSolutions>> = None;
+            let mut out = Vec::with_capacity(designs.len());
+            for sk in designs {
+                let errors = MachiningErrors::of(&sk.params, seed, j);
+                let (model, nodes) = Model::with_errors_from(&sk.params, &errors, warm.as_deref());
+                if nodes.is_some() {
+                    warm = nodes;
+                }
+                out.push(match limits_on(sk, &errors, &model) {
+                    Ok(m) => Ok((m, model)),
+                    Err(e) if is_draw_failure(&e) => Err(FailedDraw {
+                        draw: j,
+                        seed,
+                        design: sk.design(),
+                        reason: e.to_string(),
+                    }),
+                    Err(e) => return Err(e),
+                });
+            }
+            Ok(out)
+        })
+        .collect::<Result<Vec<_>>>()?;
+    let mut by_design: Vec<Vec<Kept>> = (0..designs.len())
+        .map(|_| Vec::with_capacity(js.len()))
+        .collect();
+    for draw in per_draw {
+        for (d, r) in draw.into_iter().enumerate() {
+            by_design[d].push(r);
+        }
+    }
+    Ok(by_design)
+}
+
 /// [`try_band_draws`] on the draws' models where `model_of_draw` has them (built by
 /// [`try_limit_draws_keeping_models`] for the same setup and seed), built anew where not: the
 /// same models, so the same numbers.
