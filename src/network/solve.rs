@@ -307,23 +307,11 @@ fn factor(net: &Network, h: &mut Vec<f64>, raw: &[f64]) -> Result<()> {
     ))
 }
 
-/// A start: every contact at the penetration of the mean thread load, bodies otherwise rigid.
-fn start(net: &Network, f: f64) -> Vec<f64> {
+/// The unknowns with the bodies rigid: every roller node at `a_sr` (m) from the screw's and
+/// every nut node at `a_sr + a_rn`.
+fn rigid_bodies(net: &Network, a_sr: f64, a_rn: f64) -> Vec<f64> {
     let (n, nr) = (net.spec.threads, net.spec.rollers);
     let mut u = vec![0.0; net.nvar];
-    let q = f / (n * nr).max(1) as f64;
-    let signed = |law: &super::ContactLaw, gap: f64| -> f64 {
-        if q > 0.0 {
-            gap.max(0.0) + law.approach(q)
-        } else if q < 0.0 {
-            -(gap.max(0.0) + law.approach(-q))
-        } else {
-            0.0
-        }
-    };
-    let nominal = |g: &[f64]| g.iter().sum::<f64>() / g.len().max(1) as f64;
-    let a_sr = signed(&net.spec.law_screw, nominal(&net.spec.gaps_screw));
-    let a_rn = signed(&net.spec.law_nut, nominal(&net.spec.gaps_nut));
     for i in 0..n {
         for k in 0..nr {
             let v = net.node_var[super::node_roller(n, k, i)];
@@ -339,14 +327,31 @@ fn start(net: &Network, f: f64) -> Vec<f64> {
     u
 }
 
+/// A start: every contact at the penetration of the mean thread load, bodies otherwise rigid.
+fn start(net: &Network, f: f64) -> Vec<f64> {
+    let (n, nr) = (net.spec.threads, net.spec.rollers);
+    let q = f / (n * nr).max(1) as f64;
+    let signed = |law: &super::ContactLaw, gap: f64| -> f64 {
+        if q > 0.0 {
+            gap.max(0.0) + law.approach(q)
+        } else if q < 0.0 {
+            -(gap.max(0.0) + law.approach(-q))
+        } else {
+            0.0
+        }
+    };
+    let nominal = |g: &[f64]| g.iter().sum::<f64>() / g.len().max(1) as f64;
+    let a_sr = signed(&net.spec.law_screw, nominal(&net.spec.gaps_screw));
+    let a_rn = signed(&net.spec.law_nut, nominal(&net.spec.gaps_nut));
+    rigid_bodies(net, a_sr, a_rn)
+}
+
 /// A start for the condensed tables' ladder (`condense`): the bodies rigid, each interface's
 /// rollers at the one offset a at which its contacts carry the external load, sum over the contacts of Q(a + s - g) - Q(-a - s - g) = f
 /// ([`rigid_offset`]): with machining errors at a small load only the threads with the
 /// smallest gaps touch, where a start from the mean gap would press half of them in by the
 /// errors' spread.
 pub(crate) fn rigid_start(net: &Network, f: f64) -> Vec<f64> {
-    let n = net.spec.threads;
-    let nr = net.spec.rollers;
     let (mut screw, mut nut) = (Vec::new(), Vec::new());
     for (j, c) in net.contacts.iter().enumerate() {
         if j % 2 == 0 {
@@ -357,20 +362,7 @@ pub(crate) fn rigid_start(net: &Network, f: f64) -> Vec<f64> {
     }
     let a_sr = rigid_offset(&screw, f);
     let a_rn = rigid_offset(&nut, f);
-    let mut u = vec![0.0; net.nvar];
-    for i in 0..n {
-        for k in 0..nr {
-            let v = net.node_var[super::node_roller(n, k, i)];
-            if v != FIXED {
-                u[v] = a_sr;
-            }
-        }
-        let v = net.node_var[super::node_nut(n, i)];
-        if v != FIXED {
-            u[v] = a_sr + a_rn;
-        }
-    }
-    u
+    rigid_bodies(net, a_sr, a_rn)
 }
 
 /// The common approach a (m) at which the rigid `contacts` carry the load `f` (N): the root of
