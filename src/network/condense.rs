@@ -558,7 +558,9 @@ pub(crate) fn roller_law_with(
     let (first_up, seed) = if has_gap || mid == loads.len() {
         (mid, None)
     } else {
-        // Without a gap the negative branch starts from the smallest non-negative node.
+        // Without a gap the zero-load node is solved first, and both branches follow from it
+        // (their first nodes from the rigid start: FAR_STEP never takes a tangent from zero
+        // load).
         let mut first = branch(vec![mid], None)?;
         let (j, (s, du)) = first.pop().expect("one node");
         let seed = Some((loads[j], s.u.clone(), du.clone()));
@@ -878,8 +880,10 @@ mod tests {
     /// (by -g on the negative branch) and its force, tangent, penetration, excess and
     /// potential stay. Checked on tables solved from scratch at both clearances, for both
     /// error models (the paper's gaps, an even network whose negative branch is mirrored; the
-    /// components' thread shifts, both branches solved); the tables started from the smaller
-    /// clearance's nodes ([`roller_laws_from`]) agree with those solved from scratch.
+    /// components' thread shifts, both branches solved); the start itself, the smaller
+    /// clearance's node solutions moved by [`clearance_pattern`], is the wider network's
+    /// solution; the tables started from the smaller clearance's nodes ([`roller_laws_from`])
+    /// agree with those solved from scratch.
     #[test]
     fn a_wider_clearance_moves_the_tables_by_its_growth() {
         use crate::params::ErrorModel;
@@ -902,7 +906,33 @@ mod tests {
                 let e = MachiningErrors::of(&p1, 5, 2);
                 assert_eq!(e, MachiningErrors::of(&p2, 5, 2));
                 let (small, nodes) = roller_laws_from(&p1, &e, None).unwrap();
-                let (wide, _) = roller_laws_from(&p2, &e, None).unwrap();
+                let (wide, wide_nodes) = roller_laws_from(&p2, &e, None).unwrap();
+                // The start itself: each node of the smaller clearance moved by
+                // `clearance_pattern` against the wider network's solution from scratch.
+                let (nodes1, nodes2) = (nodes.as_ref().unwrap(), wide_nodes.as_ref().unwrap());
+                let mut start: f64 = 0.0;
+                for k in 0..p1.rollers() {
+                    let net = Network::from_params(&p2, &e, Some(k)).unwrap();
+                    let pat = clearance_pattern(&net).expect("one body per unknown");
+                    let (a, b) = (&nodes1[k], &nodes2[k]);
+                    for (i, f) in b.loads.iter().enumerate() {
+                        let Some(j) = a.loads.iter().position(|x| x == f) else {
+                            continue;
+                        };
+                        for ((u1, u2), w) in a.u[j].iter().zip(&b.u[i]).zip(&pat) {
+                            let moved = u1 + w * (c2 - c1) * f.signum();
+                            start = start.max((moved - u2).abs() / c2);
+                        }
+                    }
+                }
+                if exact {
+                    // measured 3.5e-11 (paper), 3.1e-11 (components) of c; the nut moved by g
+                    // instead of 2 g would be g / c = 0.4 off
+                    assert!(
+                        start < 3e-10,
+                        "{error_model:?}: the moved start is off by {start:e}"
+                    );
+                }
                 let (warm, _) = roller_laws_from(&p2, &e, nodes.as_deref()).unwrap();
                 let g = c2 - c1;
                 let (mut moved, mut same, mut started): (f64, f64, f64) = (0.0, 0.0, 0.0);

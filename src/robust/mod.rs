@@ -332,8 +332,9 @@ pub fn try_limit_draws_keeping_models_over(
 }
 
 /// [`try_band_draws`] on the draws' models where `model_of_draw` has them (built by
-/// [`try_limit_draws_keeping_models`] for the same setup and seed), built anew where not: the
-/// same models, so the same numbers.
+/// [`try_limit_draws_keeping_models`] or [`try_limit_draws_keeping_models_over`] for the same
+/// setup and seed), built anew where not: the same models (the latter's up to the network
+/// solver's residual).
 pub fn try_band_on<'m>(
     setup: &Setup,
     seed: u64,
