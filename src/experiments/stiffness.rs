@@ -140,6 +140,58 @@ struct CycleRecord {
     min: f64,
 }
 
+/// The plain cycles of a time run since its state last jumped (a chord step, an extrapolation,
+/// or a fallback from one), for the convergence test, and where among them the repetition test
+/// at a cycle limit starts (after the verification's nudge, which moves the state too).
+#[derive(Debug, Default)]
+struct RunCycles {
+    records: Vec<CycleRecord>,
+    repeat_from: usize,
+}
+
+impl RunCycles {
+    /// A cycle of the same run.
+    fn push(&mut self, r: CycleRecord) {
+        self.records.push(r);
+    }
+
+    /// The run starts again from the cycle `r` (its state was moved, or moved back).
+    fn restart(&mut self, r: CycleRecord) {
+        self.records.clear();
+        self.records.push(r);
+        self.repeat_from = 0;
+    }
+
+    /// The state was nudged: the cycles before it stay for the convergence test but not for
+    /// the repetition test.
+    fn nudged(&mut self) {
+        self.repeat_from = self.records.len();
+    }
+
+    /// The spread (max - min) of the first-harmonic amplitudes of the latest `window` + 1
+    /// cycles (m), NaN until there are that many.
+    fn spread(&self, window: usize) -> f64 {
+        let n = self.records.len();
+        if n <= window {
+            return f64::NAN;
+        }
+        let (lo, hi) = self.records[n - window - 1..]
+            .iter()
+            .map(|r| r.x1.norm())
+            .fold((f64::MAX, f64::MIN), |(lo, hi), a| (lo.min(a), hi.max(a)));
+        hi - lo
+    }
+
+    /// The last P cycles as one where the cycles since the nudge repeat after P > 1 of them
+    /// ([`repetition_period`] within `tol`).
+    fn repeating(&self, tol: f64) -> Option<CycleRecord> {
+        let since = &self.records[self.repeat_from..];
+        let x1s: Vec<Complex64> = since.iter().map(|r| r.x1).collect();
+        let p = repetition_period(&x1s, tol).filter(|&p| p > 1)?;
+        Some(CycleRecord::over(&since[since.len() - p..]))
+    }
+}
+
 impl CycleRecord {
     /// The consecutive cycles `window` as one: the first harmonics at the forcing frequency
     /// over all of them (the mean of theirs, each cycle projected at the same forcing phase)
@@ -412,11 +464,10 @@ pub fn point_from(
     }
     let mut verify: Option<Verify> = None;
     let weights: Vec<f64> = opts.atol.iter().map(|a| 1.0 / a).collect();
-    // The state before the latest chord step, its cycle residual and first-harmonic amplitude.
+    // The state before the latest chord step, its cycle residual and its cycle.
     struct Trial {
         fallback: Vec<f64>,
         residual: f64,
-        amp: f64,
         record: CycleRecord,
     }
     let mut trial: Option<Trial> = None;
@@ -427,12 +478,9 @@ pub fn point_from(
     let mut x_el = vec![0.0; m];
     let mut scratch = vec![0.0; model.dim()];
     let mut stats = Stats::default();
-    // First-harmonic amplitudes of the time run's own cycles since its state last jumped
-    // (a chord step, or a fallback from one): the convergence test looks at the latest
-    // `window` changes among them.
-    let mut amps: Vec<f64> = Vec::new();
-    // The same cycles' records, for the repetition test at the cycle limit.
-    let mut records: Vec<CycleRecord> = Vec::new();
+    // The time run's own cycles since its state last jumped: the convergence test looks at
+    // the latest `window` changes of their first-harmonic amplitudes.
+    let mut run = RunCycles::default();
     // Without chord steps (a load cycle across a gap) the transient decays at its own rate
     // and may beat or wander: the first harmonic must hold over one ringing decay time
     // (`duration::settle_window`). With them, the chord step removes the linear transient
@@ -488,10 +536,7 @@ pub fn point_from(
                 // resume the time run from its own state.
                 y.copy_from_slice(&t.fallback);
                 y_start.copy_from_slice(&y);
-                amps.clear();
-                amps.push(t.amp);
-                records.clear();
-                records.push(t.record);
+                run.restart(t.record);
                 chord = None;
                 starts.restart(&y);
                 jumped = false;
@@ -517,24 +562,11 @@ pub fn point_from(
         last = Some(record);
         // The latest `window` + 1 cycles of the time run itself (no chord step between them)
         // must agree: a chord step only ever changes where the next run of cycles starts.
-        amps.push(amp);
-        records.push(record);
-        // The spread of the latest `window` + 1 amplitudes (NaN until there are that many).
-        let change = if amps.len() > window {
-            let recent = &amps[amps.len() - window - 1..];
-            let (lo, hi) = recent
-                .iter()
-                .fold((f64::MAX, f64::MIN), |(lo, hi), &a| (lo.min(a), hi.max(a)));
-            hi - lo
-        } else {
-            f64::NAN
-        };
+        run.push(record);
+        let change = run.spread(window);
         if jumped {
             jumped = false;
-            amps.clear();
-            amps.push(amp);
-            records.clear();
-            records.push(record);
+            run.restart(record);
             y_start.copy_from_slice(&y);
             continue;
         }
@@ -545,10 +577,7 @@ pub fn point_from(
                 // longer describes what is left, or it left the basin of the run's own state):
                 // resume from where the time run itself had got to, without chord steps.
                 y.copy_from_slice(&trial.fallback);
-                amps.clear();
-                amps.push(trial.amp);
-                records.clear();
-                records.push(trial.record);
+                run.restart(trial.record);
                 chord = None;
                 starts.restart(&y);
                 y_start.copy_from_slice(&y);
@@ -588,9 +617,7 @@ pub fn point_from(
                 });
                 chord = None;
                 y_start.copy_from_slice(&y);
-                // The nudge moves the state too: the repetition test at a cycle limit looks
-                // only at the cycles after it.
-                records.clear();
+                run.nudged();
                 continue;
             } else {
                 converged = true;
@@ -602,7 +629,6 @@ pub fn point_from(
             trial = Some(Trial {
                 fallback: y.clone(),
                 residual: res,
-                amp,
                 record,
             });
             let d = step.correction(&r);
@@ -619,7 +645,6 @@ pub fn point_from(
                 trial = Some(Trial {
                     fallback: y.clone(),
                     residual: res,
-                    amp,
                     record,
                 });
                 y.copy_from_slice(&target);
@@ -635,9 +660,8 @@ pub fn point_from(
         // At the cycle limit on a response of P > 1 periods the last cycle is one of P
         // different ones: the first harmonic at the forcing frequency over the whole response
         // is the mean of its P cycles' (A69), the extremes those of the P cycles.
-        let x1s: Vec<Complex64> = records.iter().map(|r| r.x1).collect();
-        if let Some(p) = repetition_period(&x1s, setup.tol).filter(|&p| p > 1) {
-            out = CycleRecord::over(&records[records.len() - p..]);
+        if let Some(r) = run.repeating(setup.tol) {
+            out = r;
         }
     }
     let CycleRecord {

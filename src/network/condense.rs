@@ -412,12 +412,33 @@ fn mirrored(s: &solve::Solution) -> solve::Solution {
 /// the same roller's table at another clearance starts from them ([`roller_laws_from`]).
 #[derive(Debug, Clone)]
 pub struct LadderSolutions {
-    /// The clearance the nodes were solved at (m).
-    clearance_m: f64,
+    /// The clearance the nodes were solved at (m); `None` for a preloaded network (its flanks'
+    /// gaps are an interference, or a double nut's spacer preloads), which no move carries to
+    /// another design.
+    clearance_m: Option<f64>,
     /// The node loads (N), the ladder of the table.
     loads: Vec<f64>,
     /// The unknowns at each node.
     u: Vec<Vec<f64>>,
+}
+
+impl LadderSolutions {
+    /// The start for the node of load `f` (N) at a clearance grown by `growth` (m): this
+    /// ladder's node of the same load moved by `growth` times `pattern`
+    /// ([`clearance_pattern`]) along the load; `None` where the ladder has no such node (or
+    /// at zero load, which no move carries).
+    fn moved(&self, f: f64, pattern: &[f64], growth: f64) -> Option<Vec<f64>> {
+        let i = self.loads.partition_point(|&x| x < f);
+        let at = self.loads.get(i).filter(|&&x| x == f && x != 0.0)?;
+        let by = growth * at.signum();
+        Some(
+            self.u[i]
+                .iter()
+                .zip(pattern)
+                .map(|(u, m)| u + m * by)
+                .collect(),
+        )
+    }
 }
 
 /// How far each unknown of a clearance network moves when every flank's gap grows by one unit
@@ -476,13 +497,13 @@ pub(crate) fn roller_law_with(
     // A gap separates the two branches when nothing is loaded at zero force.
     let has_gap = p.inputs.preload <= 0.0 && net.contacts.iter().all(|c| c.open_at_rest());
     let loads = ladder(table_range(p), NODES_PER_SIDE, !has_gap);
+    let clearance_m = (p.inputs.preload <= 0.0).then_some(p.inputs.clearance);
     // The warm start applies between two clearances (no preload, no spacer), at the nodes of
     // the same load (the ladders differ only near zero where one network has a gap and the
     // other not).
-    let warm_start = warm.filter(|_| p.inputs.preload <= 0.0).and_then(|w| {
-        let pat = clearance_pattern(&net)?;
-        let growth = p.inputs.clearance - w.clearance_m;
-        Some((w, pat, growth))
+    let warm_start = warm.and_then(|w| {
+        let growth = clearance_m? - w.clearance_m?;
+        Some((w, clearance_pattern(&net)?, growth))
     });
     let attach = attach_thread(p, n);
     let roller_nodes: Vec<usize> = (0..n).map(|i| super::node_roller(n, 0, i)).collect();
@@ -508,32 +529,24 @@ pub(crate) fn roller_law_with(
     let mut rows = Vec::with_capacity(loads.len());
     // Solve outward from the smallest loads on each branch, each start predicted along the
     // previous node's tangent du/df (continuation; the tangent is needed for the table anyway).
-    // The two branches are independent once their first node is known, so they run side by
-    // side (each in its fixed order: the result does not depend on the thread count).
+    // The two branches are independent, so they run side by side (each in its fixed order:
+    // the result does not depend on the thread count).
     let mid = loads.partition_point(|&f| f < 0.0);
     type Node = (solve::Solution, Vec<f64>);
-    let branch = |order: Vec<usize>, mut prev: Option<(f64, Vec<f64>, Vec<f64>)>| {
+    let branch = |order: Vec<usize>| {
+        let mut prev: Option<(f64, Vec<f64>, Vec<f64>)> = None;
         let mut out: Vec<(usize, Node)> = Vec::with_capacity(order.len());
         for j in order {
-            // Along the previous node's tangent, unless the load grows by more than
-            // FAR_STEP times from there (from a branch's end node at 1e-9 of the range to
-            // the next, 2.4e5 times): there the contacts that close on the way make the
-            // tangent useless, and the rigid start (`solve::rigid_start`) is the better guess,
-            // as it is at a branch's first node.
-            let moved = warm_start.as_ref().and_then(|(w, pat, growth)| {
-                let i = w.loads.partition_point(|&f| f < loads[j]);
-                let at = w.loads.get(i).filter(|&&f| f == loads[j] && f != 0.0)?;
-                let by = growth * at.signum();
-                Some(
-                    w.u[i]
-                        .iter()
-                        .zip(pat)
-                        .map(|(u, m)| u + m * by)
-                        .collect::<Vec<f64>>(),
-                )
-            });
+            let moved = warm_start
+                .as_ref()
+                .and_then(|(w, pat, growth)| w.moved(loads[j], pat, *growth));
             let start = match moved {
                 Some(u) => u,
+                // Along the previous node's tangent, unless the load grows by more than
+                // FAR_STEP times from there (from a branch's end node at 1e-9 of the range to
+                // the next, 2.4e5 times): there the contacts that close on the way make the
+                // tangent useless, and the rigid start (`solve::rigid_start`) is the better
+                // guess, as it is at a branch's first node.
                 None => prev
                     .as_ref()
                     .filter(|(f0, _, _)| loads[j].abs() <= FAR_STEP * f0.abs())
@@ -555,20 +568,17 @@ pub(crate) fn roller_law_with(
         Ok::<_, crate::error::Error>(out)
     };
     let mut sols: Vec<Option<Node>> = vec![None; loads.len()];
-    let (first_up, seed) = if has_gap || mid == loads.len() {
-        (mid, None)
+    let first_up = if has_gap || mid == loads.len() {
+        mid
     } else {
-        // Without a gap the zero-load node is solved first, and both branches follow from it
-        // (their first nodes from the rigid start: FAR_STEP never takes a tangent from zero
-        // load).
-        let mut first = branch(vec![mid], None)?;
-        let (j, (s, du)) = first.pop().expect("one node");
-        let seed = Some((loads[j], s.u.clone(), du.clone()));
-        sols[j] = Some((s, du));
-        (mid + 1, seed)
+        // Without a gap the zero-load node is solved on its own; each branch's first node
+        // starts rigid like any node (no tangent carries from zero load, FAR_STEP).
+        let (j, node) = branch(vec![mid])?.pop().expect("one node");
+        sols[j] = Some(node);
+        mid + 1
     };
     if mirror {
-        for (j, node) in branch((first_up..loads.len()).collect(), seed)? {
+        for (j, node) in branch((first_up..loads.len()).collect())? {
             sols[j] = Some(node);
         }
         // The ladder is symmetric: node j carries the opposite load of node len - 1 - j.
@@ -578,10 +588,9 @@ pub(crate) fn roller_law_with(
             sols[j] = Some((mirrored(s), du.clone()));
         }
     } else {
-        let up_seed = seed.clone();
         let (up, down) = rayon::join(
-            || branch((first_up..loads.len()).collect(), up_seed),
-            || branch((0..mid).rev().collect(), seed),
+            || branch((first_up..loads.len()).collect()),
+            || branch((0..mid).rev().collect()),
         );
         for (j, node) in up?.into_iter().chain(down?) {
             sols[j] = Some(node);
@@ -602,14 +611,7 @@ pub(crate) fn roller_law_with(
             stored = (flank[0] + 0.5 * springs, flank[1] + 0.5 * springs);
         }
     }
-    let solved = LadderSolutions {
-        clearance_m: p.inputs.clearance,
-        loads: loads.clone(),
-        u: sols
-            .iter()
-            .map(|s| s.as_ref().expect("every load solved").0.u.clone())
-            .collect(),
-    };
+    let mut node_u = Vec::with_capacity(loads.len());
     for (j, s) in sols.into_iter().enumerate() {
         let (s, du) = s.expect("every load solved");
         let rbar = mean_of(&net, &s.u, None);
@@ -650,7 +652,13 @@ pub(crate) fn roller_law_with(
             pen_s,
             pen_n,
         ));
+        node_u.push(s.u);
     }
+    let solved = LadderSolutions {
+        clearance_m,
+        loads,
+        u: node_u,
+    };
     // The deflections from the unloaded assembly (A58): a double nut's spacer deforms the
     // network at zero load, and the error-free network's zero-load deflection of each interface
     // is taken out of every roller's table (one offset for all rollers, so that the machining
@@ -832,6 +840,17 @@ mod tests {
         (a - b).abs() / b.abs().max(1e-300)
     }
 
+    /// The default assembly on the elastic thread network at `clearance` (m) or `preload` (N).
+    fn elastic_at(clearance: f64, preload: f64) -> Params {
+        Params::resolve(Inputs {
+            clearance,
+            preload,
+            load_sharing: LoadSharing::Elastic,
+            ..Inputs::default()
+        })
+        .unwrap()
+    }
+
     /// The lookup's interval is the unique one whatever the hint holds: for deflections at,
     /// between, just beside and outside the nodes (and NaN), with the hint set to every interval
     /// first, `interval` returns what a linear scan written here finds (the last node <= d, none
@@ -839,12 +858,7 @@ mod tests {
     #[test]
     fn the_lookup_finds_the_same_interval_whatever_its_hint() {
         for (clearance, preload) in [(2e-5, 0.0), (0.0, 2000.0)] {
-            let p = Params::resolve(Inputs {
-                clearance,
-                preload,
-                ..Inputs::default()
-            })
-            .unwrap();
+            let p = elastic_at(clearance, preload);
             let e = MachiningErrors::of(&p, 3, 1);
             let law = roller_law(&p, &e, 0).unwrap();
             for t in [&law.screw, &law.nut] {
@@ -993,13 +1007,7 @@ mod tests {
     #[test]
     fn mirrored_branch_equals_the_solved_one() {
         for (clearance, preload) in [(2e-5, 0.0), (0.0, 2000.0)] {
-            let p = Params::resolve(Inputs {
-                clearance,
-                preload,
-                load_sharing: LoadSharing::Elastic,
-                ..Inputs::default()
-            })
-            .unwrap();
+            let p = elastic_at(clearance, preload);
             let e = MachiningErrors::draw(7, 0, 1e-6, p.rollers(), p.threads());
             for k in [0, 3] {
                 let net = Network::from_params(&p, &e, Some(k)).unwrap();

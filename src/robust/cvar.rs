@@ -24,8 +24,8 @@
 
 use super::failed::{enough_draws, note_failures, solved_everywhere, FailedDraw};
 use super::{
-    stats, try_band_draws, try_band_on, try_draws, try_limit_draws_keeping_models,
-    try_limit_draws_keeping_models_over, RobustStudy, Setup,
+    stats, try_band_draws, try_band_on, try_draws, try_limit_draws_keeping_models, RobustStudy,
+    Setup,
 };
 use crate::error::{Error, Result};
 use crate::optimise::conic::{BranchProblem, Constraint};
@@ -483,16 +483,9 @@ fn solve_branch(
     for &x in &grid {
         designs.push(setup.with_design(design_of(branch, x))?);
     }
-    // The clearance designs of a draw share its tables' nodes (each clearance's started from
-    // the one before, the grid ascending); the preloads' networks differ at every flank.
-    let kept = match branch {
-        Branch::Clearance => try_limit_draws_keeping_models_over(&designs, seed, &all)?,
-        Branch::Preloaded => designs
-            .iter()
-            .map(|sk| try_limit_draws_keeping_models(sk, seed, &all))
-            .collect::<Result<Vec<_>>>()?,
-    };
-    for per_draw in kept {
+    // A draw's models at the grid's designs in order: the clearance grid ascends, so each
+    // clearance's table nodes start from the one before, moved (`try_limit_draws_keeping_models`).
+    for per_draw in try_limit_draws_keeping_models(&designs, seed, &all)? {
         let (metrics, built): (Vec<_>, Vec<_>) = per_draw
             .into_iter()
             .map(|r| match r {

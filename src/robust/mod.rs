@@ -15,6 +15,7 @@ pub mod stats;
 use crate::contact::errors::MachiningErrors;
 use crate::error::{Error, Result};
 use crate::model::Model;
+use crate::network::condense::LadderSolutions;
 use crate::network::{self, Network};
 use crate::optimise::limits::{self, DesignLimits};
 use crate::optimise::surrogate::{self, BandMethod, BandStarts, DesignLoad};
@@ -150,10 +151,22 @@ fn draw_from(setup: &Setup, seed: u64, j: u64, start: Option<&BandStarts>) -> Re
 /// Draw `j`'s machining errors (stream `j` of seed `seed`) and the model of `setup`'s
 /// parameters with them.
 fn model_of(setup: &Setup, seed: u64, j: u64) -> (MachiningErrors, Model) {
+    let (errors, model, _) = model_from(setup, seed, j, None);
+    (errors, model)
+}
+
+/// [`model_of`] with its thread network's table nodes started from `warm`, the same draw's
+/// nodes at another design of the same assembly (`Model::with_errors_from`), and its own nodes.
+fn model_from(
+    setup: &Setup,
+    seed: u64,
+    j: u64,
+    warm: Option<&[LadderSolutions]>,
+) -> (MachiningErrors, Model, Option<Vec<LadderSolutions>>) {
     let p = &setup.params;
     let errors = MachiningErrors::of(p, seed, j);
-    let model = Model::with_errors(p, &errors);
-    (errors, model)
+    let (model, nodes) = Model::with_errors_from(p, &errors, warm);
+    (errors, model, nodes)
 }
 
 /// The band stiffness of a draw's model (N/m), `optimise::surrogate::band_stiffness_from` at the
@@ -238,17 +251,28 @@ fn par_try<T: Send>(
 ) -> Result<Vec<std::result::Result<T, FailedDraw>>> {
     use rayon::prelude::*;
     js.par_iter()
-        .map(|&j| match f(j) {
-            Ok(v) => Ok(Ok(v)),
-            Err(e) if is_draw_failure(&e) => Ok(Err(FailedDraw {
-                draw: j,
-                seed,
-                design: setup.design(),
-                reason: e.to_string(),
-            })),
-            Err(e) => Err(e),
-        })
+        .map(|&j| failed_or(setup, seed, j, f(j)))
         .collect()
+}
+
+/// Draw `j`'s result `r` at `setup`'s design, its own solve's failure ([`is_draw_failure`]) as
+/// its [`FailedDraw`]; any other error stops the run.
+fn failed_or<T>(
+    setup: &Setup,
+    seed: u64,
+    j: u64,
+    r: Result<T>,
+) -> Result<std::result::Result<T, FailedDraw>> {
+    match r {
+        Ok(v) => Ok(Ok(v)),
+        Err(e) if is_draw_failure(&e) => Ok(Err(FailedDraw {
+            draw: j,
+            seed,
+            design: setup.design(),
+            reason: e.to_string(),
+        })),
+        Err(e) => Err(e),
+    }
 }
 
 /// The metrics of the draws `js` that the limits need (a few static solves each), the band
@@ -265,62 +289,43 @@ pub fn try_limit_draws(
     })
 }
 
-/// [`try_limit_draws`] with each draw's model kept beside its metrics, so that the band runs of
-/// the same draws build none again ([`try_band_on`]; issue 27 item 3: a third of the robust
-/// section's model builds were repeats).
-pub fn try_limit_draws_keeping_models(
-    setup: &Setup,
-    seed: u64,
-    js: &[u64],
-) -> Result<Vec<std::result::Result<(DrawMetrics, Model), FailedDraw>>> {
-    par_try(setup, seed, js, |j| {
-        let (errors, model) = model_of(setup, seed, j);
-        Ok((limits_on(setup, &errors, &model)?, model))
-    })
-}
-
 /// A draw's limits' metrics with its model, or its failure.
 pub type KeptDraw = std::result::Result<(DrawMetrics, Model), FailedDraw>;
 
-/// [`try_limit_draws_keeping_models`] at each of `designs`, clearances of one assembly in
-/// ascending order (the clearance branch's grid), indexed `[design][draw]`. Each draw's models
-/// are built one after the other, the thread network's table nodes of each clearance started
-/// from those of the clearance before (`network::condense::roller_laws_from`): every node is
-/// still solved to the network's residual, so the models are those built one by one up to
-/// that residual. A draw is one task, so the result does not depend on the thread count.
-pub fn try_limit_draws_keeping_models_over(
+/// [`try_limit_draws`] at each of `designs` (of one assembly: a branch's grid), with each draw's
+/// model kept beside its metrics, indexed `[design][draw]`, so that the band runs of the same
+/// draws build none again ([`try_band_on`]; issue 27 item 3: a third of the robust section's
+/// model builds were repeats). Each draw's models are built one after the other, in the order
+/// of `designs`, the thread network's table nodes of each started from those of the design
+/// before (`network::condense::roller_laws_from`). Between two clearances that start is the
+/// solution moved by the gaps' growth, so the ascending clearance grid's nodes mostly need no
+/// Newton step; every node is still solved to the network's residual, so the models are those
+/// built one by one up to that residual (a preloaded design's nodes take no such start, and
+/// its models are those built one by one exactly). A draw is one task, so the result does not
+/// depend on the thread count.
+pub fn try_limit_draws_keeping_models(
     designs: &[Setup],
     seed: u64,
     js: &[u64],
 ) -> Result<Vec<Vec<KeptDraw>>> {
     use rayon::prelude::*;
-    type Kept = KeptDraw;
-    let per_draw: Vec<Vec<Kept>> = js
+    let per_draw: Vec<Vec<KeptDraw>> = js
         .par_iter()
-        .map(|&j| -> Result<Vec<Kept>> {
-            let mut warm: Option<Vec<crate::network::condense::LadderSolutions>> = None;
+        .map(|&j| -> Result<Vec<KeptDraw>> {
+            let mut warm: Option<Vec<LadderSolutions>> = None;
             let mut out = Vec::with_capacity(designs.len());
             for sk in designs {
-                let errors = MachiningErrors::of(&sk.params, seed, j);
-                let (model, nodes) = Model::with_errors_from(&sk.params, &errors, warm.as_deref());
+                let (errors, model, nodes) = model_from(sk, seed, j, warm.as_deref());
                 if nodes.is_some() {
                     warm = nodes;
                 }
-                out.push(match limits_on(sk, &errors, &model) {
-                    Ok(m) => Ok((m, model)),
-                    Err(e) if is_draw_failure(&e) => Err(FailedDraw {
-                        draw: j,
-                        seed,
-                        design: sk.design(),
-                        reason: e.to_string(),
-                    }),
-                    Err(e) => return Err(e),
-                });
+                let limits = limits_on(sk, &errors, &model).map(|m| (m, model));
+                out.push(failed_or(sk, seed, j, limits)?);
             }
             Ok(out)
         })
         .collect::<Result<Vec<_>>>()?;
-    let mut by_design: Vec<Vec<Kept>> = (0..designs.len())
+    let mut by_design: Vec<Vec<KeptDraw>> = (0..designs.len())
         .map(|_| Vec::with_capacity(js.len()))
         .collect();
     for draw in per_draw {
@@ -332,9 +337,9 @@ pub fn try_limit_draws_keeping_models_over(
 }
 
 /// [`try_band_draws`] on the draws' models where `model_of_draw` has them (built by
-/// [`try_limit_draws_keeping_models`] or [`try_limit_draws_keeping_models_over`] for the same
-/// setup and seed), built anew where not: the same models (the latter's up to the network
-/// solver's residual).
+/// [`try_limit_draws_keeping_models`] for the same setup and seed), built anew where not: the
+/// same models (up to the network solver's residual where they were built in a clearance
+/// chain).
 pub fn try_band_on<'m>(
     setup: &Setup,
     seed: u64,
