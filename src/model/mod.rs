@@ -187,7 +187,7 @@ impl Model {
     }
 
     /// [`Model::with_errors`], its thread network's table nodes started from `warm`, the nodes
-    /// of the same assembly and errors at a smaller clearance
+    /// of the same assembly and errors at another design (used where both are clearances)
     /// (`network::condense::roller_laws_from`), and its own nodes for the next clearance
     /// (`None` where the model has no network or its build failed).
     pub fn with_errors_from(

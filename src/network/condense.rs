@@ -798,7 +798,7 @@ pub fn roller_laws(p: &Params, errors: &MachiningErrors) -> Result<Vec<RollerLaw
 }
 
 /// [`roller_laws`] with each roller position's nodes started from `warm`, that position's
-/// nodes at a smaller clearance of the same assembly and errors ([`roller_law_with`]), and
+/// nodes at another design of the same assembly and errors (used where both are clearances) ([`roller_law_with`]), and
 /// the nodes' solutions for the next clearance (none when the errors are zero: then one
 /// computation serves every roller).
 pub fn roller_laws_from(
