@@ -798,9 +798,9 @@ pub fn roller_laws(p: &Params, errors: &MachiningErrors) -> Result<Vec<RollerLaw
 }
 
 /// [`roller_laws`] with each roller position's nodes started from `warm`, that position's
-/// nodes at another design of the same assembly and errors (used where both are clearances) ([`roller_law_with`]), and
-/// the nodes' solutions for the next clearance (none when the errors are zero: then one
-/// computation serves every roller).
+/// nodes at another design of the same assembly and errors (used where both are clearances,
+/// [`roller_law_with`]), and the nodes' solutions for the next design (none when the errors
+/// are zero: then one computation serves every roller).
 pub fn roller_laws_from(
     p: &Params,
     errors: &MachiningErrors,
