@@ -1,7 +1,8 @@
 //! Benchmarks of issue 12 (figures in docs/performance.md):
 //! - the static thread network of the default assembly (5 rollers x 20 threads, IT5 errors,
 //!   clearance) at 16 kN, target < 1 ms;
-//! - building the model's condensed per-roller laws (`Model::new`, elastic);
+//! - building the model's condensed per-roller laws (`Model::new`, elastic, every table node
+//!   solved: they are otherwise solved as the lookups reach them);
 //! - one RHS evaluation, elastic against uniform, target < 1 us;
 //! - one 100 Hz dynamic-stiffness point (b = 0.02 mm, IT5, F0 = 16 kN, model built inside),
 //!   elastic against uniform, target within 1.5x of the uniform 7.6 ms.
@@ -39,7 +40,11 @@ fn network(c: &mut Criterion) {
         b.iter(|| rollerscrew::network::loads(black_box(&p), 16_000.0).unwrap())
     });
     g.bench_function("model_new_elastic", |b| {
-        b.iter(|| Model::new(black_box(&p), 0))
+        b.iter(|| {
+            let m = Model::new(black_box(&p), 0);
+            m.solve_whole_tables().unwrap();
+            m
+        })
     });
     g.finish();
 }

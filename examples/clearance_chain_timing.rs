@@ -31,7 +31,9 @@ fn main() {
         for j in 0..draws {
             for p in &designs {
                 let e = MachiningErrors::of(p, seed, j);
-                std::hint::black_box(Model::with_errors(p, &e));
+                let m = Model::with_errors(p, &e);
+                m.solve_whole_tables().expect("tables solve");
+                std::hint::black_box(m);
             }
         }
         one_by_one += t.elapsed().as_secs_f64();
@@ -41,6 +43,7 @@ fn main() {
             for p in &designs {
                 let e = MachiningErrors::of(p, seed, j);
                 let (m, nodes) = Model::with_errors_from(p, &e, warm.as_deref());
+                m.solve_whole_tables().expect("tables solve");
                 std::hint::black_box(m);
                 if nodes.is_some() {
                     warm = nodes;

@@ -1,5 +1,6 @@
 //! Times the pieces of the model build on the thread network (issue 12): one roller's condensed
-//! law, all five, and `Model::new`. `cargo run --release --example network_timing`.
+//! law and `Model::new`, each with every table node solved (the tables are otherwise solved as
+//! the lookups reach them). `cargo run --release --example network_timing`.
 use rollerscrew::contact::errors::MachiningErrors;
 use rollerscrew::model::Model;
 use rollerscrew::network::condense;
@@ -13,7 +14,9 @@ fn main() {
     let reps = 20;
     let t = Instant::now();
     for _ in 0..reps {
-        std::hint::black_box(condense::roller_law(&p, &e, 0).unwrap());
+        let law = condense::roller_law(&p, &e, 0).unwrap();
+        law.screw.columns().unwrap();
+        std::hint::black_box(law);
     }
     println!(
         "one roller law: {:.3} ms",
@@ -21,7 +24,9 @@ fn main() {
     );
     let t = Instant::now();
     for _ in 0..reps {
-        std::hint::black_box(Model::new(&p, 0));
+        let m = Model::new(&p, 0);
+        m.solve_whole_tables().unwrap();
+        std::hint::black_box(m);
     }
     println!(
         "Model::new (5 rollers): {:.3} ms",

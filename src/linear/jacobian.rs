@@ -57,10 +57,8 @@ fn kink_distance(model: &Model, y: &[f64], src: &Sources) -> f64 {
         if let Some(c) = &model.condensed {
             // The condensed laws are C1 between their nodes; their kinks are the gap's edges.
             for (t, z) in [(&c[k].screw, zs), (&c[k].nut, zn)] {
-                if let Some(j) = t.gap_after {
-                    d = d
-                        .min((z - t.delta[j]).abs())
-                        .min((z - t.delta[j + 1]).abs());
+                if let Some((a, b)) = t.gap_edges() {
+                    d = d.min((z - a).abs()).min((z - b).abs());
                 }
             }
             continue;

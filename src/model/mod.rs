@@ -404,6 +404,17 @@ impl Model {
         }
     }
 
+    /// Solves every node of the thread network's condensed tables (they are otherwise solved
+    /// as the lookups reach them, `network::condense`): the cost of the whole tables, for
+    /// timing. The first node that cannot be solved says why.
+    pub fn solve_whole_tables(&self) -> crate::error::Result<()> {
+        for law in self.condensed.iter().flat_map(|c| c.iter()) {
+            law.screw.columns()?;
+            law.nut.columns()?;
+        }
+        Ok(())
+    }
+
     /// Whether the contacts carry an internal preload at zero load.
     pub fn preloaded(&self) -> bool {
         match &self.condensed {

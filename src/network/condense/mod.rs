@@ -20,10 +20,32 @@ use crate::contact::errors::MachiningErrors;
 use crate::contact::flank::{ForcePartials, ThreadSetForce};
 use crate::error::Result;
 use crate::params::Params;
+use ladder::{Ladder, LadderSpec, Row};
+use std::sync::Arc;
 
-/// One interface's tabulated law: nodes ascending in the deflection delta.
-#[derive(Debug, Clone, PartialEq)]
+mod ladder;
+
+/// One interface's tabulated law: nodes ascending in the deflection delta, solved as far as
+/// the lookups go ([`ladder`]: the numbers are those of the whole table).
+#[derive(Debug, Clone)]
 pub struct InterfaceTable {
+    /// The roller's node ladder, shared with its other interface's table.
+    ladder: Arc<Ladder>,
+    /// Which interface: 0 screw-roller, 1 roller-nut.
+    side: usize,
+    /// Flanks of the interface (n threads, one per flank direction) for the damping.
+    pub flanks: f64,
+    /// Damping of one flank in full contact (N s/m).
+    pub c: f64,
+    /// Elastic flank load at the end of the damping ramp (N).
+    pub ramp_force: f64,
+    /// The interval the latest lookup found, tried first by the next ([`SegmentHint`]).
+    pub(crate) hint: SegmentHint,
+}
+
+/// Every node of a table (each solved if it was not), column by column.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TableColumns {
     /// Deflection at each node (m), ascending.
     pub delta: Vec<f64>,
     /// Net axial force (N).
@@ -41,22 +63,14 @@ pub struct InterfaceTable {
     /// Index of the last node of the negative-force branch when a gap separates the branches
     /// (the force is zero between it and the next node).
     pub gap_after: Option<usize>,
-    /// Flanks of the interface (n threads, one per flank direction) for the damping.
-    pub flanks: f64,
-    /// Damping of one flank in full contact (N s/m).
-    pub c: f64,
-    /// Elastic flank load at the end of the damping ramp (N).
-    pub ramp_force: f64,
-    /// The interval the latest lookup found, tried first by the next ([`SegmentHint`]).
-    pub(crate) hint: SegmentHint,
 }
 
 /// The interval index of a table's latest lookup. Successive right-hand sides of an integration
 /// look a table up at nearby deflections, mostly inside one interval, so the lookup tests this
-/// interval before it bisects. It only shortens the search: the interval a deflection falls in
-/// is unique (the nodes ascend strictly), so the result is that of the bisection to the bit,
+/// interval before it searches. It only shortens the search: the interval a deflection falls in
+/// is unique (the nodes ascend strictly), so the result is that of the search to the bit,
 /// whatever the hint holds, and threads sharing a table (relaxed loads and stores, no ordering
-/// needed) cannot change a number. Not part of the law: clones copy it and equality ignores it.
+/// needed) cannot change a number. Not part of the law: clones copy it.
 #[derive(Debug, Default)]
 pub(crate) struct SegmentHint(std::sync::atomic::AtomicUsize);
 
@@ -65,12 +79,6 @@ impl Clone for SegmentHint {
         SegmentHint(std::sync::atomic::AtomicUsize::new(
             self.0.load(std::sync::atomic::Ordering::Relaxed),
         ))
-    }
-}
-
-impl PartialEq for SegmentHint {
-    fn eq(&self, _: &Self) -> bool {
-        true
     }
 }
 
@@ -93,7 +101,7 @@ fn hermite(t: f64, h: f64, f0: f64, f1: f64, k0: f64, k1: f64) -> (f64, f64) {
 
 /// int_0^t of the Hermite basis times h (the force integrated from the interval's start).
 #[inline]
-fn hermite_integral(t: f64, h: f64, f0: f64, f1: f64, k0: f64, k1: f64) -> f64 {
+pub(crate) fn hermite_integral(t: f64, h: f64, f0: f64, f1: f64, k0: f64, k1: f64) -> f64 {
     let t2 = t * t;
     let t3 = t2 * t;
     let t4 = t3 * t;
@@ -104,70 +112,162 @@ fn hermite_integral(t: f64, h: f64, f0: f64, f1: f64, k0: f64, k1: f64) -> f64 {
     h * (i00 * f0 + i10 * h * k0 + i01 * f1 + i11 * h * k1)
 }
 
-/// A deflection's place in a condensed table ([`InterfaceTable::segment`]).
+/// A deflection's place in a condensed table ([`InterfaceTable::segment`]), with the rows of
+/// the nodes it lies between.
 #[derive(Debug, Clone, Copy)]
-enum Segment {
-    /// Inside the flat interval of the clearance that starts at node j (no force).
-    Gap(usize),
+#[cfg_attr(not(test), allow(dead_code))]
+enum Segment<'a> {
+    /// Inside the flat interval of the clearance that starts at node j, at d (no force).
+    Gap {
+        j: usize,
+        a: &'a Row,
+        b: &'a Row,
+        d: f64,
+    },
     /// Inside the Hermite segment from node j, at t in [0, 1) of its length h (m).
-    Inside { j: usize, t: f64, h: f64 },
-    /// Beyond the end node j by x (m): linear extrapolation.
-    Beyond { j: usize, x: f64 },
+    Inside {
+        j: usize,
+        a: &'a Row,
+        b: &'a Row,
+        t: f64,
+        h: f64,
+    },
+    /// Beyond an end node (its row `a`) by x (m): linear extrapolation.
+    Beyond { a: &'a Row, x: f64 },
+    /// A node the lookup needed could not be solved: every value is NaN.
+    Failed,
+}
+
+impl Segment<'_> {
+    /// The interval index j (delta_j <= d < delta_j+1), none beyond the table.
+    #[cfg(test)]
+    fn interval(&self) -> Option<usize> {
+        match *self {
+            Segment::Gap { j, .. } | Segment::Inside { j, .. } => Some(j),
+            Segment::Beyond { .. } => None,
+            Segment::Failed => panic!("a node failed"),
+        }
+    }
+
+    /// Linear interpolation of the column `col` of the rows, held at the ends.
+    #[inline(always)]
+    fn lerp(&self, col: impl Fn(&Row) -> f64) -> f64 {
+        match *self {
+            Segment::Inside { a, b, t, .. } => col(a) + t * (col(b) - col(a)),
+            Segment::Gap { a, b, d, .. } => {
+                col(a) + (d - a.delta) / (b.delta - a.delta) * (col(b) - col(a))
+            }
+            Segment::Beyond { a, .. } => col(a),
+            Segment::Failed => f64::NAN,
+        }
+    }
+
+    /// Slope of [`Self::lerp`] (per m of deflection); 0 beyond the ends, where the column is
+    /// held.
+    #[inline(always)]
+    fn slope(&self, col: impl Fn(&Row) -> f64) -> f64 {
+        match *self {
+            Segment::Inside { a, b, h, .. } => (col(b) - col(a)) / h,
+            Segment::Gap { a, b, .. } => (col(b) - col(a)) / (b.delta - a.delta),
+            Segment::Beyond { .. } => 0.0,
+            Segment::Failed => f64::NAN,
+        }
+    }
 }
 
 impl InterfaceTable {
-    /// Interval index j with delta_j <= d < delta_j+1, or None outside the table.
+    /// The row of node `j` if it is solved.
     #[inline(always)]
-    fn interval(&self, d: f64) -> Option<usize> {
-        let n = self.delta.len();
-        // Written so that a NaN deflection falls outside (and propagates as NaN) instead of
-        // indexing below the first node.
-        if !(d >= self.delta[0] && d < self.delta[n - 1]) {
-            return None;
+    fn row(&self, j: usize) -> Option<&Row> {
+        self.ladder.solved(j).map(|n| &n.rows[self.side])
+    }
+
+    /// The row of node `j` inside the solved extent.
+    #[inline(always)]
+    fn solved_row(&self, j: usize) -> &Row {
+        self.row(j).expect("inside the solved extent")
+    }
+
+    /// The segment of interval `j` (nodes j and j + 1) at `d`.
+    #[inline(always)]
+    fn inside<'a>(&self, j: usize, a: &'a Row, b: &'a Row, d: f64) -> Segment<'a> {
+        if self.ladder.gap_after() == Some(j) {
+            Segment::Gap { j, a, b, d }
+        } else {
+            let h = b.delta - a.delta;
+            Segment::Inside {
+                j,
+                a,
+                b,
+                t: (d - a.delta) / h,
+                h,
+            }
         }
-        let hint = self.hint.0.load(std::sync::atomic::Ordering::Relaxed);
-        if hint + 1 < n && self.delta[hint] <= d && d < self.delta[hint + 1] {
-            return Some(hint);
-        }
-        // The last node <= d (delta[0] <= d holds here), by a bisection of fixed length whose
-        // halving step compiles to a conditional move: the same index as a branching
-        // binary search, without its mispredicted branches (the right-hand side looks up
-        // two tables per roller per evaluation).
-        let (mut lo, mut len) = (0usize, n);
-        while len > 1 {
-            let half = len / 2;
-            lo = if self.delta[lo + half] <= d {
-                lo + half
-            } else {
-                lo
-            };
-            len -= half;
-        }
-        self.hint.0.store(lo, std::sync::atomic::Ordering::Relaxed);
-        Some(lo)
     }
 
     /// Where deflection `d` (m) falls in the table: inside the clearance's flat interval,
-    /// inside a Hermite segment, or beyond an end (linear extrapolation from that node).
+    /// inside a Hermite segment, or beyond an end (linear extrapolation from that node). The
+    /// interval of the latest lookup is tried first.
     #[inline(always)]
-    fn segment(&self, d: f64) -> Segment {
-        let n = self.delta.len();
-        match self.interval(d) {
-            Some(j) if self.gap_after == Some(j) => Segment::Gap(j),
-            Some(j) => {
-                let h = self.delta[j + 1] - self.delta[j];
-                Segment::Inside {
-                    j,
-                    t: (d - self.delta[j]) / h,
-                    h,
-                }
+    fn segment(&self, d: f64) -> Segment<'_> {
+        let hint = self.hint.0.load(std::sync::atomic::Ordering::Relaxed);
+        if let (Some(a), Some(b)) = (self.row(hint), self.row(hint + 1)) {
+            if a.delta <= d && d < b.delta {
+                return self.inside(hint, a, b, d);
             }
-            None => {
-                let j = if d < self.delta[0] { 0 } else { n - 1 };
-                Segment::Beyond {
-                    j,
-                    x: d - self.delta[j],
+        }
+        self.search(d)
+    }
+
+    /// [`Self::segment`] where the hint misses: the solved extent is searched, and extended
+    /// outward, node by node, while `d` lies beyond it and the ladder has nodes left.
+    fn search(&self, d: f64) -> Segment<'_> {
+        let lad = &self.ladder;
+        let n = lad.len();
+        if d.is_nan() {
+            // NaN propagates from any node (the ends' columns held, the force NaN).
+            return Segment::Beyond {
+                a: self.solved_row(lad.zero()),
+                x: d,
+            };
+        }
+        loop {
+            let (lo, hi) = lad.extent();
+            let (a, b) = (self.solved_row(lo), self.solved_row(hi));
+            if d < a.delta {
+                if lo == 0 {
+                    return Segment::Beyond { a, x: d - a.delta };
                 }
+                if lad.node(lo - 1).is_err() {
+                    return Segment::Failed;
+                }
+            } else if d >= b.delta {
+                if hi == n - 1 {
+                    return Segment::Beyond {
+                        a: b,
+                        x: d - b.delta,
+                    };
+                }
+                if lad.node(hi + 1).is_err() {
+                    return Segment::Failed;
+                }
+            } else {
+                // The last node <= d inside [lo, hi] (delta_lo <= d < delta_hi), by a
+                // bisection of fixed length whose halving step compiles to a conditional
+                // move: the same index as a branching binary search, without its mispredicted
+                // branches.
+                let (mut j, mut len) = (lo, hi - lo + 1);
+                while len > 1 {
+                    let half = len / 2;
+                    j = if self.solved_row(j + half).delta <= d {
+                        j + half
+                    } else {
+                        j
+                    };
+                    len -= half;
+                }
+                self.hint.0.store(j, std::sync::atomic::Ordering::Relaxed);
+                return self.inside(j, self.solved_row(j), self.solved_row(j + 1), d);
             }
         }
     }
@@ -175,40 +275,19 @@ impl InterfaceTable {
     /// Elastic force (N) and tangent (N/m) at deflection `d` (m).
     #[inline]
     pub fn elastic_force_and_stiffness(&self, d: f64) -> (f64, f64) {
-        self.elastic_in(self.segment(d))
+        Self::elastic_in(self.segment(d))
     }
 
     /// [`Self::elastic_force_and_stiffness`] in a located segment.
     #[inline(always)]
-    fn elastic_in(&self, seg: Segment) -> (f64, f64) {
+    fn elastic_in(seg: Segment) -> (f64, f64) {
         match seg {
-            Segment::Gap(_) => (0.0, 0.0),
-            Segment::Inside { j, t, h } => hermite(
-                t,
-                h,
-                self.force[j],
-                self.force[j + 1],
-                self.tangent[j],
-                self.tangent[j + 1],
-            ),
-            Segment::Beyond { j, x } => (self.force[j] + self.tangent[j] * x, self.tangent[j]),
-        }
-    }
-
-    /// Linear interpolation of a tabulated column at `d`, held at the ends.
-    #[inline]
-    fn column(&self, col: &[f64], d: f64) -> f64 {
-        self.column_in(col, self.segment(d), d)
-    }
-
-    /// [`Self::column`] in the segment `seg` located for `d`.
-    #[inline(always)]
-    fn column_in(&self, col: &[f64], seg: Segment, d: f64) -> f64 {
-        let lerp = |j: usize, t: f64| col[j] + t * (col[j + 1] - col[j]);
-        match seg {
-            Segment::Inside { j, t, .. } => lerp(j, t),
-            Segment::Gap(j) => lerp(j, (d - self.delta[j]) / (self.delta[j + 1] - self.delta[j])),
-            Segment::Beyond { j, .. } => col[j],
+            Segment::Gap { .. } => (0.0, 0.0),
+            Segment::Inside { a, b, t, h, .. } => {
+                hermite(t, h, a.force, b.force, a.tangent, b.tangent)
+            }
+            Segment::Beyond { a, x, .. } => (a.force + a.tangent * x, a.tangent),
+            Segment::Failed => (f64::NAN, f64::NAN),
         }
     }
 
@@ -229,8 +308,8 @@ impl InterfaceTable {
         dd: f64,
     ) -> (ThreadSetForce, ForcePartials) {
         let seg = self.segment(d);
-        let (f, kt) = self.elastic_in(seg);
-        let excess = self.column_in(&self.elastic_excess, seg, d);
+        let (f, kt) = Self::elastic_in(seg);
+        let excess = seg.lerp(|r| r.excess);
         let e = f.abs() + excess.max(0.0);
         let front = 0.5 * (e + f);
         let back = 0.5 * (e - f);
@@ -242,7 +321,7 @@ impl InterfaceTable {
         // d e / d d, d front / d d, d back / d d.
         let (de, dfront, dback) = if PARTIALS {
             let dex = if excess > 0.0 {
-                self.column_slope(&self.elastic_excess, seg)
+                seg.slope(|r| r.excess)
             } else {
                 0.0
             };
@@ -285,54 +364,67 @@ impl InterfaceTable {
         )
     }
 
-    /// Slope of the linear interpolation of `col` in the segment `seg` (per m of deflection);
-    /// 0 beyond the ends, where the column is held.
-    #[inline(always)]
-    fn column_slope(&self, col: &[f64], seg: Segment) -> f64 {
-        match seg {
-            Segment::Inside { j, h, .. } => (col[j + 1] - col[j]) / h,
-            Segment::Gap(j) => (col[j + 1] - col[j]) / (self.delta[j + 1] - self.delta[j]),
-            Segment::Beyond { .. } => 0.0,
-        }
-    }
-
     /// Stored energy (J) at deflection `d`.
     pub fn potential(&self, d: f64) -> f64 {
         match self.segment(d) {
-            Segment::Gap(j) => self.potential[j],
-            Segment::Inside { j, t, h } => {
-                self.potential[j]
-                    + hermite_integral(
-                        t,
-                        h,
-                        self.force[j],
-                        self.force[j + 1],
-                        self.tangent[j],
-                        self.tangent[j + 1],
-                    )
+            Segment::Gap { a, .. } => a.potential,
+            Segment::Inside { a, b, t, h, .. } => {
+                a.potential + hermite_integral(t, h, a.force, b.force, a.tangent, b.tangent)
             }
-            Segment::Beyond { j, x } => {
-                self.potential[j] + self.force[j] * x + 0.5 * self.tangent[j] * x * x
-            }
+            Segment::Beyond { a, x, .. } => a.potential + a.force * x + 0.5 * a.tangent * x * x,
+            Segment::Failed => f64::NAN,
         }
     }
 
     /// Largest flank penetration (m) at deflection `d`.
     pub fn max_penetration(&self, d: f64) -> f64 {
-        self.column(&self.penetration, d).max(0.0)
+        self.segment(d).lerp(|r| r.penetration).max(0.0)
+    }
+
+    /// The deflections (m) of the gap's edges when a gap separates the branches: the kinks of
+    /// the law.
+    pub fn gap_edges(&self) -> Option<(f64, f64)> {
+        let j = self.ladder.gap_after()?;
+        Some((self.solved_row(j).delta, self.solved_row(j + 1).delta))
     }
 
     /// Whether deflection `d` sits where the law has a kink (the gap's edges) within `h` (m).
     pub fn near_kink(&self, d: f64, h: f64) -> bool {
-        match self.gap_after {
-            Some(j) => (d - self.delta[j]).abs() < h || (d - self.delta[j + 1]).abs() < h,
+        match self.gap_edges() {
+            Some((a, b)) => (d - a).abs() < h || (d - b).abs() < h,
             None => false,
         }
+    }
+
+    /// Every node of the table, each solved if it was not (the whole table's columns).
+    pub fn columns(&self) -> Result<TableColumns> {
+        let lad = &self.ladder;
+        let mut rows = Vec::with_capacity(lad.len());
+        for j in 0..lad.len() {
+            let node = lad.node(j).map_err(crate::error::Error::Statics)?;
+            rows.push(node.rows[self.side]);
+        }
+        let col = |f: fn(&Row) -> f64| rows.iter().map(f).collect::<Vec<f64>>();
+        Ok(TableColumns {
+            delta: col(|r| r.delta),
+            force: col(|r| r.force),
+            tangent: col(|r| r.tangent),
+            elastic_excess: col(|r| r.excess),
+            penetration: col(|r| r.penetration),
+            potential: col(|r| r.potential),
+            gap_after: lad.gap_after(),
+        })
+    }
+
+    /// How many of the table's nodes are solved, and how many it has.
+    pub fn solved_nodes(&self) -> (usize, usize) {
+        let (lo, hi) = self.ladder.extent();
+        (hi - lo + 1, self.ladder.len())
     }
 }
 
 /// The condensed laws of one roller position.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone)]
 pub struct RollerLaw {
     /// Screw-roller law F_SR(z').
     pub screw: InterfaceTable,
@@ -388,58 +480,10 @@ fn is_even(net: &Network) -> bool {
         && net.contacts.iter().all(|c| c.shift == 0.0)
 }
 
-/// The solution of an even network under the opposite load.
-fn mirrored(s: &solve::Solution) -> solve::Solution {
-    let neg = |v: &[f64]| v.iter().map(|x| -x).collect::<Vec<f64>>();
-    solve::Solution {
-        u: neg(&s.u),
-        load: -s.load,
-        screw_force: neg(&s.screw_force),
-        nut_force: neg(&s.nut_force),
-        screw_elastic: s.screw_elastic.clone(),
-        nut_elastic: s.nut_elastic.clone(),
-        deflection: -s.deflection,
-        max_penetration: s.max_penetration,
-        energy: s.energy,
-        iterations: s.iterations,
-        // The table needs no sensitivity solve at a mirrored node (its du/dF is the positive
-        // node's); an empty Hessian makes `solve::sensitivity` assemble one if ever asked.
-        hessian: Vec::new(),
-    }
-}
-
-/// The network solutions of one roller position's table nodes at one clearance, kept so that
-/// the same roller's table at another clearance starts from them ([`roller_laws_from`]).
+/// One roller position's node ladder, kept so that the same roller's table at another
+/// clearance starts from its nodes ([`roller_laws_from`]).
 #[derive(Debug, Clone)]
-pub struct LadderSolutions {
-    /// The clearance the nodes were solved at (m); `None` for a preloaded network (its flanks'
-    /// gaps are an interference, or a double nut's spacer preloads), which no move carries to
-    /// another design.
-    clearance_m: Option<f64>,
-    /// The node loads (N), the ladder of the table.
-    loads: Vec<f64>,
-    /// The unknowns at each node.
-    u: Vec<Vec<f64>>,
-}
-
-impl LadderSolutions {
-    /// The start for the node of load `f` (N) at a clearance grown by `growth` (m): this
-    /// ladder's node of the same load moved by `growth` times `pattern`
-    /// ([`clearance_pattern`]) along the load; `None` where the ladder has no such node (or
-    /// at zero load, which no move carries).
-    fn moved(&self, f: f64, pattern: &[f64], growth: f64) -> Option<Vec<f64>> {
-        let i = self.loads.partition_point(|&x| x < f);
-        let at = self.loads.get(i).filter(|&&x| x == f && x != 0.0)?;
-        let by = growth * at.signum();
-        Some(
-            self.u[i]
-                .iter()
-                .zip(pattern)
-                .map(|(u, m)| u + m * by)
-                .collect(),
-        )
-    }
-}
+pub struct LadderSolutions(Arc<Ladder>);
 
 /// How far each unknown of a clearance network moves when every flank's gap grows by one unit
 /// at a positive load (a negative load moves them the other way): the rollers by one, the nut
@@ -481,8 +525,8 @@ fn clearance_pattern(net: &Network) -> Option<Vec<f64>> {
 /// ([`clearance_pattern`]): where no flank opposing the load touches in either network, that
 /// is the solution of this network itself (up to rounding), so the node needs no Newton step
 /// (elsewhere, near zero load where some flanks interfere, it is a close start). It is only a
-/// start: every node is still solved to the same residual. Returns the law and its nodes'
-/// solutions.
+/// start: every node is still solved to the same residual. The nodes are solved as the lookups
+/// reach them ([`ladder`]), the zero-force point's now. Returns the law and its ladder.
 pub(crate) fn roller_law_with(
     p: &Params,
     errors: &MachiningErrors,
@@ -498,269 +542,43 @@ pub(crate) fn roller_law_with(
     let has_gap = p.inputs.preload <= 0.0 && net.contacts.iter().all(|c| c.open_at_rest());
     let loads = ladder(table_range(p), NODES_PER_SIDE, !has_gap);
     let clearance_m = (p.inputs.preload <= 0.0).then_some(p.inputs.clearance);
-    // The warm start applies between two clearances (no preload, no spacer), at the nodes of
-    // the same load (the ladders differ only near zero where one network has a gap and the
-    // other not).
-    let warm_start = warm.and_then(|w| {
-        let growth = clearance_m? - w.clearance_m?;
-        Some((w, clearance_pattern(&net)?, growth))
-    });
     let attach = attach_thread(p, n);
-    let roller_nodes: Vec<usize> = (0..n).map(|i| super::node_roller(n, 0, i)).collect();
-    let mean_of = |net: &Network, u: &[f64], d: Option<&[f64]>| -> f64 {
-        let s: f64 = roller_nodes
-            .iter()
-            .map(|&nd| match d {
-                None => net.x(u, nd),
-                Some(d) => {
-                    let v = net.node_var[nd];
-                    if v == super::FIXED {
-                        0.0
-                    } else {
-                        d[v]
-                    }
-                }
-            })
-            .sum();
-        s / roller_nodes.len() as f64
-    };
-    let load_node = super::node_nut(n, 0);
-    let screw_node = super::node_screw(n, attach);
-    let mut rows = Vec::with_capacity(loads.len());
-    // Solve outward from the smallest loads on each branch, each start predicted along the
-    // previous node's tangent du/df (continuation; the tangent is needed for the table anyway).
-    // The two branches are independent, so they run side by side (each in its fixed order:
-    // the result does not depend on the thread count).
-    let mid = loads.partition_point(|&f| f < 0.0);
-    type Node = (solve::Solution, Vec<f64>);
-    let branch = |order: Vec<usize>| {
-        let mut prev: Option<(f64, Vec<f64>, Vec<f64>)> = None;
-        let mut out: Vec<(usize, Node)> = Vec::with_capacity(order.len());
-        for j in order {
-            let moved = warm_start
-                .as_ref()
-                .and_then(|(w, pat, growth)| w.moved(loads[j], pat, *growth));
-            let start = match moved {
-                Some(u) => u,
-                // Along the previous node's tangent, unless the load grows by more than
-                // FAR_STEP times from there (from a branch's end node at 1e-9 of the range to
-                // the next, 2.4e5 times): there the contacts that close on the way make the
-                // tangent useless, and the rigid start (`solve::rigid_start`) is the better
-                // guess, as it is at a branch's first node.
-                None => prev
-                    .as_ref()
-                    .filter(|(f0, _, _)| loads[j].abs() <= FAR_STEP * f0.abs())
-                    .map_or_else(
-                        || solve::rigid_start(&net, loads[j]),
-                        |(f0, u0, du)| {
-                            u0.iter()
-                                .zip(du)
-                                .map(|(u, d)| u + d * (loads[j] - f0))
-                                .collect::<Vec<f64>>()
-                        },
-                    ),
-            };
-            let s = solve::solve(&net, loads[j], Some(&start))?;
-            let du = solve::sensitivity(&net, &s)?;
-            prev = Some((loads[j], s.u.clone(), du.clone()));
-            out.push((j, (s, du)));
-        }
-        Ok::<_, crate::error::Error>(out)
-    };
-    let mut sols: Vec<Option<Node>> = vec![None; loads.len()];
-    let first_up = if has_gap || mid == loads.len() {
-        mid
-    } else {
-        // Without a gap the zero-load node is solved on its own; each branch's first node
-        // starts rigid like any node (no tangent carries from zero load, FAR_STEP).
-        let (j, node) = branch(vec![mid])?.pop().expect("one node");
-        sols[j] = Some(node);
-        mid + 1
-    };
-    if mirror {
-        for (j, node) in branch((first_up..loads.len()).collect())? {
-            sols[j] = Some(node);
-        }
-        // The ladder is symmetric: node j carries the opposite load of node len - 1 - j.
-        let len = loads.len();
-        for j in 0..mid {
-            let (s, du) = sols[len - 1 - j].as_ref().expect("positive branch solved");
-            sols[j] = Some((mirrored(s), du.clone()));
-        }
-    } else {
-        let (up, down) = rayon::join(
-            || branch((first_up..loads.len()).collect()),
-            || branch((0..mid).rev().collect()),
-        );
-        for (j, node) in up?.into_iter().chain(down?) {
-            sols[j] = Some(node);
-        }
-    }
-    // Stored energy at zero load (a preload's), split between the interfaces by their flank
-    // energies (springs halved), so that the model's energy counts it as the per-thread law does.
-    let mut stored = (0.0, 0.0);
-    if !has_gap {
-        if let Some((s0, _)) = sols[mid].as_ref() {
-            let mut flank = [0.0, 0.0];
-            for (j, c) in net.contacts.iter().enumerate() {
-                let a = net.x(&s0.u, c.p) - net.x(&s0.u, c.q);
-                let (dp, dm) = c.flanks(a);
-                flank[j % 2] += c.law.energy(dp) + c.law.energy(dm);
-            }
-            let springs = s0.energy - flank[0] - flank[1];
-            stored = (flank[0] + 0.5 * springs, flank[1] + 0.5 * springs);
-        }
-    }
-    let mut node_u = Vec::with_capacity(loads.len());
-    for (j, s) in sols.into_iter().enumerate() {
-        let (s, du) = s.expect("every load solved");
-        let rbar = mean_of(&net, &s.u, None);
-        let drbar = mean_of(&net, &s.u, Some(&du));
-        let x_load = net.x(&s.u, load_node);
-        let x_screw = net.x(&s.u, screw_node);
-        let vl = net.node_var[load_node];
-        let dload = if vl == super::FIXED { 0.0 } else { du[vl] };
-        let pen_s = net
-            .contacts
-            .iter()
-            .step_by(2)
-            .map(|c| {
-                let a = net.x(&s.u, c.p) - net.x(&s.u, c.q);
-                let (dp, dm) = c.flanks(a);
-                dp.max(dm)
-            })
-            .fold(0.0f64, f64::max);
-        let pen_n = net
-            .contacts
-            .iter()
-            .skip(1)
-            .step_by(2)
-            .map(|c| {
-                let a = net.x(&s.u, c.p) - net.x(&s.u, c.q);
-                let (dp, dm) = c.flanks(a);
-                dp.max(dm)
-            })
-            .fold(0.0f64, f64::max);
-        rows.push((
-            loads[j],
-            rbar - x_screw,
-            drbar,
-            x_load - rbar,
-            dload - drbar,
-            s.screw_elastic.iter().sum::<f64>(),
-            s.nut_elastic.iter().sum::<f64>(),
-            pen_s,
-            pen_n,
-        ));
-        node_u.push(s.u);
-    }
-    let solved = LadderSolutions {
-        clearance_m,
-        loads,
-        u: node_u,
-    };
     // The deflections from the unloaded assembly (A58): a double nut's spacer deforms the
     // network at zero load, and the error-free network's zero-load deflection of each interface
     // is taken out of every roller's table (one offset for all rollers, so that the machining
     // errors' own offsets, which set the load sharing among rollers, stay).
-    if net.springs.iter().any(|s| s.rest != 0.0) {
-        let (off_s, off_n) = match offsets {
+    let offsets = if net.springs.iter().any(|s| s.rest != 0.0) {
+        Some(match offsets {
             Some(o) => o,
             None => zero_load_offsets(p, k)?,
-        };
-        for r in rows.iter_mut() {
-            r.1 -= off_s;
-            r.3 -= off_n;
-        }
-    }
-    let gap_after = if has_gap { Some(mid - 1) } else { None };
+        })
+    } else {
+        None
+    };
+    let spec = LadderSpec {
+        loads,
+        gap: has_gap,
+        mirror,
+        clearance_m,
+        offsets,
+        roller_nodes: (0..n).map(|i| super::node_roller(n, 0, i)).collect(),
+        load_node: super::node_nut(n, 0),
+        screw_node: super::node_screw(n, attach),
+    };
+    let lad = Ladder::new(net, spec, warm.map(|w| &w.0)).map_err(crate::error::Error::Statics)?;
     let inp = &p.inputs;
     let ramp = |k: f64| k * inp.damping_ramp.powf(1.5);
-    let table = |delta: Vec<f64>,
-                 dd: Vec<f64>,
-                 el: Vec<f64>,
-                 pen: Vec<f64>,
-                 c: f64,
-                 rf: f64,
-                 u0: f64| {
-        let force: Vec<f64> = rows.iter().map(|r| r.0).collect();
-        let tangent: Vec<f64> = dd
-            .iter()
-            .map(|&x| if x > 0.0 { 1.0 / x } else { 0.0 })
-            .collect();
-        let mut potential = vec![u0; delta.len()];
-        // Zero at the zero-force point: the zero node, or the gap's interval.
-        let zero = match gap_after {
-            Some(j) => j,
-            None => mid,
-        };
-        for j in zero + 1..delta.len() {
-            let h = delta[j] - delta[j - 1];
-            let add = if gap_after == Some(j - 1) {
-                0.0
-            } else {
-                hermite_integral(1.0, h, force[j - 1], force[j], tangent[j - 1], tangent[j])
-            };
-            potential[j] = potential[j - 1] + add;
-        }
-        if let Some(j) = gap_after {
-            potential[j + 1] = potential[j];
-            for i in j + 2..delta.len() {
-                let h = delta[i] - delta[i - 1];
-                potential[i] = potential[i - 1]
-                    + hermite_integral(1.0, h, force[i - 1], force[i], tangent[i - 1], tangent[i]);
-            }
-        }
-        for j in (0..zero).rev() {
-            let h = delta[j + 1] - delta[j];
-            potential[j] = potential[j + 1]
-                - hermite_integral(1.0, h, force[j], force[j + 1], tangent[j], tangent[j + 1]);
-        }
-        let elastic_excess = el
-            .iter()
-            .zip(&force)
-            .map(|(e, f)| (e - f.abs()).max(0.0))
-            .collect();
-        InterfaceTable {
-            delta,
-            force,
-            tangent,
-            elastic_excess,
-            penetration: pen,
-            potential,
-            gap_after,
-            flanks: n as f64,
-            c,
-            ramp_force: rf,
-            hint: SegmentHint::default(),
-        }
+    let table = |side: usize, c: f64, rf: f64| InterfaceTable {
+        ladder: Arc::clone(&lad),
+        side,
+        flanks: n as f64,
+        c,
+        ramp_force: rf,
+        hint: SegmentHint::default(),
     };
-    let screw = table(
-        rows.iter().map(|r| r.1).collect(),
-        rows.iter().map(|r| r.2).collect(),
-        rows.iter().map(|r| r.5).collect(),
-        rows.iter().map(|r| r.7).collect(),
-        p.c_screw,
-        ramp(p.k_screw),
-        stored.0,
-    );
-    let nut = table(
-        rows.iter().map(|r| r.3).collect(),
-        rows.iter().map(|r| r.4).collect(),
-        rows.iter().map(|r| r.6).collect(),
-        rows.iter().map(|r| r.8).collect(),
-        p.c_nut,
-        ramp(p.k_nut),
-        stored.1,
-    );
-    for t in [&screw, &nut] {
-        if t.delta.windows(2).any(|w| w[1] <= w[0]) {
-            return Err(crate::error::Error::Statics(
-                "thread network: a condensed interface law is not monotone".into(),
-            ));
-        }
-    }
-    Ok((RollerLaw { screw, nut }, solved))
+    let screw = table(0, p.c_screw, ramp(p.k_screw));
+    let nut = table(1, p.c_nut, ramp(p.k_nut));
+    Ok((RollerLaw { screw, nut }, LadderSolutions(lad)))
 }
 
 /// The thread (of `n`) where the screw's load leaves the threaded zone: the nut's load end
@@ -861,7 +679,8 @@ mod tests {
             let p = elastic_at(clearance, preload);
             let e = MachiningErrors::of(&p, 3, 1);
             let law = roller_law(&p, &e, 0).unwrap();
-            for t in [&law.screw, &law.nut] {
+            for tab in [&law.screw, &law.nut] {
+                let t = tab.columns().unwrap();
                 let n = t.delta.len();
                 let scan = |d: f64| -> Option<usize> {
                     if !(d >= t.delta[0] && d < t.delta[n - 1]) {
@@ -880,8 +699,8 @@ mod tests {
                 }
                 for h in 0..n - 1 {
                     for &d in &ds {
-                        t.hint.0.store(h, std::sync::atomic::Ordering::Relaxed);
-                        assert_eq!(t.interval(d), scan(d), "d {d:e}, hint {h}");
+                        tab.hint.0.store(h, std::sync::atomic::Ordering::Relaxed);
+                        assert_eq!(tab.segment(d).interval(), scan(d), "d {d:e}, hint {h}");
                     }
                 }
             }
@@ -928,12 +747,13 @@ mod tests {
                 for k in 0..p1.rollers() {
                     let net = Network::from_params(&p2, &e, Some(k)).unwrap();
                     let pat = clearance_pattern(&net).expect("one body per unknown");
-                    let (a, b) = (&nodes1[k], &nodes2[k]);
+                    let (a, b) = (&nodes1[k].0, &nodes2[k].0);
                     for (i, f) in b.loads.iter().enumerate() {
                         let Some(j) = a.loads.iter().position(|x| x == f) else {
                             continue;
                         };
-                        for ((u1, u2), w) in a.u[j].iter().zip(&b.u[i]).zip(&pat) {
+                        let (sa, sb) = (a.solution(j).unwrap(), b.solution(i).unwrap());
+                        for ((u1, u2), w) in sa.u.iter().zip(&sb.u).zip(&pat) {
                             let moved = u1 + w * (c2 - c1) * f.signum();
                             start = start.max((moved - u2).abs() / c2);
                         }
@@ -956,6 +776,11 @@ mod tests {
                         (&small[k].nut, &wide[k].nut, &warm[k].nut),
                     ];
                     for (a, b, w) in pairs {
+                        let (a, b, w) = (
+                            a.columns().unwrap(),
+                            b.columns().unwrap(),
+                            w.columns().unwrap(),
+                        );
                         assert_eq!(w.force, b.force);
                         // Potentials against the table's largest: near the zero-force point
                         // they are small differences of large energies.
@@ -1015,6 +840,7 @@ mod tests {
                 let a = roller_law_with(&p, &e, k, true, None, None).unwrap().0;
                 let b = roller_law_with(&p, &e, k, false, None, None).unwrap().0;
                 for (ta, tb) in [(&a.screw, &b.screw), (&a.nut, &b.nut)] {
+                    let (ta, tb) = (ta.columns().unwrap(), tb.columns().unwrap());
                     assert_eq!(ta.delta.len(), tb.delta.len());
                     let scale = tb.delta.iter().fold(0.0f64, |m, d| m.max(d.abs()));
                     let e_scale = tb.potential.iter().fold(0.0f64, |m, d| m.max(d.abs()));
@@ -1040,5 +866,131 @@ mod tests {
         let e = MachiningErrors::draw(7, 0, 0.0, p.rollers(), p.threads());
         let net = Network::from_params(&p, &e, Some(0)).unwrap();
         assert!(!is_even(&net));
+    }
+
+    /// Every value a lookup returns, for comparing two tables bit for bit.
+    fn looked_up(t: &InterfaceTable, d: f64) -> [u64; 8] {
+        let (f, dp) = t.force_partials::<true>(d, 3e-4);
+        let (el, kt) = t.elastic_force_and_stiffness(d);
+        [
+            f.axial,
+            f.elastic_sum,
+            dp.axial_z,
+            dp.axial_zdot,
+            el,
+            kt,
+            t.potential(d),
+            t.max_penetration(d),
+        ]
+        .map(f64::to_bits)
+    }
+
+    /// The nodes are solved as the lookups reach them, yet a table returns the numbers of the
+    /// table solved whole, whatever the order of its lookups and whichever thread makes them:
+    /// tables of the same roller looked up at deflections inside, between and beyond the nodes
+    /// in a random order, from one thread and from two at once, against the same table with
+    /// every node solved first, bit for bit; a table looked up only near its zero-force point
+    /// solves few of its nodes. On a clearance with the components' thread shifts (both
+    /// branches solved), the paper's gaps (the negative branch mirrored) and a double nut's
+    /// spacer preload (the offsets taken out), at a 30 deg flank.
+    #[test]
+    fn lazily_solved_tables_hold_the_whole_tables_numbers() {
+        use crate::params::ErrorModel;
+        use rand::seq::SliceRandom;
+        use rand::SeedableRng;
+        let cases = [
+            (
+                2e-5,
+                0.0,
+                ErrorModel::Components,
+                PreloadMethod::Interference,
+            ),
+            (2e-5, 0.0, ErrorModel::Paper, PreloadMethod::Interference),
+            (0.0, 2000.0, ErrorModel::Paper, PreloadMethod::DoubleNut),
+        ];
+        for (clearance, preload, error_model, preload_method) in cases {
+            let p = Params::resolve(Inputs {
+                clearance,
+                preload,
+                preload_method,
+                error_model,
+                sd: 1e-6,
+                contact_angle: 30f64.to_radians(),
+                load_sharing: LoadSharing::Elastic,
+                ..Inputs::default()
+            })
+            .unwrap();
+            let e = MachiningErrors::of(&p, 11, 4);
+            let whole = roller_laws(&p, &e).unwrap();
+            let k = p.rollers() - 1;
+            let mut ds = Vec::new();
+            for t in [&whole[k].screw, &whole[k].nut] {
+                let c = t.columns().unwrap();
+                let n = c.delta.len();
+                ds.extend([c.delta[0] - 1e-6, c.delta[n - 1] + 1e-6, f64::NAN]);
+                for j in 0..n {
+                    ds.push(c.delta[j]);
+                    if j + 1 < n {
+                        ds.push(c.delta[j] + 0.3 * (c.delta[j + 1] - c.delta[j]));
+                    }
+                }
+            }
+            let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(5);
+            ds.shuffle(&mut rng);
+            let want: Vec<[u64; 8]> = ds
+                .iter()
+                .flat_map(|&d| [looked_up(&whole[k].screw, d), looked_up(&whole[k].nut, d)])
+                .collect();
+            let case = format!("{clearance:e} m, {preload} N, {error_model:?}");
+            // Near the zero-force point only: few nodes solved, the same numbers.
+            let near = roller_laws(&p, &e).unwrap();
+            let c = whole[k].screw.columns().unwrap();
+            let z = c.force.partition_point(|&f| f < 0.0);
+            for d in [
+                c.delta[z - 1],
+                0.5 * (c.delta[z - 1] + c.delta[z + 1]),
+                c.delta[z + 1],
+            ] {
+                assert!(
+                    looked_up(&near[k].screw, d) == looked_up(&whole[k].screw, d),
+                    "{case}: near zero"
+                );
+            }
+            let (solved, total) = near[k].screw.solved_nodes();
+            assert!(solved < total / 4, "{case}: {solved} of {total} solved");
+            // One thread, random order.
+            let one = roller_laws(&p, &e).unwrap();
+            let got: Vec<[u64; 8]> = ds
+                .iter()
+                .flat_map(|&d| [looked_up(&one[k].screw, d), looked_up(&one[k].nut, d)])
+                .collect();
+            assert!(got == want, "{case}: one thread");
+            // Two threads at once, in opposite orders.
+            let two = roller_laws(&p, &e).unwrap();
+            let (fwd, back) = std::thread::scope(|s| {
+                let a = s.spawn(|| {
+                    ds.iter()
+                        .map(|&d| (looked_up(&two[k].screw, d), looked_up(&two[k].nut, d)))
+                        .collect::<Vec<_>>()
+                });
+                let b = s.spawn(|| {
+                    ds.iter()
+                        .rev()
+                        .map(|&d| (looked_up(&two[k].nut, d), looked_up(&two[k].screw, d)))
+                        .collect::<Vec<_>>()
+                });
+                (a.join().unwrap(), b.join().unwrap())
+            });
+            for (i, (a, b)) in fwd.iter().zip(back.iter().rev()).enumerate() {
+                assert!(
+                    a.0 == want[2 * i] && a.1 == want[2 * i + 1],
+                    "{case}: thread 1"
+                );
+                assert!(
+                    b.1 == want[2 * i] && b.0 == want[2 * i + 1],
+                    "{case}: thread 2"
+                );
+            }
+        }
     }
 }
