@@ -167,3 +167,56 @@ pub fn lift_off_on(net: &Network, pre: f64) -> Result<f64> {
     }
     Ok(hi)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::contact::errors::MachiningErrors;
+    use crate::params::{Inputs, LoadSharing, PreloadMethod};
+
+    /// The lift-off found is the lift-off to 1e-6 of the preload: the network solved here at it
+    /// has lost the preload and 1e-6 P below it has not, and a bisection written here lands
+    /// within 1e-6 P of it. Interference and double-nut preloads
+    /// with machining errors, at 30 and 40 deg flanks.
+    #[test]
+    fn the_lift_off_is_bracketed_to_its_tolerance() {
+        for (method, angle) in [
+            (PreloadMethod::Interference, 30.0f64),
+            (PreloadMethod::DoubleNut, 40.0),
+        ] {
+            let pre = 2000.0;
+            let p = Params::resolve(Inputs {
+                clearance: 0.0,
+                preload: pre,
+                preload_method: method,
+                contact_angle: angle.to_radians(),
+                load_sharing: LoadSharing::Elastic,
+                ..Inputs::default()
+            })
+            .unwrap();
+            let e = MachiningErrors::of(&p, 3, 2);
+            let net = Network::from_params(&p, &e, None).unwrap();
+            let lost = |f: f64| reverse_load(&solve::solve(&net, f, None).unwrap()) <= 1e-9 * pre;
+            let lf = lift_off_on(&net, pre).unwrap();
+            assert!(lost(lf), "{method:?}: not lost at {lf}");
+            assert!(!lost(lf - 1e-6 * pre), "{method:?}: lost below {lf}");
+            let (mut lo, mut hi) = (0.0, 4.0 * pre);
+            while !lost(hi) {
+                lo = hi;
+                hi *= 2.0;
+            }
+            while hi - lo > 1e-6 * pre {
+                let mid = 0.5 * (lo + hi);
+                if lost(mid) {
+                    hi = mid;
+                } else {
+                    lo = mid;
+                }
+            }
+            assert!(
+                (hi - lf).abs() <= 1e-6 * pre,
+                "{method:?}: {lf} against {hi}"
+            );
+        }
+    }
+}
