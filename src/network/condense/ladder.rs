@@ -181,6 +181,16 @@ impl Ladder {
         )
     }
 
+    /// Widens the solved extent to the solved node `j` (every node between it and the
+    /// zero-force point is solved before it).
+    fn widen(&self, j: usize) {
+        if j > self.zero() {
+            self.hi.fetch_max(j, Ordering::Release);
+        } else {
+            self.lo.fetch_min(j, Ordering::Release);
+        }
+    }
+
     /// Node `j` if it is solved.
     #[inline(always)]
     pub(crate) fn solved(&self, j: usize) -> Option<&Node> {
@@ -217,6 +227,11 @@ impl Ladder {
     /// Node `j`'s rows, made with every node between it and the zero-force point first.
     pub(crate) fn node(&self, j: usize) -> Result<&Node, String> {
         if let Some(r) = self.nodes[j].get() {
+            // Solved, perhaps by another thread that has not yet widened the extent: widen it
+            // here, so that a lookup waiting on the extent never spins.
+            if r.is_ok() {
+                self.widen(j);
+            }
             return r.as_ref().map_err(String::clone);
         }
         let mut path = vec![j];
@@ -233,11 +248,7 @@ impl Ladder {
             if let Err(e) = r {
                 return Err(e.clone());
             }
-            if i > self.zero() {
-                self.hi.fetch_max(i, Ordering::Release);
-            } else {
-                self.lo.fetch_min(i, Ordering::Release);
-            }
+            self.widen(i);
         }
         self.nodes[j]
             .get()
