@@ -191,10 +191,11 @@ impl<S: Periodic + ?Sized> OdeSystem for Variational<'_, S> {
         let n = self.n;
         let (y0, w) = y.split_at(n);
         let (f0, dw) = dy.split_at_mut(n);
-        self.base.rhs(t, y0, f0);
         if let Some(pattern) = &self.pattern {
             let mut jac = self.jac.borrow_mut();
-            self.base.sys.jacobian(y0, self.base.omega * t, &mut jac);
+            self.base
+                .sys
+                .rhs_and_jacobian(y0, self.base.omega * t, f0, &mut jac);
             // (D^-1 J D)_il = J_il eps_l / eps_i, over the pattern alone.
             for &(r, l) in pattern {
                 jac[r * n + l] *= self.eps[l] / self.eps[r];
@@ -203,6 +204,7 @@ impl<S: Periodic + ?Sized> OdeSystem for Variational<'_, S> {
             super::sparse_product(pattern, &jac, n, w, 1.0, dw);
             return;
         }
+        self.base.rhs(t, y0, f0);
         let mut yp = vec![0.0; n];
         let mut fp = vec![0.0; n];
         for c in 0..n {

@@ -28,6 +28,14 @@ pub trait Periodic: Sync {
     /// Typical magnitude of state `i` (state units): it sets the difference steps of the sample
     /// Jacobians and the floor of the unknowns' scaling.
     fn scale(&self, i: usize) -> f64;
+    /// [`Periodic::rhs`] into `dy` and [`Periodic::jacobian`] into `jac` at the same (`y`,
+    /// `tau`), the values of the two calls: what the variational equations evaluate at every
+    /// stage. A system whose laws give their values with their partials overrides it to
+    /// evaluate them once.
+    fn rhs_and_jacobian(&self, y: &[f64], tau: f64, dy: &mut [f64], jac: &mut [f64]) {
+        self.rhs(y, tau, dy);
+        self.jacobian(y, tau, jac);
+    }
     /// The structurally non-zero entries (row, column) of [`Periodic::jacobian`] when it is
     /// exact (analytic), each once; `None` (the default) when it is a difference approximation.
     /// With a pattern, the variational equations of shooting and of the Floquet multipliers
@@ -106,6 +114,35 @@ pub fn sparse_product(
     }
 }
 
+/// `out[r * cols + c] += sum over the pattern's (r, l) of jac[r * n + l] * w[l * cols + c] *
+/// scale` for every column c < `cols` of the row-major n x cols matrix `w`: the sparse product
+/// J W of the variational equations with W stored by rows. Each entry adds the same terms in
+/// the same order as [`sparse_product`] does on W stored by columns, so the two agree bit for
+/// bit; here the inner loop runs over contiguous columns, which the compiler vectorises.
+pub fn sparse_product_rows(
+    pattern: &[(usize, usize)],
+    jac: &[f64],
+    n: usize,
+    cols: usize,
+    w: &[f64],
+    scale: f64,
+    out: &mut [f64],
+) {
+    for &(r, l) in pattern {
+        let a = jac[r * n + l] * scale;
+        if a == 0.0 {
+            continue;
+        }
+        let (o, x) = (
+            &mut out[r * cols..(r + 1) * cols],
+            &w[l * cols..(l + 1) * cols],
+        );
+        for (oc, xc) in o.iter_mut().zip(x) {
+            *oc += a * xc;
+        }
+    }
+}
+
 /// A time-domain view of a [`Periodic`] system at frequency `omega` (rad/s), for the
 /// integrators: y' = g(y, omega t).
 #[derive(Debug, Clone, Copy)]
@@ -122,5 +159,49 @@ impl<S: Periodic + ?Sized> crate::solver::OdeSystem for AtFrequency<'_, S> {
     }
     fn rhs(&self, t: f64, y: &[f64], dy: &mut [f64]) {
         self.sys.rhs(y, self.omega * t, dy);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{RngExt, SeedableRng};
+
+    /// The product with W stored by rows gives the column layout's entries bit for bit, on a
+    /// random pattern (with zeros in it) and random W, 21 states and 22 columns as in shooting.
+    #[test]
+    fn the_row_product_repeats_the_column_product() {
+        let (n, cols) = (21, 22);
+        let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(3);
+        let pattern: Vec<(usize, usize)> = (0..n * n)
+            .filter(|_| rng.random_range(0.0..1.0) < 0.3)
+            .map(|i| (i / n, i % n))
+            .collect();
+        let jac: Vec<f64> = (0..n * n)
+            .map(|_| {
+                if rng.random_range(0.0..1.0) < 0.2 {
+                    0.0
+                } else {
+                    rng.random_range(-1e6..1e6)
+                }
+            })
+            .collect();
+        // W by columns: w_col[c * n + r]; by rows: w_row[r * cols + c].
+        let w_col: Vec<f64> = (0..n * cols).map(|_| rng.random_range(-1.0..1.0)).collect();
+        let w_row: Vec<f64> = (0..n * cols)
+            .map(|i| w_col[(i % cols) * n + i / cols])
+            .collect();
+        let (mut out_col, mut out_row) = (vec![0.0; n * cols], vec![0.0; n * cols]);
+        sparse_product(&pattern, &jac, n, &w_col, 0.37, &mut out_col);
+        sparse_product_rows(&pattern, &jac, n, cols, &w_row, 0.37, &mut out_row);
+        for r in 0..n {
+            for c in 0..cols {
+                assert_eq!(
+                    out_row[r * cols + c].to_bits(),
+                    out_col[c * n + r].to_bits(),
+                    "entry ({r}, {c})"
+                );
+            }
+        }
     }
 }

@@ -99,6 +99,11 @@ impl Periodic for HeldScrew<'_> {
     fn jacobian(&self, y: &[f64], tau: f64, jac: &mut [f64]) {
         self.model.jacobian(y, &self.sources(tau), jac);
     }
+    /// Each contact law once for both (`Model::derivatives_and_jacobian`).
+    fn rhs_and_jacobian(&self, y: &[f64], tau: f64, dy: &mut [f64], jac: &mut [f64]) {
+        self.model
+            .derivatives_and_jacobian(y, &self.sources(tau), dy, jac);
+    }
     fn exact_jacobian_pattern(&self) -> Option<Vec<(usize, usize)>> {
         Some(self.pattern.clone())
     }

@@ -152,7 +152,8 @@ pub fn period_map<S: Periodic + ?Sized>(
 }
 
 /// The solution with its sensitivities in the phase: y' = g / w, W' = J W / w (W = dy/dy0,
-/// W(0) = I) and s' = (J s - g) / w (s = dy/d ln w, s(0) = 0), J over its `pattern`.
+/// W(0) = I) and s' = (J s - g) / w (s = dy/d ln w, s(0) = 0), J over its `pattern`. The
+/// state is y followed by the n x (n + 1) matrix [W s] stored by rows.
 struct VariationalInPhase<'a, S: ?Sized> {
     sys: &'a S,
     omega: f64,
@@ -170,15 +171,14 @@ impl<S: Periodic + ?Sized> OdeSystem for VariationalInPhase<'_, S> {
         let n = self.sys.dim();
         let (y0, w) = y.split_at(n);
         let (g, dw) = dy.split_at_mut(n);
-        self.sys.rhs(y0, tau, g);
         let mut jac = self.jac.borrow_mut();
-        self.sys.jacobian(y0, tau, &mut jac);
+        self.sys.rhs_and_jacobian(y0, tau, g, &mut jac);
         let inv = 1.0 / self.omega;
+        let cols = n + 1;
         dw.fill(0.0);
-        super::sparse_product(self.pattern, &jac, n, w, inv, dw);
-        let s = &mut dw[n * n..];
+        super::sparse_product_rows(self.pattern, &jac, n, cols, w, inv, dw);
         for i in 0..n {
-            s[i] -= g[i] * inv;
+            dw[i * cols + n] -= g[i] * inv;
             g[i] *= inv;
         }
     }
@@ -197,10 +197,11 @@ pub fn variational_period_map<S: Periodic + ?Sized>(
     mesh: &[f64],
 ) -> Result<PeriodMap, SolverError> {
     let n = sys.dim();
+    let cols = n + 1;
     let mut y = vec![0.0; n * (n + 2)];
     y[..n].copy_from_slice(y0);
-    for c in 0..n {
-        y[n + c * n + c] = 1.0;
+    for r in 0..n {
+        y[n + r * cols + r] = 1.0;
     }
     let ode = VariationalInPhase {
         sys,
@@ -209,18 +210,13 @@ pub fn variational_period_map<S: Periodic + ?Sized>(
         jac: std::cell::RefCell::new(vec![0.0; n * n]),
     };
     dopri5::integrate_mesh(&ode, &mut y, mesh)?;
-    // W is stored column by column: W[c * n + r] = d y_r / d y0_c.
-    let w = &y[n..n + n * n];
-    let monodromy = (0..n * n)
-        .map(|rc| {
-            let (r, c) = (rc / n, rc % n);
-            w[c * n + r]
-        })
-        .collect();
+    // [W s] is stored by rows: row r holds d y_r / d y0_c for c < n, then d y_r / d ln w.
+    let ws = &y[n..];
+    let monodromy = (0..n * n).map(|rc| ws[rc / n * cols + rc % n]).collect();
     Ok(PeriodMap {
         end: y[..n].to_vec(),
         monodromy,
-        d_log_omega: y[n + n * n..].to_vec(),
+        d_log_omega: (0..n).map(|r| ws[r * cols + n]).collect(),
     })
 }
 

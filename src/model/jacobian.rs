@@ -17,6 +17,7 @@ use super::drive::Sources;
 use super::{state, Model};
 use crate::contact::flank::{ForcePartials, ThreadSetForce};
 use crate::friction::rolling::regularised_sign;
+use crate::params::MAX_ROLLERS;
 
 /// A linear function of the states as (state, coefficient) pairs.
 type Grad<const N: usize> = [(usize, f64); N];
@@ -53,6 +54,34 @@ impl Model {
         self.jacobian_terms(y, src, |r, c, v| jac[r * n + c] += v);
     }
 
+    /// [`Model::derivatives`] into `dy` and [`Model::jacobian`] into `jac` at once: each
+    /// contact law is evaluated once, with its partials, for both (the variational equations
+    /// of shooting and of the Floquet multipliers need both at every stage). Bit for bit the
+    /// two calls' values: a law's force does not depend on whether its partials are summed.
+    pub fn derivatives_and_jacobian(
+        &self,
+        y: &[f64],
+        src: &Sources,
+        dy: &mut [f64],
+        jac: &mut [f64],
+    ) -> super::Aux {
+        let n = self.dim();
+        jac[..n * n].fill(0.0);
+        let mut forces = [(ThreadSetForce::default(), ThreadSetForce::default()); MAX_ROLLERS];
+        self.jacobian_terms_with(
+            y,
+            src,
+            |r, c, v| jac[r * n + c] += v,
+            |k, [zs, zsd, zn, znd]| {
+                let (fs, ds) = self.screw_contact_partials(k, zs, zsd);
+                let (fnut, dn) = self.nut_contact_partials(k, zn, znd);
+                forces[k] = (fs, fnut);
+                (fs, ds, fnut, dn)
+            },
+        );
+        self.derivatives_with(y, src, dy, |k, _| forces[k])
+    }
+
     /// The structurally non-zero entries (row, column) of [`Model::jacobian`], each once, in
     /// row-major order: the same for every state of the model.
     pub fn jacobian_pattern(&self) -> Vec<(usize, usize)> {
@@ -74,7 +103,28 @@ impl Model {
     /// Every term of the Jacobian as `add(row, column, value)` (a cell may receive several).
     /// The terms written do not depend on the state, only their values: a law's partial that
     /// is zero at this state is still added (as 0), so that [`Model::jacobian_pattern`] sees it.
-    fn jacobian_terms(&self, y: &[f64], src: &Sources, mut add: impl FnMut(usize, usize, f64)) {
+    fn jacobian_terms(&self, y: &[f64], src: &Sources, add: impl FnMut(usize, usize, f64)) {
+        self.jacobian_terms_with(y, src, add, |k, [zs, zsd, zn, znd]| {
+            let (fs, ds) = self.screw_contact_partials(k, zs, zsd);
+            let (fnut, dn) = self.nut_contact_partials(k, zn, znd);
+            (fs, ds, fnut, dn)
+        })
+    }
+
+    /// [`Model::jacobian_terms`] with each roller's contact forces and partials from
+    /// `contacts(k, [z'_k, dz'_k/dt, z_k, dz_k/dt])`.
+    #[inline(always)]
+    fn jacobian_terms_with(
+        &self,
+        y: &[f64],
+        src: &Sources,
+        mut add: impl FnMut(usize, usize, f64),
+        mut contacts: impl FnMut(
+            usize,
+            [f64; 4],
+        )
+            -> (ThreadSetForce, ForcePartials, ThreadSetForce, ForcePartials),
+    ) {
         use state::{PHI, P_AS, P_N, P_S, U_N, U_S};
         let (js, ms, mn, mr) = (self.rotation.j_eq, self.axial.m_s, self.axial.m_n, self.m_r);
         let omega_s = self.rotation.omega(y[P_S]);
@@ -108,8 +158,7 @@ impl Model {
             let g_zsd: Grad<3> = [(P_AS, 1.0 / ms), (P_S, lpr / js), (pr, -1.0 / mr)];
             let g_zn: Grad<2> = [(ur, 1.0), (U_N, -1.0)];
             let g_znd: Grad<2> = [(pr, 1.0 / mr), (P_N, -1.0 / mn)];
-            let (fs, ds) = self.screw_contact_partials(k, zs, zsd);
-            let (fnut, dn) = self.nut_contact_partials(k, zn, znd);
+            let (fs, ds, fnut, dn) = contacts(k, [zs, zsd, zn, znd]);
             // A linear combination `coef` of a contact's axial force gradient into `row`.
             let axial_into = |row: usize, coef: f64, add: &mut dyn FnMut(usize, usize, f64)| {
                 for &(c, g) in &g_zs {
@@ -197,7 +246,8 @@ mod tests {
     /// static equilibrium (contacts loaded, rates of a vibrating screw), entry by entry relative
     /// to the column's scale. Measured worst 1.9e-8 on the default, 5.8e-10 on a 40 deg rigid-law and
     /// 6.8e-10 on a 50 deg preloaded screw (friction on); tolerance 1.9e-7, ten times the worst
-    /// (the issue asks 1e-6).
+    /// (the issue asks 1e-6). At every state, `derivatives_and_jacobian` must give the
+    /// separate calls' values bit for bit.
     fn check(p: &Params, force: f64) {
         let model = Model::new(p, 0);
         let n = model.dim();
@@ -226,6 +276,17 @@ mod tests {
             }
             let mut jac = vec![0.0; n * n];
             model.jacobian(&y, &src, &mut jac);
+            let (mut dy_both, mut jac_both) = (vec![0.0; n], vec![f64::NAN; n * n]);
+            model.derivatives_and_jacobian(&y, &src, &mut dy_both, &mut jac_both);
+            let mut dy = vec![0.0; n];
+            model.derivatives(&y, &src, &mut dy);
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&dy_both), bits(&dy), "fused rates at sample {sample}");
+            assert_eq!(
+                bits(&jac_both),
+                bits(&jac),
+                "fused Jacobian at sample {sample}"
+            );
             let pattern = model.jacobian_pattern();
             for c in 0..n {
                 let h = 1e-6 * crate::linear::jacobian::typical(&model, c).max(y[c].abs());

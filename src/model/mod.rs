@@ -459,6 +459,23 @@ impl Model {
     /// The right-hand side dy/dt at state `y` under source values `src`; returns aggregates.
     #[inline]
     pub fn derivatives(&self, y: &[f64], src: &Sources, dy: &mut [f64]) -> Aux {
+        self.derivatives_with(y, src, dy, |k, [zs, zsd, zn, znd]| {
+            (self.screw_contact(k, zs, zsd), self.nut_contact(k, zn, znd))
+        })
+    }
+
+    /// [`Model::derivatives`] with each roller's contact forces (screw-roller, roller-nut) from
+    /// `contacts(k, [z'_k, dz'_k/dt, z_k, dz_k/dt])`: the one assembly of the right-hand side,
+    /// whether the forces are evaluated here or were evaluated with their partials
+    /// ([`Model::derivatives_and_jacobian`]).
+    #[inline(always)]
+    fn derivatives_with(
+        &self,
+        y: &[f64],
+        src: &Sources,
+        dy: &mut [f64],
+        mut contacts: impl FnMut(usize, [f64; 4]) -> (ThreadSetForce, ThreadSetForce),
+    ) -> Aux {
         let omega_s = self.rotation.omega(y[state::P_S]);
         let v_s = y[state::P_AS] / self.axial.m_s;
         let v_n = y[state::P_N] / self.axial.m_n;
@@ -480,8 +497,7 @@ impl Model {
             let (zs, zsd) =
                 region_b::displacement(y[state::U_S], v_s, theta_s, omega_s, lpr, u_r, v_r);
             let (zn, znd) = region_d::displacement(u_r, v_r, y[state::U_N], v_n);
-            let fs = self.screw_contact(k, zs, zsd);
-            let fnut = self.nut_contact(k, zn, znd);
+            let (fs, fnut) = contacts(k, [zs, zsd, zn, znd]);
             dy[state::u_r(k)] = v_r;
             dy[state::p_r(k)] = region_c::momentum_rate(fs.axial, fnut.axial);
             aux.sum_screw += fs.axial;

@@ -48,6 +48,9 @@ pub fn parse_error_sd(field: &str, s: &str) -> Result<f64> {
     crate::units::parse_length(field, t)
 }
 
+/// Most rollers a screw may have (the validation's bound on `rollers`).
+pub const MAX_ROLLERS: usize = 64;
+
 /// Relative tolerance on d_N = d_S + 2 d_R.
 pub const DIAMETER_TOLERANCE: f64 = 1e-4;
 /// Relative tolerance on n_S = t + 2 (single-start roller).
@@ -761,10 +764,10 @@ impl Params {
             ));
         }
         // Counts.
-        if inp.rollers == 0 || inp.rollers > 64 {
+        if inp.rollers == 0 || inp.rollers as usize > MAX_ROLLERS {
             return Err(Error::bad(
                 "rollers",
-                format!("{} must lie in 1..=64", inp.rollers),
+                format!("{} must lie in 1..={MAX_ROLLERS}", inp.rollers),
             ));
         }
         if inp.threads_per_roller == 0 || inp.threads_per_roller > 500 {
