@@ -122,13 +122,19 @@ fn chord_point_equals_the_long_time_run_on_a_heavy_press_crossing_lift_off() {
     // of 15 kN crossed by the 0..150 kN pulsating press force (a lift-off kink, no gap), at
     // 281 Hz: the plain run settles only after thousands of cycles.
     let text = std::fs::read_to_string("examples/configs/press.toml").unwrap();
-    // Over amplitudes perturbed by 0, +-1e-12, 3e-11 and -1e-9 the chord point was within
-    // 8.4e-6 in k and 5.7e-6 rad in phase of the long run of the same amplitude.
+    // Over amplitudes perturbed by 0, +-1e-12, 3e-11 and -1e-9, with the static start's root
+    // bracketed on both sides and toward the root only (ten runs), the long runs repeated:
+    // their k after 800, 1600 and 3200 cycles spread over 7.4e-6. The chord point came out
+    // two ways: stopped after 15 cycles it was within 5.6e-6 in k and 4.7e-6 rad of the long
+    // run, stopped after 24 it was 7.1e-5 to 8.0e-5 above it in k and 3.3e-5 to 3.7e-5 rad
+    // off (seven of the ten runs); which one a run takes changes with a start moved at 1e-12.
     let p = Params::resolve(Inputs::from_toml(&text).unwrap()).unwrap();
     let tol = Agreement {
-        // measured 8.4e-6 and 5.7e-6, tolerances 6 and 5 times that
-        k: 5.1e-5,
-        phase: 3e-5,
+        // measured 8.0e-5 and 3.7e-5 (the worst of the ten runs), tolerances 2.5 and 2.7
+        // times that: a chord point stopped before the slow transient decayed is off by
+        // percents (A33)
+        k: 2e-4,
+        phase: 1e-4,
     };
     assert_chord_matches_long_run(&Model::new(&p, 0), 281.0, 75_000.0, 75_000.0, tol);
 }
