@@ -34,16 +34,24 @@ pub struct ContactLaw {
     pub c: f64,
     /// K^(1/3) (N^(1/3)/m^(1/2)), kept so that a flank evaluation takes no cube root of K.
     k_cbrt: f64,
+    /// K^(-2/3) = 1 / (K^(1/3))^2 (m/N^(2/3)), the Hertz term's coefficient, kept so that a
+    /// flank evaluation takes no division for it.
+    a: f64,
+    /// c K (1/m^(1/2)), which picks the start of the load's iteration.
+    ck: f64,
 }
 
 impl ContactLaw {
     /// The law of Hertz stiffness `k` (N/m^1.5, infinite for a linear spring) and tooth
     /// compliance `c` (m/N).
     pub fn new(k: f64, c: f64) -> ContactLaw {
+        let k_cbrt = k.cbrt();
         ContactLaw {
             k,
             c,
-            k_cbrt: k.cbrt(),
+            k_cbrt,
+            a: 1.0 / (k_cbrt * k_cbrt),
+            ck: c * k,
         }
     }
 
@@ -76,10 +84,9 @@ impl ContactLaw {
         // in s > 0. Halley's iteration (cubic convergence) from the smaller of the two one-term
         // roots, which is at most 2^(1/3) above the root: once a step is below 1e-6 of s the
         // error left is of order 1e-18, below rounding.
-        let kc = self.k_cbrt;
-        let a = 1.0 / (kc * kc);
+        let (kc, a) = (self.k_cbrt, self.a);
         // The tooth term's root (d/c)^(1/3) is the smaller only when c K sqrt(d) > 1.
-        let mut s = if self.c * self.k * sd > 1.0 {
+        let mut s = if self.ck * sd > 1.0 {
             (d / self.c).cbrt()
         } else {
             sd * kc
