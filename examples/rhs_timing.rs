@@ -1,7 +1,7 @@
-//! The model's right-hand side and its right-hand side with the exact Jacobian, timed on the
-//! paper's rigid per-thread law (uniform load sharing) held near 16 kN: split flanks (the
-//! component error model, the default), symmetric flanks (the paper's error model) and a
-//! preload. Each figure is the minimum over 30 repetitions of 20 000 calls on 64 states
+//! The model's right-hand side and its right-hand side with the exact Jacobian, timed near
+//! 16 kN on the elastic default (the condensed tables) and on the paper's rigid per-thread law
+//! (uniform load sharing): split flanks (the component error model, the default), symmetric
+//! flanks (the paper's error model) and a preload. Each figure is the minimum over 30 repetitions of 20 000 calls on 64 states
 //! around the static equilibrium (docs/performance.md). The printed sums tell that two
 //! builds computed the same values.
 //!
@@ -13,6 +13,7 @@ use std::time::Instant;
 
 fn main() {
     for (name, inp) in [
+        ("elastic default (condensed tables)", Inputs::default()),
         (
             "uniform clearance",
             Inputs {

@@ -314,8 +314,11 @@ impl InterfaceTable {
         let front = 0.5 * (e + f);
         let back = 0.5 * (e - f);
         let full = self.flanks * self.ramp_force;
-        let cf = self.c * self.flanks * (front / full).min(1.0);
-        let cb = self.c * self.flanks * (back / full).min(1.0);
+        // min(1, x / full), without the division where x >= full (the quotient is then at
+        // least 1, so the same value): past its first nanometre a group is fully damped.
+        let share = |x: f64| if x >= full { 1.0 } else { (x / full).min(1.0) };
+        let cf = self.c * self.flanks * share(front);
+        let cb = self.c * self.flanks * share(back);
         let mut axial = 0.0;
         let mut p = ForcePartials::default();
         // d e / d d, d front / d d, d back / d d.
