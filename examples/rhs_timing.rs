@@ -5,7 +5,7 @@
 //! around the static equilibrium (docs/performance.md). The printed sums tell that two
 //! builds computed the same values.
 //!
-//! `cargo run --release --example rhs_timing`
+//! `cargo run --release --example rhs_timing [NAME-FILTER]`
 use rollerscrew::model::drive::Sources;
 use rollerscrew::model::Model;
 use rollerscrew::params::{Inputs, LoadSharing, Params};
@@ -39,6 +39,10 @@ fn main() {
             },
         ),
     ] {
+        // An argument keeps the cases whose name contains it.
+        if std::env::args().nth(1).is_some_and(|f| !name.contains(&f)) {
+            continue;
+        }
         let p = Params::resolve(inp).unwrap();
         let m = Model::new(&p, 0);
         let n = m.dim();
