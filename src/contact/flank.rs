@@ -120,20 +120,13 @@ impl FlankLaw {
         let ramp = (d * inv_ramp).min(1.0);
         let v = dir * zdot;
         let load = el + self.c * ramp * v;
-        // A flank that does not push adds +0.0: the sums start at +0.0 and only add, so they
-        // are never -0.0 and adding +0.0 leaves them bit for bit as skipping would. Written
-        // so, each sum's chain from flank to flank is its addition alone (the choice is off
-        // it), where a skipped addition would chain the addition and the choice.
-        let on = load > 0.0;
-        acc.axial += if on { dir * load } else { 0.0 };
-        if PARTIALS {
-            let dramp = if d * inv_ramp < 1.0 { inv_ramp } else { 0.0 };
-            acc.d.axial_z += if on {
-                1.5 * self.k * s + self.c * dramp * v
-            } else {
-                0.0
-            };
-            acc.d.axial_zdot += if on { self.c * ramp } else { 0.0 };
+        if load > 0.0 {
+            acc.axial += dir * load;
+            if PARTIALS {
+                let dramp = if d * inv_ramp < 1.0 { inv_ramp } else { 0.0 };
+                acc.d.axial_z += 1.5 * self.k * s + self.c * dramp * v;
+                acc.d.axial_zdot += self.c * ramp;
+            }
         }
         acc.elastic += el;
         if PARTIALS {
