@@ -43,39 +43,24 @@ impl Equilibrium {
 }
 
 /// Finds the root of a non-decreasing function `f` (value and derivative) by a safeguarded
-/// Newton iteration, first bracketing it from `x0` on the side the value's sign points to, in
-/// steps of `scale` doubling, so that `f` is only evaluated between `x0` and about twice the
-/// root's distance beyond it (the condensed tables solve their nodes as far as their lookups
-/// go, `network::condense`). `None` where no bracket is found or `f` is not finite.
+/// Newton iteration, expanding a bracket around `x0` of half-width `scale` first.
 fn monotone_root(f: impl Fn(f64) -> (f64, f64), x0: f64, scale: f64, ftol: f64) -> Option<f64> {
-    let v0 = f(x0).0;
-    if !v0.is_finite() {
-        return None;
-    }
-    let (mut lo, mut hi) = (x0, x0);
-    // Toward the root: below it the value is negative, above it positive.
-    let dir = if v0 < 0.0 { 1.0 } else { -1.0 };
+    let (mut lo, mut hi) = (x0 - scale, x0 + scale);
     let mut s = scale;
     for _ in 0..200 {
-        let x = x0 + dir * s;
-        let v = f(x).0;
-        if !v.is_finite() {
-            return None;
-        }
-        if dir > 0.0 {
-            hi = x;
-            if v >= 0.0 {
-                break;
-            }
-            lo = x;
-        } else {
-            lo = x;
-            if v <= 0.0 {
-                break;
-            }
-            hi = x;
+        if f(lo).0 <= 0.0 {
+            break;
         }
         s *= 2.0;
+        lo = x0 - s;
+    }
+    s = scale;
+    for _ in 0..200 {
+        if f(hi).0 >= 0.0 {
+            break;
+        }
+        s *= 2.0;
+        hi = x0 + s;
     }
     if f(lo).0 > 0.0 || f(hi).0 < 0.0 {
         return None;
@@ -111,9 +96,7 @@ fn roller_split(model: &Model, k: usize, w: f64, ftol: f64) -> Option<(f64, f64,
         let (fnut, kn) = model.nut_elastic(k, w - zs);
         (fs - fnut, ks + kn)
     };
-    // Both laws increase from about zero deflection, so the root lies near [0, w]: half of w
-    // from its midpoint reaches either end in one step.
-    let scale = 0.5 * w.abs() + 1e-9;
+    let scale = 1e-6 + w.abs();
     let zs = monotone_root(h, 0.5 * w, scale, ftol)?;
     let (fs, ks) = model.screw_elastic(k, zs);
     let (_, kn) = model.nut_elastic(k, w - zs);
