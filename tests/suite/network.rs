@@ -64,24 +64,19 @@ fn uniform_network_is_the_rigid_body_model() {
             for k in 0..p.rollers() {
                 let fk: f64 = sol.screw_force[k * n..(k + 1) * n].iter().sum();
                 assert!(
-                    // the statics stop where the forces balance to 1e-12 of the load
-                    // (`statics::solve`'s force tolerance), so a roller's force to about that:
-                    // measured 2.40e-13 (16 cases), tolerance 1e-12
-                    agrees((fk - eq.roller_forces[k]) / load, 1e-12),
+                    // measured 3.24e-14, tolerance 3.2e-13
+                    agrees((fk - eq.roller_forces[k]) / load, 3.2e-13),
                     "roller {k} at {load} N: {fk} vs {}",
                     eq.roller_forces[k]
                 );
             }
             let k_net = network::with_screw_path(&p, solve::stiffness(&net, &sol).unwrap());
-            // measured 3.07e-12, tolerance 1.6e-11
+            // measured 1.69e-12, tolerance 1.6e-11
             assert!(agrees(rel(k_net, k_ref), 1.6e-11), "{k_net} vs {k_ref}");
-            // the force tolerance as a penetration: a roller's share of the load (1 / N of
-            // it) to 1e-12 of the load, and Hertz's d ~ F^(2/3), gives 2/3 N 1e-12 = 3.3e-12
-            // for 5 rollers; measured 5.24e-13 (the root stops anywhere inside its force
-            // tolerance: 5.1e-14 with a bracket opened on both sides of the start)
+            // measured 5.11e-14, tolerance 5.1e-13
             assert!(agrees(
                 rel(sol.max_penetration, eq.max_penetration_m),
-                2.0 / 3.0 * p.rollers() as f64 * 1e-12
+                5.1e-13
             ));
         }
     }
