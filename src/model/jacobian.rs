@@ -45,6 +45,20 @@ impl Model {
         }
     }
 
+    /// Roller `k`'s two contacts with their partials at its contact displacements and rates
+    /// `[z'_k, dz'_k/dt, z_k, dz_k/dt]`: (screw-roller force, partials, roller-nut force,
+    /// partials).
+    #[inline]
+    fn contacts_with_partials(
+        &self,
+        k: usize,
+        [zs, zsd, zn, znd]: [f64; 4],
+    ) -> (ThreadSetForce, ForcePartials, ThreadSetForce, ForcePartials) {
+        let (fs, ds) = self.screw_contact_partials(k, zs, zsd);
+        let (fnut, dn) = self.nut_contact_partials(k, zn, znd);
+        (fs, ds, fnut, dn)
+    }
+
     /// The exact Jacobian d(dy/dt)/dy at state `y` under sources `src`, row-major n x n into
     /// `jac` (row = derivative, column = state; units of the states' rates per unit of each
     /// state).
@@ -72,11 +86,10 @@ impl Model {
             y,
             src,
             |r, c, v| jac[r * n + c] += v,
-            |k, [zs, zsd, zn, znd]| {
-                let (fs, ds) = self.screw_contact_partials(k, zs, zsd);
-                let (fnut, dn) = self.nut_contact_partials(k, zn, znd);
-                forces[k] = (fs, fnut);
-                (fs, ds, fnut, dn)
+            |k, z| {
+                let c = self.contacts_with_partials(k, z);
+                forces[k] = (c.0, c.2);
+                c
             },
         );
         self.derivatives_with(y, src, dy, |k, _| forces[k])
@@ -104,11 +117,7 @@ impl Model {
     /// The terms written do not depend on the state, only their values: a law's partial that
     /// is zero at this state is still added (as 0), so that [`Model::jacobian_pattern`] sees it.
     fn jacobian_terms(&self, y: &[f64], src: &Sources, add: impl FnMut(usize, usize, f64)) {
-        self.jacobian_terms_with(y, src, add, |k, [zs, zsd, zn, znd]| {
-            let (fs, ds) = self.screw_contact_partials(k, zs, zsd);
-            let (fnut, dn) = self.nut_contact_partials(k, zn, znd);
-            (fs, ds, fnut, dn)
-        })
+        self.jacobian_terms_with(y, src, add, |k, z| self.contacts_with_partials(k, z))
     }
 
     /// [`Model::jacobian_terms`] with each roller's contact forces and partials from

@@ -127,7 +127,7 @@ impl Ladder {
             })
         });
         let n = spec.loads.len();
-        let zero = if spec.gap { mid - 1 } else { mid };
+        let zero = zero_node(spec.gap, mid);
         let ladder = Arc::new(Ladder {
             net,
             loads: spec.loads,
@@ -160,11 +160,7 @@ impl Ladder {
     /// The node at the zero-force point: the zero-load node, or the negative branch's end
     /// node when a gap separates the branches.
     pub(crate) fn zero(&self) -> usize {
-        if self.gap {
-            self.mid - 1
-        } else {
-            self.mid
-        }
+        zero_node(self.gap, self.mid)
     }
 
     /// The last node of the negative branch when a gap separates the branches.
@@ -234,27 +230,13 @@ impl Ladder {
             }
             return r.as_ref().map_err(String::clone);
         }
-        let mut path = vec![j];
-        let mut i = j;
-        while let Some(next) = self.inward(i) {
-            if self.nodes[next].get().is_some() {
-                break;
-            }
-            path.push(next);
-            i = next;
-        }
-        for &i in path.iter().rev() {
-            let r = self.nodes[i].get_or_init(|| self.make_node(i));
-            if let Err(e) = r {
-                return Err(e.clone());
-            }
-            self.widen(i);
-        }
-        self.nodes[j]
-            .get()
-            .expect("solved above")
-            .as_ref()
-            .map_err(String::clone)
+        solve_chain(
+            &self.nodes,
+            j,
+            |i| self.inward(i),
+            |i| self.make_node(i),
+            |i| self.widen(i),
+        )
     }
 
     /// Node `j`'s network solution, solved with the nodes before it on its branch first.
@@ -270,25 +252,7 @@ impl Ladder {
                 self.predecessor(i)
             }
         };
-        let mut path = vec![j];
-        let mut i = j;
-        while let Some(p) = before(i) {
-            if self.sols[p].get().is_some() {
-                break;
-            }
-            path.push(p);
-            i = p;
-        }
-        for &i in path.iter().rev() {
-            if let Err(e) = self.sols[i].get_or_init(|| self.solve(i)) {
-                return Err(e.clone());
-            }
-        }
-        self.sols[j]
-            .get()
-            .expect("solved above")
-            .as_ref()
-            .map_err(String::clone)
+        solve_chain(&self.sols, j, before, |i| self.solve(i), |_| {})
     }
 
     /// Solves node `j`'s network (the node before it on its branch solved), as the ladder
@@ -491,6 +455,50 @@ impl Ladder {
         }
         Ok(rows)
     }
+}
+
+/// The zero-force point's node: the zero-load node `mid`, or the negative branch's end node
+/// when a gap separates the branches.
+fn zero_node(gap: bool, mid: usize) -> usize {
+    if gap {
+        mid - 1
+    } else {
+        mid
+    }
+}
+
+/// Cell `j` of `cells`, made with the cells it depends on first: `next(i)` is the cell that
+/// cell i is made from (none at a chain's start), `make(i)` makes cell i (the cells before it
+/// made), `made(i)` is told of each cell made well. The chain is followed from `j` to the first
+/// cell already made, then made outward in order, so every cell is made from the same cells
+/// whichever lookup reaches it first.
+fn solve_chain<'a, T>(
+    cells: &'a [OnceLock<Result<T, String>>],
+    j: usize,
+    next: impl Fn(usize) -> Option<usize>,
+    make: impl Fn(usize) -> Result<T, String>,
+    mut made: impl FnMut(usize),
+) -> Result<&'a T, String> {
+    let mut path = vec![j];
+    let mut i = j;
+    while let Some(p) = next(i) {
+        if cells[p].get().is_some() {
+            break;
+        }
+        path.push(p);
+        i = p;
+    }
+    for &i in path.iter().rev() {
+        if let Err(e) = cells[i].get_or_init(|| make(i)) {
+            return Err(e.clone());
+        }
+        made(i);
+    }
+    cells[j]
+        .get()
+        .expect("made above")
+        .as_ref()
+        .map_err(String::clone)
 }
 
 const NOT_MONOTONE: &str = "thread network: a condensed interface law is not monotone";
