@@ -472,13 +472,13 @@ fn zero_node(gap: bool, mid: usize) -> usize {
 /// made), `made(i)` is told of each cell made well. The chain is followed from `j` to the first
 /// cell already made, then made outward in order, so every cell is made from the same cells
 /// whichever lookup reaches it first.
-fn solve_chain<'a, T>(
-    cells: &'a [OnceLock<Result<T, String>>],
+fn solve_chain<T>(
+    cells: &[OnceLock<Result<T, String>>],
     j: usize,
     next: impl Fn(usize) -> Option<usize>,
     make: impl Fn(usize) -> Result<T, String>,
     mut made: impl FnMut(usize),
-) -> Result<&'a T, String> {
+) -> Result<&T, String> {
     let mut path = vec![j];
     let mut i = j;
     while let Some(p) = next(i) {
