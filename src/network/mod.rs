@@ -141,11 +141,6 @@ impl Contact {
         let z = a + self.shift;
         (z - self.gap, -z - self.gap)
     }
-
-    /// Whether neither flank touches at zero approach.
-    pub(crate) fn open_at_rest(&self) -> bool {
-        self.gap > self.shift.abs()
-    }
 }
 
 /// Which rails are rigid bodies.
@@ -602,6 +597,64 @@ impl Network {
     pub(crate) fn x(&self, u: &[f64], nd: usize) -> f64 {
         let v = self.node_var[nd];
         self.node_off[nd] + if v == FIXED { 0.0 } else { u[v] }
+    }
+
+    /// Whether some roller body can float at zero load (docs/model.md A27): unless every
+    /// roller body (the roller nodes that springs or a shared unknown join) is held on both of
+    /// its interfaces. A body is held on an interface where its flanks' zero-penetration
+    /// intervals of the approach, [-gap - shift, gap - shift] per contact, have no common
+    /// interior point: some thread's errors exceed the play in one direction and another's in
+    /// the other, so the body's threads fight at zero load. A body free on either interface
+    /// floats in that play, and the network's force-deflection law is flat there. It may
+    /// overstate the float where two bodies of one position fight through the nut; the table
+    /// then has a flat as wide as the network's deflection between its two 1e-9-load ends.
+    pub(crate) fn may_float_at_zero_load(&self) -> bool {
+        let nodes = self.node_var.len();
+        let mut parent: Vec<usize> = (0..nodes).collect();
+        fn find(parent: &mut [usize], mut a: usize) -> usize {
+            while parent[a] != a {
+                parent[a] = parent[parent[a]];
+                a = parent[a];
+            }
+            a
+        }
+        let union = |parent: &mut Vec<usize>, a: usize, b: usize| {
+            let (ra, rb) = (find(parent, a), find(parent, b));
+            parent[ra] = rb;
+        };
+        let mut by_var: std::collections::HashMap<usize, usize> = Default::default();
+        for nd in 0..nodes {
+            let v = self.node_var[nd];
+            match by_var.get(&v) {
+                Some(&first) => union(&mut parent, first, nd),
+                None => {
+                    by_var.insert(v, nd);
+                }
+            }
+        }
+        for s in &self.springs {
+            union(&mut parent, s.a, s.b);
+        }
+        let (n, nr) = (self.spec.threads, self.spec.rollers);
+        let is_roller = |nd: usize| nd >= 2 * n && nd < 2 * n + nr * n;
+        // Per roller body and interface (0 screw side, 1 nut side): the largest lower and the
+        // smallest upper end of its contacts' zero-penetration intervals.
+        let mut bounds: std::collections::BTreeMap<(usize, usize), (f64, f64)> = Default::default();
+        for c in &self.contacts {
+            let (roller, side) = if is_roller(c.p) { (c.p, 0) } else { (c.q, 1) };
+            let body = find(&mut parent, roller);
+            let b = bounds
+                .entry((body, side))
+                .or_insert((f64::NEG_INFINITY, f64::INFINITY));
+            b.0 = b.0.max(-c.gap - c.shift);
+            b.1 = b.1.min(c.gap - c.shift);
+        }
+        let mut bodies: std::collections::BTreeMap<usize, bool> = Default::default();
+        for (&(body, _), &(lo, hi)) in &bounds {
+            let free = lo < hi;
+            *bodies.entry(body).or_insert(false) |= free;
+        }
+        bodies.values().any(|&free| free)
     }
 
     /// Number of unknowns.

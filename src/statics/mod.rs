@@ -139,13 +139,33 @@ pub fn solve(model: &Model, load_n: f64, theta_in: f64) -> Result<Equilibrium> {
     }
     let has_preload = model.preloaded();
     if load_n == 0.0 && !has_preload {
-        // No load, no interference: at rest with every contact centred.
-        let w = 0.0;
-        return Ok(assemble(model, load_n, theta_in, phi, u_s, w, ftol_roller));
+        // No load, no interference: at rest with every contact centred, where no roller
+        // touches there. Machining errors can put a roller's play beside the centre (its
+        // threads' errors larger than half the clearance); the rollers then settle where
+        // their forces balance, which the root below finds.
+        let eq = assemble(model, load_n, theta_in, phi, u_s, 0.0, ftol_roller);
+        if eq.roller_forces.iter().all(|&f| f == 0.0) {
+            return Ok(eq);
+        }
     }
     let scale = 1e-6 + model.clearance_m;
-    let w = monotone_root(total, 0.0, scale, ftol_total)
-        .ok_or_else(|| Error::Statics(format!("no contact displacement carries {load_n} N")))?;
+    let no_root = || Error::Statics(format!("no contact displacement carries {load_n} N"));
+    let w = if load_n == 0.0 && !has_preload {
+        // The equilibria are where the rollers' forces sum to zero: an interval where their
+        // plays overlap (the middle of it taken, as the centre above), else the one point
+        // where rollers pushing either way balance. Its ends are the roots of -+ ftol.
+        let shifted = |eta: f64| {
+            move |w: f64| -> (f64, f64) {
+                let (f, k) = total(w);
+                (f - eta, k)
+            }
+        };
+        let lo = monotone_root(shifted(-ftol_total), 0.0, scale, 0.5 * ftol_total);
+        let hi = monotone_root(shifted(ftol_total), 0.0, scale, 0.5 * ftol_total);
+        0.5 * (lo.ok_or_else(no_root)? + hi.ok_or_else(no_root)?)
+    } else {
+        monotone_root(total, 0.0, scale, ftol_total).ok_or_else(no_root)?
+    };
     let eq = assemble(model, load_n, theta_in, phi, u_s, w, ftol_roller);
     let resid = (eq.roller_forces.iter().sum::<f64>() - load_n).abs();
     if resid > 1e-9 * load_n.abs().max(1.0) {

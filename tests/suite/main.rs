@@ -13,6 +13,7 @@ mod bristle_scaling;
 mod chord;
 mod cli_bad_input;
 mod compare_designs;
+mod condensed_laws;
 mod core_physics;
 mod determinism;
 mod docs_tables;

@@ -16,7 +16,7 @@
 //! extent finds every node inside it solved.
 
 use super::super::{solve, Network, FIXED};
-use super::{hermite_integral, FAR_STEP};
+use super::{monotone_integral, FAR_STEP};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{Arc, OnceLock};
 
@@ -426,7 +426,7 @@ impl Ladder {
                         let add = if self.gap && j == self.mid {
                             0.0
                         } else {
-                            hermite_integral(
+                            monotone_integral(
                                 1.0,
                                 r.delta - b.delta,
                                 b.force,
@@ -441,7 +441,7 @@ impl Ladder {
                             return Err(NOT_MONOTONE.into());
                         }
                         b.potential
-                            - hermite_integral(
+                            - monotone_integral(
                                 1.0,
                                 b.delta - r.delta,
                                 r.force,

@@ -82,6 +82,51 @@ impl Clone for SegmentHint {
     }
 }
 
+/// The end tangents (N/m) an interval of length `h` (m) from force `f0` to `f1` (N) is
+/// interpolated with: the nodes' tangents `k0`, `k1` where the cubic Hermite on them is monotone,
+/// else both scaled into the circle alpha^2 + beta^2 = 9 (alpha, beta the tangents over the
+/// secant), whose cubic is (F. N. Fritsch and R. E. Carlson, "Monotone piecewise cubic
+/// interpolation", SIAM J. Numer. Anal. 17 (1980) 238-246; docs/model.md A27). A node's exact
+/// tangent over-shoots where a load step engages many threads at once (near first contact
+/// under machining errors: the next node's tangent can exceed three times the secant), and a
+/// force that falls with the deflection is no interface law. Bit for bit the nodes' tangents
+/// wherever the cubic on them is monotone.
+#[inline(always)]
+pub(crate) fn monotone_tangents(h: f64, f0: f64, f1: f64, k0: f64, k1: f64) -> (f64, f64) {
+    let df = f1 - f0;
+    // alpha + beta <= 2: monotone (the common case, no division).
+    if (k0 + k1) * h <= 2.0 * df {
+        return (k0, k1);
+    }
+    if df <= 0.0 {
+        // A flat interval (or a decreasing one, which the ladder rejects): no slope.
+        return if df == 0.0 { (0.0, 0.0) } else { (k0, k1) };
+    }
+    let (a, b) = (k0 * h / df, k1 * h / df);
+    let monotone = 2.0 * a + b <= 3.0
+        || a + 2.0 * b <= 3.0
+        || a - (2.0 * a + b - 3.0).powi(2) / (3.0 * (a + b - 2.0)) >= 0.0;
+    if monotone {
+        return (k0, k1);
+    }
+    let tau = 3.0 / (a * a + b * b).sqrt();
+    (tau * k0, tau * k1)
+}
+
+/// [`hermite`] on the interval's [`monotone_tangents`].
+#[inline(always)]
+fn monotone_hermite(t: f64, h: f64, f0: f64, f1: f64, k0: f64, k1: f64) -> (f64, f64) {
+    let (k0, k1) = monotone_tangents(h, f0, f1, k0, k1);
+    hermite(t, h, f0, f1, k0, k1)
+}
+
+/// [`hermite_integral`] on the interval's [`monotone_tangents`].
+#[inline]
+pub(crate) fn monotone_integral(t: f64, h: f64, f0: f64, f1: f64, k0: f64, k1: f64) -> f64 {
+    let (k0, k1) = monotone_tangents(h, f0, f1, k0, k1);
+    hermite_integral(t, h, f0, f1, k0, k1)
+}
+
 #[inline]
 fn hermite(t: f64, h: f64, f0: f64, f1: f64, k0: f64, k1: f64) -> (f64, f64) {
     let t2 = t * t;
@@ -284,7 +329,7 @@ impl InterfaceTable {
         match seg {
             Segment::Gap { .. } => (0.0, 0.0),
             Segment::Inside { a, b, t, h, .. } => {
-                hermite(t, h, a.force, b.force, a.tangent, b.tangent)
+                monotone_hermite(t, h, a.force, b.force, a.tangent, b.tangent)
             }
             Segment::Beyond { a, x, .. } => (a.force + a.tangent * x, a.tangent),
             Segment::Failed => (f64::NAN, f64::NAN),
@@ -372,7 +417,7 @@ impl InterfaceTable {
         match self.segment(d) {
             Segment::Gap { a, .. } => a.potential,
             Segment::Inside { a, b, t, h, .. } => {
-                a.potential + hermite_integral(t, h, a.force, b.force, a.tangent, b.tangent)
+                a.potential + monotone_integral(t, h, a.force, b.force, a.tangent, b.tangent)
             }
             Segment::Beyond { a, x, .. } => a.potential + a.force * x + 0.5 * a.tangent * x * x,
             Segment::Failed => f64::NAN,
@@ -541,8 +586,9 @@ pub(crate) fn roller_law_with(
     let net = Network::from_params(p, errors, Some(k))?;
     let mirror = mirror && is_even(&net);
     let n = p.threads();
-    // A gap separates the two branches when nothing is loaded at zero force.
-    let has_gap = p.inputs.preload <= 0.0 && net.contacts.iter().all(|c| c.open_at_rest());
+    // A gap separates the two branches when the roller can float at zero force: its flat
+    // zero-force interval is not a node's to interpolate across (A27).
+    let has_gap = p.inputs.preload <= 0.0 && net.may_float_at_zero_load();
     let loads = ladder(table_range(p), NODES_PER_SIDE, !has_gap);
     let clearance_m = (p.inputs.preload <= 0.0).then_some(p.inputs.clearance);
     let attach = attach_thread(p, n);
@@ -773,6 +819,7 @@ mod tests {
                 let (warm, _) = roller_laws_from(&p2, &e, nodes.as_deref()).unwrap();
                 let g = c2 - c1;
                 let (mut moved, mut same, mut started): (f64, f64, f64) = (0.0, 0.0, 0.0);
+                let mut at_ends: f64 = 0.0;
                 for k in 0..p1.rollers() {
                     let pairs = [
                         (&small[k].screw, &wide[k].screw, &warm[k].screw),
@@ -789,9 +836,18 @@ mod tests {
                         // they are small differences of large energies.
                         let scale = b.potential.iter().fold(0.0f64, |m, v| m.max(v.abs()));
                         for j in 0..b.delta.len() {
+                            let tangent = rel(w.tangent[j], b.tangent[j]);
+                            if b.gap_after.is_some_and(|g| j == g || j == g + 1) {
+                                // A branch end (1e-9 of the range, 2.6e-5 N): its approach of
+                                // about 2e-10 m is fixed only to the solver's residual, and the
+                                // Hertz tangent 1.5 K d^(1/2) moves by half its relative change.
+                                at_ends = at_ends.max(tangent);
+                                started = started.max((w.delta[j] - b.delta[j]).abs() / c2);
+                                continue;
+                            }
                             started = started
                                 .max((w.delta[j] - b.delta[j]).abs() / c2)
-                                .max(rel(w.tangent[j], b.tangent[j]))
+                                .max(tangent)
                                 .max((w.potential[j] - b.potential[j]).abs() / scale);
                         }
                         if !exact {
@@ -814,7 +870,7 @@ mod tests {
                     }
                 }
                 // Measured (paper, components), exact: moved 3.0e-11, 2.9e-11; same 1.9e-9,
-                // 2.3e-9; started 1.0e-9, 1.7e-9; not exact: started 1.4e-10, 2.7e-9. A node solved
+                // 2.3e-9; started 1.0e-9, 1.7e-9; not exact: started 1.4e-10, 9.8e-10. A node solved
                 // from scratch stops within the network solver's residual (at the 6 N node
                 // 1e-9 of its load), which the move alone does not add.
                 let case = format!("{error_model:?}, {c1:e} -> {c2:e}");
@@ -824,6 +880,12 @@ mod tests {
                 );
                 assert!(same < 2e-8, "{case}: other columns changed by {same:e}");
                 assert!(started < 1e-8, "{case}: warm tables off by {started:e}");
+                // The branch ends' tangents, measured 8.3e-6 (components, not exact; 0 where
+                // both starts are the same), tolerance 8.3e-5.
+                assert!(
+                    at_ends < 8.3e-5,
+                    "{case}: branch ends' tangents off by {at_ends:e}"
+                );
             }
         }
     }
