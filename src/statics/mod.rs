@@ -105,9 +105,23 @@ fn roller_split(model: &Model, k: usize, w: f64, ftol: f64) -> Option<(f64, f64,
     } else {
         0.0
     };
-    // Both contacts in their gaps: centre the roller.
+    // Both contacts in their gaps: centre the roller where its play holds the centre, else
+    // the middle of its play (the interval where h is zero; a contact whose threads fight at
+    // rest has a flat of its table's resolution there, and the roller stays at it).
     if fs == 0.0 && ks == 0.0 && kn == 0.0 {
-        return Some((0.5 * w, 0.0, 0.0));
+        let mid = 0.5 * w;
+        if model.screw_elastic(k, mid).0 == 0.0 && model.nut_elastic(k, w - mid).0 == 0.0 {
+            return Some((mid, 0.0, 0.0));
+        }
+        let shifted = |eta: f64| {
+            move |z: f64| -> (f64, f64) {
+                let (v, d) = h(z);
+                (v - eta, d)
+            }
+        };
+        let lo = monotone_root(shifted(-ftol), zs, scale, 0.5 * ftol)?;
+        let hi = monotone_root(shifted(ftol), zs, scale, 0.5 * ftol)?;
+        return Some((0.5 * (lo + hi), 0.0, 0.0));
     }
     Some((zs, fs, kser))
 }

@@ -88,6 +88,27 @@ fn condensed_laws_never_fall_where_errors_match_the_clearance() {
     assert_eq!(laws, 3 * 8 * 10 + 4 * 10);
 }
 
+/// The same on preloaded designs, whose tables pass through zero load with a stiffness: an
+/// interference preload at 30 deg and a double nut at 40 deg (2 kN, IT5).
+#[test]
+fn preloaded_condensed_laws_never_fall() {
+    use rollerscrew::params::PreloadMethod;
+    for (method, deg) in [
+        (PreloadMethod::Interference, 30.0),
+        (PreloadMethod::DoubleNut, 40.0),
+    ] {
+        let p = Params::resolve(Inputs {
+            clearance: 0.0,
+            preload: 2000.0,
+            preload_method: method,
+            contact_angle: f64::to_radians(deg),
+            ..Inputs::default()
+        })
+        .unwrap();
+        assert_eq!(assert_monotone(&p, 0..4), 4 * 10);
+    }
+}
+
 /// At zero load on clearance designs whose rollers' plays do not all hold the centre: the
 /// roller forces sum to zero, and the equilibrium is the centred assembly where the interval of
 /// equilibria holds it, else that interval's middle. The interval's ends are bounded by the
@@ -152,4 +173,50 @@ fn the_zero_load_equilibrium_balances_in_the_middle_of_the_play() {
     }
     // Both kinds occur: 24 mm draws 1, 7 and 19 at 1 um have their rollers pushing each other.
     assert!(seen[0] > 0 && seen[1] > 0, "{seen:?}");
+}
+
+/// The friction's normal forces at zero load: each roller interface's sum of flank loads at
+/// the condensed model's static equilibrium against the full network (every roller coupled,
+/// a separate Newton solve on its potential) at zero load, where a roller's threads fight at
+/// rest (errors beyond the play). The per-roller condensation leaves out the rollers'
+/// coupling through the screw and nut (A27), so they agree to a few per cent, not to
+/// rounding; a roller moved off its fighting threads' balance (the zero-load centring did that
+/// for a moment on 2026-12-25: 435 N against the network's 211 N) is off by its whole load.
+#[test]
+fn zero_load_flank_loads_match_the_full_network() {
+    let mut worst: f64 = 0.0;
+    let mut fighting = 0;
+    for (p, draws) in [(screw_24mm(2e-6), 0..10), (params(2e-6, 35.0), 0..10)] {
+        let n = p.threads();
+        for j in draws {
+            let e = MachiningErrors::of(&p, p.inputs.seed, j);
+            let m = Model::with_errors(&p, &e);
+            let eq = rollerscrew::statics::solve(&m, 0.0, 0.0).unwrap();
+            let src = eq.sources();
+            let net = rollerscrew::network::Network::from_params(&p, &e, None).unwrap();
+            let sol = rollerscrew::network::solve::solve(&net, 0.0, None).unwrap();
+            let mut pairs = Vec::new();
+            for k in 0..m.rollers {
+                let [zs, _, zn, _] = m.contact_displacements(&eq.y, &src, k);
+                let full_s: f64 = sol.screw_elastic[k * n..(k + 1) * n].iter().sum();
+                let full_n: f64 = sol.nut_elastic[k * n..(k + 1) * n].iter().sum();
+                pairs.push((m.screw_contact(k, zs, 0.0).elastic_sum, full_s));
+                pairs.push((m.nut_contact(k, zn, 0.0).elastic_sum, full_n));
+            }
+            let scale = pairs.iter().fold(0.0f64, |a, &(_, b)| a.max(b));
+            if scale > 1.0 {
+                fighting += 1;
+            }
+            for (a, b) in pairs {
+                worst = worst.max((a - b).abs() / scale.max(1.0));
+            }
+        }
+    }
+    assert!(
+        fighting >= 10,
+        "{fighting} draws with threads fighting at rest"
+    );
+    // Measured 2.1e-2 of the draw's largest sum (19 of 20 draws fighting), tolerance 0.2; the
+    // roller moved off its balance was 1.06 off.
+    assert!(worst < 0.2, "worst {worst:e}");
 }
