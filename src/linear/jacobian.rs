@@ -55,7 +55,9 @@ fn kink_distance(model: &Model, y: &[f64], src: &Sources) -> f64 {
     for k in 0..model.rollers {
         let [zs, _, zn, _] = model.contact_displacements(y, src, k);
         if let Some(c) = &model.condensed {
-            // The condensed laws are C1 between their nodes; their kinks are the gap's edges.
+            // The condensed laws are C1 except at the gap's edges, and at the nodes of an
+            // interval whose tangents the monotone limit scaled (`condense::monotone_tangents`,
+            // near first contact under machining errors: a jump of slope, not counted here).
             for (t, z) in [(&c[k].screw, zs), (&c[k].nut, zn)] {
                 if let Some((a, b)) = t.gap_edges() {
                     d = d.min((z - a).abs()).min((z - b).abs());
