@@ -1,9 +1,9 @@
 //! The model's right-hand side and its right-hand side with the exact Jacobian, timed near
 //! 16 kN on the elastic default (the condensed tables) and on the paper's rigid per-thread law
 //! (uniform load sharing): split flanks (the component error model, the default), symmetric
-//! flanks (the paper's error model) and a preload. Each figure is the minimum over 30 repetitions of 20 000 calls on 64 states
-//! around the static equilibrium (docs/performance.md). The printed sums tell that two
-//! builds computed the same values.
+//! flanks (the paper's error model) and a preload. Each figure is the minimum over 30
+//! repetitions of 20 000 calls on 64 states around the static equilibrium
+//! (docs/performance.md). The printed sums tell that two builds computed the same values.
 //!
 //! `cargo run --release --example rhs_timing [NAME-FILTER]`
 use rollerscrew::model::drive::Sources;

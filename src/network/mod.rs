@@ -609,52 +609,51 @@ impl Network {
     /// overstate the float where two bodies of one position fight through the nut; the table
     /// then has a flat as wide as the network's deflection between its two 1e-9-load ends.
     pub(crate) fn may_float_at_zero_load(&self) -> bool {
+        // Bodies: nodes joined by a shared unknown (the fixed nodes one ground) or a spring,
+        // by union-find over the nodes.
         let nodes = self.node_var.len();
         let mut parent: Vec<usize> = (0..nodes).collect();
-        fn find(parent: &mut [usize], mut a: usize) -> usize {
+        fn root(parent: &mut [usize], mut a: usize) -> usize {
             while parent[a] != a {
                 parent[a] = parent[parent[a]];
                 a = parent[a];
             }
             a
         }
-        let union = |parent: &mut Vec<usize>, a: usize, b: usize| {
-            let (ra, rb) = (find(parent, a), find(parent, b));
-            parent[ra] = rb;
+        let join = |parent: &mut [usize], a: usize, b: usize| {
+            let ra = root(parent, a);
+            parent[ra] = root(parent, b);
         };
-        let mut by_var: std::collections::HashMap<usize, usize> = Default::default();
+        // The first node of each unknown, the fixed ones last.
+        let mut first = vec![usize::MAX; self.nvar + 1];
         for nd in 0..nodes {
-            let v = self.node_var[nd];
-            match by_var.get(&v) {
-                Some(&first) => union(&mut parent, first, nd),
-                None => {
-                    by_var.insert(v, nd);
-                }
+            let v = self.node_var[nd].min(self.nvar);
+            match first[v] {
+                usize::MAX => first[v] = nd,
+                f => join(&mut parent, f, nd),
             }
         }
         for s in &self.springs {
-            union(&mut parent, s.a, s.b);
+            join(&mut parent, s.a, s.b);
         }
+        // Per body (its root node) and interface (0 screw side, 1 nut side): the largest lower
+        // and the smallest upper end of its contacts' zero-penetration intervals (every roller
+        // node has a contact on each interface).
         let (n, nr) = (self.spec.threads, self.spec.rollers);
-        let is_roller = |nd: usize| nd >= 2 * n && nd < 2 * n + nr * n;
-        // Per roller body and interface (0 screw side, 1 nut side): the largest lower and the
-        // smallest upper end of its contacts' zero-penetration intervals.
-        let mut bounds: std::collections::BTreeMap<(usize, usize), (f64, f64)> = Default::default();
+        let is_roller = |nd: usize| (2 * n..2 * n + nr * n).contains(&nd);
+        let mut bounds = vec![[(f64::NEG_INFINITY, f64::INFINITY); 2]; nodes];
+        let mut roller_bodies = Vec::new();
         for c in &self.contacts {
             let (roller, side) = if is_roller(c.p) { (c.p, 0) } else { (c.q, 1) };
-            let body = find(&mut parent, roller);
-            let b = bounds
-                .entry((body, side))
-                .or_insert((f64::NEG_INFINITY, f64::INFINITY));
+            let body = root(&mut parent, roller);
+            roller_bodies.push(body);
+            let b = &mut bounds[body][side];
             b.0 = b.0.max(-c.gap - c.shift);
             b.1 = b.1.min(c.gap - c.shift);
         }
-        let mut bodies: std::collections::BTreeMap<usize, bool> = Default::default();
-        for (&(body, _), &(lo, hi)) in &bounds {
-            let free = lo < hi;
-            *bodies.entry(body).or_insert(false) |= free;
-        }
-        bodies.values().any(|&free| free)
+        roller_bodies
+            .iter()
+            .any(|&b| bounds[b].iter().any(|&(lo, hi)| lo < hi))
     }
 
     /// Number of unknowns.

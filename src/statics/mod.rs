@@ -89,6 +89,24 @@ fn monotone_root(f: impl Fn(f64) -> (f64, f64), x0: f64, scale: f64, ftol: f64) 
     Some(x)
 }
 
+/// The middle of the zero set of a non-decreasing `f` (value and derivative): of the interval
+/// where it is flat at zero, or its one root. The set's ends are the roots of f = -+`ftol`,
+/// found by [`monotone_root`] from `x0` as it would find the root itself.
+fn zero_set_middle(f: impl Fn(f64) -> (f64, f64), x0: f64, scale: f64, ftol: f64) -> Option<f64> {
+    let end = |eta: f64| {
+        monotone_root(
+            |x| {
+                let (v, d) = f(x);
+                (v - eta, d)
+            },
+            x0,
+            scale,
+            0.5 * ftol,
+        )
+    };
+    Some(0.5 * (end(-ftol)? + end(ftol)?))
+}
+
 /// Per-roller solve: z' with F_S(z') = F_N(w - z'); returns (z', F, dF/dw).
 fn roller_split(model: &Model, k: usize, w: f64, ftol: f64) -> Option<(f64, f64, f64)> {
     let h = |zs: f64| {
@@ -113,15 +131,7 @@ fn roller_split(model: &Model, k: usize, w: f64, ftol: f64) -> Option<(f64, f64,
         if model.screw_elastic(k, mid).0 == 0.0 && model.nut_elastic(k, w - mid).0 == 0.0 {
             return Some((mid, 0.0, 0.0));
         }
-        let shifted = |eta: f64| {
-            move |z: f64| -> (f64, f64) {
-                let (v, d) = h(z);
-                (v - eta, d)
-            }
-        };
-        let lo = monotone_root(shifted(-ftol), zs, scale, 0.5 * ftol)?;
-        let hi = monotone_root(shifted(ftol), zs, scale, 0.5 * ftol)?;
-        return Some((0.5 * (lo + hi), 0.0, 0.0));
+        return Some((zero_set_middle(h, zs, scale, ftol)?, 0.0, 0.0));
     }
     Some((zs, fs, kser))
 }
@@ -151,35 +161,25 @@ pub fn solve(model: &Model, load_n: f64, theta_in: f64) -> Result<Equilibrium> {
     if let Some(e) = &model.condense_error {
         return Err(Error::Statics(e.clone()));
     }
-    let has_preload = model.preloaded();
-    if load_n == 0.0 && !has_preload {
-        // No load, no interference: at rest with every contact centred, where no roller
-        // touches there. Machining errors can put a roller's play beside the centre (its
-        // threads' errors larger than half the clearance); the rollers then settle where
-        // their forces balance, which the root below finds.
+    // No load, no interference: the equilibria are where the rollers' forces sum to zero.
+    let unloaded = load_n == 0.0 && !model.preloaded();
+    if unloaded {
+        // At rest with every contact centred, where no roller touches there. Machining errors
+        // can put a roller's play beside the centre (its threads' errors larger than half the
+        // clearance): then the middle of the interval where the rollers' plays overlap, else
+        // the one point where rollers pushing either way balance (below).
         let eq = assemble(model, load_n, theta_in, phi, u_s, 0.0, ftol_roller);
         if eq.roller_forces.iter().all(|&f| f == 0.0) {
             return Ok(eq);
         }
     }
     let scale = 1e-6 + model.clearance_m;
-    let no_root = || Error::Statics(format!("no contact displacement carries {load_n} N"));
-    let w = if load_n == 0.0 && !has_preload {
-        // The equilibria are where the rollers' forces sum to zero: an interval where their
-        // plays overlap (the middle of it taken, as the centre above), else the one point
-        // where rollers pushing either way balance. Its ends are the roots of -+ ftol.
-        let shifted = |eta: f64| {
-            move |w: f64| -> (f64, f64) {
-                let (f, k) = total(w);
-                (f - eta, k)
-            }
-        };
-        let lo = monotone_root(shifted(-ftol_total), 0.0, scale, 0.5 * ftol_total);
-        let hi = monotone_root(shifted(ftol_total), 0.0, scale, 0.5 * ftol_total);
-        0.5 * (lo.ok_or_else(no_root)? + hi.ok_or_else(no_root)?)
+    let w = if unloaded {
+        zero_set_middle(total, 0.0, scale, ftol_total)
     } else {
-        monotone_root(total, 0.0, scale, ftol_total).ok_or_else(no_root)?
-    };
+        monotone_root(total, 0.0, scale, ftol_total)
+    }
+    .ok_or_else(|| Error::Statics(format!("no contact displacement carries {load_n} N")))?;
     let eq = assemble(model, load_n, theta_in, phi, u_s, w, ftol_roller);
     let resid = (eq.roller_forces.iter().sum::<f64>() - load_n).abs();
     if resid > 1e-9 * load_n.abs().max(1.0) {

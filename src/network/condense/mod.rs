@@ -99,8 +99,8 @@ pub(crate) fn monotone_tangents(h: f64, f0: f64, f1: f64, k0: f64, k1: f64) -> (
         return (k0, k1);
     }
     if df <= 0.0 {
-        // A flat interval (or a decreasing one, which the ladder rejects): no slope.
-        return if df == 0.0 { (0.0, 0.0) } else { (k0, k1) };
+        // Not reached: a table's forces are its ladder's loads, which ascend.
+        return (k0, k1);
     }
     let (a, b) = (k0 * h / df, k1 * h / df);
     let monotone = 2.0 * a + b <= 3.0
@@ -146,7 +146,7 @@ fn hermite(t: f64, h: f64, f0: f64, f1: f64, k0: f64, k1: f64) -> (f64, f64) {
 
 /// int_0^t of the Hermite basis times h (the force integrated from the interval's start).
 #[inline]
-pub(crate) fn hermite_integral(t: f64, h: f64, f0: f64, f1: f64, k0: f64, k1: f64) -> f64 {
+fn hermite_integral(t: f64, h: f64, f0: f64, f1: f64, k0: f64, k1: f64) -> f64 {
     let t2 = t * t;
     let t3 = t2 * t;
     let t4 = t3 * t;
