@@ -707,6 +707,27 @@ pub fn sweep_ordered(
     dir: SweepDirection,
     progress: Option<&indicatif::ProgressBar>,
 ) -> Result<Vec<StiffnessPoint>> {
+    sweep_ordered_from(model, freqs, setup, opts, dir, progress, None)
+}
+
+/// A point run from the static equilibrium with its final state (at forcing phase 0): what
+/// [`point_from`] returns without a start.
+pub type RunFromRest<'a> = (&'a StiffnessPoint, &'a [f64]);
+
+/// [`sweep_ordered`] whose first point (the lowest frequency up, the highest down) is `first`
+/// where that is the run of the sweep's first frequency from the static equilibrium of the
+/// same model, setup and options (the independent point of a stiffness study at that
+/// frequency): a sweep starts there from rest too, so the run would repeat it bit for bit
+/// (issue 27 item 3). A `first` of another frequency is not used.
+pub fn sweep_ordered_from(
+    model: &Model,
+    freqs: &[f64],
+    setup: &StiffnessSetup,
+    opts: &Options,
+    dir: SweepDirection,
+    progress: Option<&indicatif::ProgressBar>,
+    first: Option<RunFromRest>,
+) -> Result<Vec<StiffnessPoint>> {
     let mut fs = freqs.to_vec();
     fs.sort_by(f64::total_cmp);
     if dir == SweepDirection::Down {
@@ -715,7 +736,10 @@ pub fn sweep_ordered(
     let mut state: Option<Vec<f64>> = None;
     let mut out = Vec::with_capacity(fs.len());
     for f in fs {
-        let (p, y) = point_from(model, f, setup, opts, state.as_deref())?;
+        let (p, y) = match (first, &state) {
+            (Some((p, y)), None) if p.f == f => (*p, y.to_vec()),
+            _ => point_from(model, f, setup, opts, state.as_deref())?,
+        };
         state = Some(y);
         out.push(p);
         if let Some(pb) = progress {
@@ -1032,6 +1056,38 @@ mod tests {
             mpe(&ys, &w).is_none(),
             "extrapolated toward an unstable fixed point"
         );
+    }
+
+    /// A sweep given the independent run of its first frequency from rest repeats the sweep
+    /// that runs it, bit for bit, both ways (the review's hysteresis sweeps reuse the
+    /// stiffness study's runs so); a run of another frequency is not taken. The default
+    /// assembly across its clearance, the report's setup.
+    #[test]
+    fn a_sweep_started_from_its_first_independent_run_is_the_sweep() {
+        let p = crate::params::Params::default_set();
+        let model = Model::new(&p, 0);
+        let base = StiffnessSetup::default();
+        let setup = with_physics_bounds(&model, &base).unwrap();
+        let opts = crate::experiments::default_options(&model);
+        let freqs = [300.0, 420.0];
+        for (dir, first_f, other_f) in [
+            (SweepDirection::Up, 300.0, 420.0),
+            (SweepDirection::Down, 420.0, 300.0),
+        ] {
+            let plain = sweep_ordered(&model, &freqs, &setup, &opts, dir, None).unwrap();
+            let (p0, y0) = point_from(&model, first_f, &setup, &opts, None).unwrap();
+            let reused =
+                sweep_ordered_from(&model, &freqs, &setup, &opts, dir, None, Some((&p0, &y0)))
+                    .unwrap();
+            assert_eq!(plain, reused, "{dir:?}");
+            // Another frequency's run is not the sweep's first: a sweep from it would start
+            // off its own rest state.
+            let (p1, y1) = point_from(&model, other_f, &setup, &opts, None).unwrap();
+            let ignored =
+                sweep_ordered_from(&model, &freqs, &setup, &opts, dir, None, Some((&p1, &y1)))
+                    .unwrap();
+            assert_eq!(plain, ignored, "{dir:?}");
+        }
     }
 
     #[test]

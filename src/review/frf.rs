@@ -5,7 +5,7 @@
 //! derives from them: the frequency ranges where the branch has coexisting solutions
 //! ([`coexisting`]) and which cycle-limit points of the time runs the branch covers.
 
-use super::results::{Coexisting, FrfClearance, FrfStudy, StiffnessStudy};
+use super::results::{Coexisting, FrfClearance, FrfStudy, StiffnessCurve, StiffnessStudy};
 use super::settings::Settings;
 use super::studies::with_design;
 use crate::experiments::default_options;
@@ -97,9 +97,41 @@ fn sweep(
     setup: &StiffnessSetup,
     dir: SweepDirection,
     pb: &ProgressBar,
+    ran: Option<&StiffnessCurve>,
 ) -> std::result::Result<Vec<StiffnessPoint>, String> {
-    st::sweep_ordered(model, freqs, setup, &default_options(model), dir, Some(pb))
-        .map_err(|e| e.to_string().replace('\n', " "))
+    let first = ran.and_then(|c| first_from_rest(c, freqs, setup, dir));
+    st::sweep_ordered_from(
+        model,
+        freqs,
+        setup,
+        &default_options(model),
+        dir,
+        Some(pb),
+        first,
+    )
+    .map_err(|e| e.to_string().replace('\n', " "))
+}
+
+/// The run of the stiffness curve `c` at the first frequency of a sweep over `freqs` in
+/// direction `dir` with `setup`, with its final state, where `c` ran it with that setup: the
+/// sweep's own first run (from the static equilibrium of the same model) would repeat it.
+fn first_from_rest<'c>(
+    c: &'c StiffnessCurve,
+    freqs: &[f64],
+    setup: &StiffnessSetup,
+    dir: SweepDirection,
+) -> Option<st::RunFromRest<'c>> {
+    if c.setup != *setup {
+        return None;
+    }
+    let fs = freqs.iter().copied();
+    let f = match dir {
+        SweepDirection::Up => fs.fold(f64::INFINITY, f64::min),
+        SweepDirection::Down => fs.fold(f64::NEG_INFINITY, f64::max),
+    };
+    let p = c.points.iter().find(|q| q.f == f)?;
+    let (_, y) = c.final_states.iter().find(|(g, _)| *g == f)?;
+    Some((p, y.as_slice()))
 }
 
 /// The frequencies (Hz) at which the time runs of one clearance (the independent points and
@@ -184,11 +216,11 @@ pub fn study(
             };
             let model = Model::new(&q, 0);
             // The stiffness study's final states of this design, the orbits' starts.
-            let ran: &[(f64, Vec<f64>)] = stiffness
+            let curve = stiffness
                 .curves
                 .iter()
-                .find(|c| c.clearance == b && c.preload == pre)
-                .map_or(&[], |c| &c.final_states);
+                .find(|c| c.clearance == b && c.preload == pre);
+            let ran: &[(f64, Vec<f64>)] = curve.map_or(&[], |c| &c.final_states);
             let base = StiffnessSetup {
                 amplitude_n: s.amplitude,
                 mean_n: s.stiffness_mean,
@@ -203,8 +235,8 @@ pub fn study(
                 }
                 match st::with_physics_bounds(&model, &base) {
                     Ok(su) => rayon::join(
-                        || sweep(&model, freqs, &su, SweepDirection::Up, pb),
-                        || sweep(&model, freqs, &su, SweepDirection::Down, pb),
+                        || sweep(&model, freqs, &su, SweepDirection::Up, pb, curve),
+                        || sweep(&model, freqs, &su, SweepDirection::Down, pb, curve),
                     ),
                     Err(e) => (Err(e.to_string()), Err(e.to_string())),
                 }

@@ -148,6 +148,10 @@ pub struct StiffnessCurve {
     /// (Hz): the starts of the frequency-domain study's orbits at the same frequencies, which
     /// would otherwise repeat these runs (issue 27 item 3). Not part of any output.
     pub final_states: Vec<(f64, Vec<f64>)>,
+    /// The setup of every run of the curve (its physics bounds set): a hysteresis sweep of the
+    /// same setup starts from the run of its first frequency (`review::frf`). Not part of any
+    /// output.
+    pub setup: crate::experiments::stiffness::StiffnessSetup,
 }
 
 /// Linearised dynamic stiffness 1/|G(j w)| of x / F_a.

@@ -273,6 +273,7 @@ pub(super) fn stiffness_study(
             failed,
             points: pts,
             final_states,
+            setup,
         });
     }
     // Linearised curves: the clearance-free operating points under each mean load.
