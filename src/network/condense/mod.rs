@@ -41,6 +41,9 @@ pub struct InterfaceTable {
     pub ramp_force: f64,
     /// The interval the latest lookup found, tried first by the next ([`SegmentHint`]).
     pub(crate) hint: SegmentHint,
+    /// Each interval's cubic in powers of its parameter t ([`Cubic`]), made when a lookup
+    /// first falls in it (both its nodes are solved by then).
+    cubics: Box<[std::sync::OnceLock<Cubic>]>,
 }
 
 /// Every node of a table (each solved if it was not), column by column.
@@ -113,8 +116,8 @@ pub(crate) fn monotone_tangents(h: f64, f0: f64, f1: f64, k0: f64, k1: f64) -> (
     (tau * k0, tau * k1)
 }
 
-/// [`hermite`] on the interval's [`monotone_tangents`].
-#[inline(always)]
+/// [`hermite`] on the interval's [`monotone_tangents`] (the reference of [`Cubic`]).
+#[cfg(test)]
 fn monotone_hermite(t: f64, h: f64, f0: f64, f1: f64, k0: f64, k1: f64) -> (f64, f64) {
     let (k0, k1) = monotone_tangents(h, f0, f1, k0, k1);
     hermite(t, h, f0, f1, k0, k1)
@@ -127,6 +130,55 @@ pub(crate) fn monotone_integral(t: f64, h: f64, f0: f64, f1: f64, k0: f64, k1: f
     hermite_integral(t, h, f0, f1, k0, k1)
 }
 
+/// One interval's interface law in powers of t = (d - delta_0) / h: the cubic Hermite on its
+/// nodes' forces and [`monotone_tangents`], F = c0 + c1 t + c2 t^2 + c3 t^3, with 1 / h, so that
+/// a lookup takes no division and no tangent test (the same cubic as [`hermite`] on those
+/// tangents, to the rounding of its coefficients: at t = 1 it returns f1 within a few units in
+/// the last place of the interval's forces).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Cubic {
+    c: [f64; 4],
+    /// 1 / h (1/m).
+    inv_h: f64,
+    /// The interval's ends delta_0, delta_1 (m).
+    d0: f64,
+    d1: f64,
+    /// The elastic excess at delta_0 (N), its rise over the interval (N) and its slope (N/m):
+    /// the linear interpolation's terms as [`Segment::lerp`] and [`Segment::slope`] form them.
+    ex0: f64,
+    dex: f64,
+    dex_slope: f64,
+}
+
+impl Cubic {
+    /// The cubic of the interval from row `a` to row `b`.
+    fn of(a: &Row, b: &Row) -> Cubic {
+        let h = b.delta - a.delta;
+        let (k0, k1) = monotone_tangents(h, a.force, b.force, a.tangent, b.tangent);
+        let (p0, p1, m0, m1) = (a.force, b.force, h * k0, h * k1);
+        let dp = p1 - p0;
+        Cubic {
+            c: [p0, m0, 3.0 * dp - 2.0 * m0 - m1, m0 + m1 - 2.0 * dp],
+            inv_h: 1.0 / h,
+            d0: a.delta,
+            d1: b.delta,
+            ex0: a.excess,
+            dex: b.excess - a.excess,
+            dex_slope: (b.excess - a.excess) / h,
+        }
+    }
+
+    /// Force (N) and tangent dF/dd (N/m) at t.
+    #[inline(always)]
+    fn eval(&self, t: f64) -> (f64, f64) {
+        let [c0, c1, c2, c3] = self.c;
+        let f = c0 + t * (c1 + t * (c2 + t * c3));
+        let df = (c1 + t * (2.0 * c2 + t * (3.0 * c3))) * self.inv_h;
+        (f, df)
+    }
+}
+
+#[cfg(test)]
 #[inline]
 fn hermite(t: f64, h: f64, f0: f64, f1: f64, k0: f64, k1: f64) -> (f64, f64) {
     let t2 = t * t;
@@ -169,13 +221,15 @@ enum Segment<'a> {
         b: &'a Row,
         d: f64,
     },
-    /// Inside the Hermite segment from node j, at t in [0, 1) of its length h (m).
+    /// Inside the Hermite segment from node j, at t in [0, 1) of its length h (m), with the
+    /// segment's cubic.
     Inside {
         j: usize,
         a: &'a Row,
         b: &'a Row,
         t: f64,
         h: f64,
+        cubic: &'a Cubic,
     },
     /// Beyond an end node (its row `a`) by x (m): linear extrapolation.
     Beyond { a: &'a Row, x: f64 },
@@ -235,17 +289,18 @@ impl InterfaceTable {
 
     /// The segment of interval `j` (nodes j and j + 1) at `d`.
     #[inline(always)]
-    fn inside<'a>(&self, j: usize, a: &'a Row, b: &'a Row, d: f64) -> Segment<'a> {
+    fn inside<'a>(&'a self, j: usize, a: &'a Row, b: &'a Row, d: f64) -> Segment<'a> {
         if self.ladder.gap_after() == Some(j) {
             Segment::Gap { j, a, b, d }
         } else {
-            let h = b.delta - a.delta;
+            let cubic = self.cubics[j].get_or_init(|| Cubic::of(a, b));
             Segment::Inside {
                 j,
                 a,
                 b,
-                t: (d - a.delta) / h,
-                h,
+                t: (d - a.delta) * cubic.inv_h,
+                h: b.delta - a.delta,
+                cubic,
             }
         }
     }
@@ -320,7 +375,21 @@ impl InterfaceTable {
     /// Elastic force (N) and tangent (N/m) at deflection `d` (m).
     #[inline]
     pub fn elastic_force_and_stiffness(&self, d: f64) -> (f64, f64) {
-        Self::elastic_in(self.segment(d))
+        match self.hinted(d) {
+            Some((t, cubic)) => cubic.eval(t),
+            None => Self::elastic_in(self.segment(d)),
+        }
+    }
+
+    /// The latest lookup's interval where `d` lies in it and it is a Hermite segment whose
+    /// cubic is made: t there and the cubic. The lookup's fast path: the numbers of
+    /// [`Self::segment`]'s `Inside` to the bit (the same t, the same operations), without
+    /// reading the nodes' rows.
+    #[inline(always)]
+    fn hinted(&self, d: f64) -> Option<(f64, &Cubic)> {
+        let hint = self.hint.0.load(std::sync::atomic::Ordering::Relaxed);
+        let cubic = self.cubics.get(hint)?.get()?;
+        (cubic.d0 <= d && d < cubic.d1).then_some(((d - cubic.d0) * cubic.inv_h, cubic))
     }
 
     /// [`Self::elastic_force_and_stiffness`] in a located segment.
@@ -328,9 +397,7 @@ impl InterfaceTable {
     fn elastic_in(seg: Segment) -> (f64, f64) {
         match seg {
             Segment::Gap { .. } => (0.0, 0.0),
-            Segment::Inside { a, b, t, h, .. } => {
-                monotone_hermite(t, h, a.force, b.force, a.tangent, b.tangent)
-            }
+            Segment::Inside { t, cubic, .. } => cubic.eval(t),
             Segment::Beyond { a, x, .. } => (a.force + a.tangent * x, a.tangent),
             Segment::Failed => (f64::NAN, f64::NAN),
         }
@@ -352,9 +419,23 @@ impl InterfaceTable {
         d: f64,
         dd: f64,
     ) -> (ThreadSetForce, ForcePartials) {
-        let seg = self.segment(d);
-        let (f, kt) = Self::elastic_in(seg);
-        let excess = seg.lerp(|r| r.excess);
+        // Force, tangent, excess and the excess's slope (read only for the partials).
+        let (f, kt, excess, excess_slope) = match self.hinted(d) {
+            Some((t, cubic)) => {
+                let (f, kt) = cubic.eval(t);
+                (f, kt, cubic.ex0 + t * cubic.dex, cubic.dex_slope)
+            }
+            None => {
+                let seg = self.segment(d);
+                let (f, kt) = Self::elastic_in(seg);
+                let slope = if PARTIALS {
+                    seg.slope(|r| r.excess)
+                } else {
+                    0.0
+                };
+                (f, kt, seg.lerp(|r| r.excess), slope)
+            }
+        };
         let e = f.abs() + excess.max(0.0);
         let front = 0.5 * (e + f);
         let back = 0.5 * (e - f);
@@ -368,11 +449,7 @@ impl InterfaceTable {
         let mut p = ForcePartials::default();
         // d e / d d, d front / d d, d back / d d.
         let (de, dfront, dback) = if PARTIALS {
-            let dex = if excess > 0.0 {
-                seg.slope(|r| r.excess)
-            } else {
-                0.0
-            };
+            let dex = if excess > 0.0 { excess_slope } else { 0.0 };
             let de = f.signum() * kt * f64::from(u8::from(f != 0.0)) + dex;
             (de, 0.5 * (de + kt), 0.5 * (de - kt))
         } else {
@@ -624,6 +701,7 @@ pub(crate) fn roller_law_with(
         c,
         ramp_force: rf,
         hint: SegmentHint::default(),
+        cubics: (1..lad.len()).map(|_| std::sync::OnceLock::new()).collect(),
     };
     let screw = table(0, p.c_screw, ramp(p.k_screw));
     let nut = table(1, p.c_nut, ramp(p.k_nut));
@@ -716,6 +794,54 @@ mod tests {
             ..Inputs::default()
         })
         .unwrap()
+    }
+
+    /// The lookup's cubic in powers of t is the monotone Hermite on the nodes (the two
+    /// written out independently: [`hermite`]'s basis functions against [`Cubic`]'s
+    /// coefficients) to rounding: 20 000 random intervals (secants 0 to 1e9 N/m over 1e-10 to
+    /// 1e-6 m, tangents up to five times the secant, so that the monotone limit applies to
+    /// many), at t = 0, 1 and 30 random t. Force within 4.5e-15 of the interval's force scale
+    /// max(|f0|, |f1|, h k0, h k1) (measured 4.5e-16), tangent within 1.2e-14 of its scale
+    /// (measured 1.2e-15), and exactly f0 at t = 0.
+    #[test]
+    fn the_lookups_cubic_is_the_monotone_hermite() {
+        use rand::{RngExt, SeedableRng};
+        let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(7);
+        let (mut worst_f, mut worst_k) = (0.0f64, 0.0f64);
+        for _ in 0..20_000 {
+            let h = 10f64.powf(rng.random_range(-10.0..-6.0));
+            let f0 = rng.random_range(-1e4..1e4);
+            let secant = 10f64.powf(rng.random_range(0.0..9.0));
+            let f1 = f0 + secant * h;
+            let k0 = rng.random_range(0.0..5.0) * secant;
+            let k1 = rng.random_range(0.0..5.0) * secant;
+            let row = |delta: f64, force: f64, tangent: f64| Row {
+                delta,
+                force,
+                tangent,
+                excess: 0.0,
+                penetration: 0.0,
+                potential: 0.0,
+            };
+            let a0 = rng.random_range(-1e-5..1e-5);
+            let (a, b) = (row(a0, f0, k0), row(a0 + h, f1, k1));
+            let cu = Cubic::of(&a, &b);
+            let hb = b.delta - a.delta;
+            let (km0, km1) = monotone_tangents(hb, f0, f1, k0, k1);
+            let fs = f0.abs().max(f1.abs()).max(hb * km0).max(hb * km1);
+            let ks = fs / hb;
+            assert_eq!(cu.eval(0.0).0, f0);
+            let mut ts = vec![0.0, 1.0];
+            ts.extend((0..30).map(|_| rng.random_range(0.0..1.0)));
+            for t in ts {
+                let (f, k) = cu.eval(t);
+                let (fr, kr) = monotone_hermite(t, hb, f0, f1, k0, k1);
+                worst_f = worst_f.max((f - fr).abs() / fs);
+                worst_k = worst_k.max((k - kr).abs() / ks);
+            }
+        }
+        assert!(worst_f <= 4.5e-15, "force {worst_f:e}");
+        assert!(worst_k <= 1.2e-14, "tangent {worst_k:e}");
     }
 
     /// The lookup's interval is the unique one whatever the hint holds: for deflections at,
