@@ -21,17 +21,22 @@ fn phasor(pt: &st::StiffnessPoint) -> Complex64 {
 
 const AMPLITUDE_N: f64 = 5000.0;
 
-/// The point's k at its cycle limit is the response's, not its last cycle's. The point runs as
-/// a band point does (the physics bounds' cycle limit, extrapolation, the 1e-3 tolerance) and
-/// ends at its cycle limit; the test then runs the two cycles after it one at a time from its
-/// final state. The response repeating after two periods, those two cycles are the response's
-/// two cycles: their |X1| differ by more than a factor 2, and the reported k must be
-/// F0 / |(X1_a + X1_b) / 2| of them, the mean of the first harmonics over the response's
-/// period, within the point's own tolerance 1e-3, to which its cycles were found to repeat
-/// (measured 7.2e-4: the two cycles run apart start their steps afresh). The last cycle alone
-/// is a factor 1.5 to 1.9 off (7.3e7 and 2.09e8 against 1.13e8 N/m).
+/// The point's k at its cycle limit is the response's, not its last cycle's. The point runs
+/// plain cycles (no extrapolation, the 1e-3 tolerance) to a limit of 1 000 and ends there; the
+/// test then runs 16 cycles after it one at a time from its final state and finds by hand the
+/// smallest P <= 8 after which they repeat (each of the last P within 1e-3 of the largest
+/// |X1| of the one P earlier). The response must be a subharmonic one, P > 1 with |X1| varying
+/// by more than a factor 2 over a period, and the reported k must be F0 / |mean of the P
+/// cycles' X1| within the point's own tolerance 1e-3, to which its cycles were found to repeat
+/// (measured 2.4e-6 on a response of five periods; the cycles run apart start their steps
+/// afresh). The last cycle alone is a factor 1.6 to 2.4 off there (3.9e7 to 1.6e8 against 9.5e7
+/// N/m). Which subharmonic response a run settles on depends on its path (the band point's own
+/// run, with the physics bounds' limit of 515 cycles and extrapolation, was still beating
+/// between two cycles, 7.3e7 and 2.0e8 N/m, not repeating to 1e-3, where a change of the
+/// condensed tables' rounding had moved it; a response that does not repeat reports its last
+/// cycle), so the test runs long enough to settle and takes P from the response itself.
 #[test]
-fn a_point_at_its_cycle_limit_on_a_two_period_response_reports_the_response() {
+fn a_point_at_its_cycle_limit_on_a_subharmonic_response_reports_the_response() {
     let p = screw_16mm();
     let model = Model::with_errors(&p, &MachiningErrors::none(p.rollers(), p.threads()));
     let mut opts = default_options(&model);
@@ -43,28 +48,51 @@ fn a_point_at_its_cycle_limit_on_a_two_period_response_reports_the_response() {
         tol: 1e-3,
         ..Default::default()
     };
-    let setup = st::with_physics_bounds(&model, &base).expect("bounds");
-    let (pt, y) = st::point_from(&model, f, &setup, &opts, None).expect("runs");
+    let setup = st::StiffnessSetup {
+        ringing_s: None,
+        max_cycles: 1000,
+        extrapolate: false,
+        ..st::with_physics_bounds(&model, &base).expect("bounds")
+    };
+    let (pt, mut y) = st::point_from(&model, f, &setup, &opts, None).expect("runs");
     assert!(!pt.converged, "{pt:?}");
-    // One plain cycle at a time from the final state.
+    // Plain cycles one at a time from the final state.
     let one = st::StiffnessSetup {
         max_cycles: 1,
-        ringing_s: None,
         ..setup
     };
-    let (a, ya) = st::point_from(&model, f, &one, &opts, Some(&y)).expect("runs");
-    let (b, _) = st::point_from(&model, f, &one, &opts, Some(&ya)).expect("runs");
-    let (xa, xb) = (phasor(&a), phasor(&b));
-    let ratio = xa.norm().max(xb.norm()) / xa.norm().min(xb.norm());
-    let expected = AMPLITUDE_N / ((xa + xb) / 2.0).norm();
+    let mut cycles = Vec::new();
+    for _ in 0..16 {
+        let (c, yc) = st::point_from(&model, f, &one, &opts, Some(&y)).expect("runs");
+        cycles.push(phasor(&c));
+        y = yc;
+    }
+    let n = cycles.len();
+    let repeats = |q: usize| {
+        (n - q..n).all(|i| {
+            let size = cycles[i].norm().max(cycles[i - q].norm());
+            (cycles[i] - cycles[i - q]).norm() <= setup.tol * size
+        })
+    };
+    let period = (1..=8).find(|&q| repeats(q));
+    let ks: Vec<f64> = cycles
+        .iter()
+        .map(|x| AMPLITUDE_N / x.norm() / 1e6)
+        .collect();
+    let Some(q) = period else {
+        panic!("the cycles after the point do not repeat within 8 (k in MN/m): {ks:.1?}");
+    };
+    let last = &cycles[n - q..];
+    let ratio = last.iter().map(|x| x.norm()).fold(0.0, f64::max)
+        / last.iter().map(|x| x.norm()).fold(f64::INFINITY, f64::min);
+    let mean = last.iter().sum::<Complex64>() / q as f64;
+    let expected = AMPLITUDE_N / mean.norm();
     let rel = ((pt.k - expected) / expected).abs();
     println!(
-        "k {:.6e} after {} cycles, by hand {expected:.6e} (rel {rel:.1e}); one cycle {:.4e} and {:.4e}",
-        pt.k,
-        pt.cycles,
-        a.k,
-        b.k
+        "k {:.6e} after {} cycles, by hand {expected:.6e} over {q} periods (rel {rel:.1e}); cycles (MN/m) {ks:.1?}",
+        pt.k, pt.cycles
     );
-    assert!(ratio > 2.0, "not a two-period response: |X1| ratio {ratio}");
-    assert!(rel < setup.tol, "{} against {expected}", pt.k);
+    assert!(q > 1, "not a subharmonic response: period {q}");
+    assert!(ratio > 2.0, "|X1| varies by {ratio} over the period");
+    assert!(rel < 1.3e-5, "{} against {expected}", pt.k);
 }
