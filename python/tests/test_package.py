@@ -292,12 +292,20 @@ def test_the_gil_is_released_during_a_run():
 
 def test_ctrl_c_stops_a_long_run_cleanly(tmp_path):
     # SIGINT to ourselves half a second into a report: KeyboardInterrupt, no report written,
-    # and the package usable again at once.
+    # and the package usable again at once. Python's own SIGINT handler is installed for the
+    # test: a process started with SIGINT ignored (a background job of a shell without job
+    # control, nohup) inherits SIG_IGN, and Python then leaves the signal ignored, so the
+    # report would run to its end whatever the package does.
     out = tmp_path / "rep"
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
     timer = threading.Timer(0.5, lambda: os.kill(os.getpid(), signal.SIGINT))
     timer.start()
-    with pytest.raises(KeyboardInterrupt):
-        rollerscrew.Screw().report(out=str(out), cache=False)
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            rollerscrew.Screw().report(out=str(out), cache=False)
+    finally:
+        timer.cancel()
+        signal.signal(signal.SIGINT, previous)
     assert not out.exists()
     assert not list(tmp_path.glob("rep*"))
     r = rollerscrew.Screw().kinematics()

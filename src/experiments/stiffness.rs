@@ -1060,7 +1060,8 @@ mod tests {
 
     /// A sweep given the independent run of its first frequency from rest repeats the sweep
     /// that runs it, bit for bit, both ways (the review's hysteresis sweeps reuse the
-    /// stiffness study's runs so); a run of another frequency is not taken. The default
+    /// stiffness study's runs so), and takes that run (a copy marked k = -1 comes back as its
+    /// first point); a run of another frequency is not taken (marked, it does not come back). The default
     /// assembly across its clearance, the report's setup.
     #[test]
     fn a_sweep_started_from_its_first_independent_run_is_the_sweep() {
@@ -1080,12 +1081,34 @@ mod tests {
                 sweep_ordered_from(&model, &freqs, &setup, &opts, dir, None, Some((&p0, &y0)))
                     .unwrap();
             assert_eq!(plain, reused, "{dir:?}");
+            // The given run is the one taken: a marked copy comes back as the first point.
+            let marked = StiffnessPoint { k: -1.0, ..p0 };
+            let taken = sweep_ordered_from(
+                &model,
+                &freqs,
+                &setup,
+                &opts,
+                dir,
+                None,
+                Some((&marked, &y0)),
+            )
+            .unwrap();
+            assert_eq!(taken[0], marked, "{dir:?}");
+            assert_eq!(taken[1..], plain[1..], "{dir:?}");
             // Another frequency's run is not the sweep's first: a sweep from it would start
             // off its own rest state.
             let (p1, y1) = point_from(&model, other_f, &setup, &opts, None).unwrap();
-            let ignored =
-                sweep_ordered_from(&model, &freqs, &setup, &opts, dir, None, Some((&p1, &y1)))
-                    .unwrap();
+            let marked = StiffnessPoint { k: -1.0, ..p1 };
+            let ignored = sweep_ordered_from(
+                &model,
+                &freqs,
+                &setup,
+                &opts,
+                dir,
+                None,
+                Some((&marked, &y1)),
+            )
+            .unwrap();
             assert_eq!(plain, ignored, "{dir:?}");
         }
     }

@@ -1,7 +1,7 @@
 //! A stiffness point at its cycle limit on a response of several periods (docs/model.md A69):
 //! issue 27's 16 mm screw (examples/configs/clearance_16mm.toml, 12 um play, 50 kg) held under
 //! 5 kN at zero mean and 281.17 Hz, the fourth frequency of its design band, where the
-//! deformation's first harmonic alternates between two values from cycle to cycle.
+//! deformation's first harmonic differs from cycle to cycle and repeats after several.
 
 use num_complex::Complex64;
 use rollerscrew::contact::errors::MachiningErrors;
@@ -22,19 +22,19 @@ fn phasor(pt: &st::StiffnessPoint) -> Complex64 {
 const AMPLITUDE_N: f64 = 5000.0;
 
 /// The point's k at its cycle limit is the response's, not its last cycle's. The point runs
-/// plain cycles (no extrapolation, the 1e-3 tolerance) to a limit of 1 000 and ends there; the
-/// test then runs 16 cycles after it one at a time from its final state and finds by hand the
-/// smallest P <= 8 after which they repeat (each of the last P within 1e-3 of the largest
-/// |X1| of the one P earlier). The response must be a subharmonic one, P > 1 with |X1| varying
-/// by more than a factor 2 over a period, and the reported k must be F0 / |mean of the P
-/// cycles' X1| within the point's own tolerance 1e-3, to which its cycles were found to repeat
-/// (measured 2.4e-6 on a response of five periods; the cycles run apart start their steps
-/// afresh). The last cycle alone is a factor 1.6 to 2.4 off there (3.9e7 to 1.6e8 against 9.5e7
-/// N/m). Which subharmonic response a run settles on depends on its path (the band point's own
-/// run, with the physics bounds' limit of 515 cycles and extrapolation, was still beating
-/// between two cycles, 7.3e7 and 2.0e8 N/m, not repeating to 1e-3, where a change of the
-/// condensed tables' rounding had moved it; a response that does not repeat reports its last
-/// cycle), so the test runs long enough to settle and takes P from the response itself.
+/// plain cycles (no chord steps, no extrapolation, the 1e-3 tolerance) to a limit of 1 000 and
+/// ends there; the test then runs 16 cycles after it one at a time from its final state and
+/// finds by hand the smallest P <= 8 after which they repeat (each of the last P within 1e-3
+/// of the larger |X1| of it and the one P earlier). The response must be a subharmonic one,
+/// P > 1 with |X1| varying by more than a factor 2 over a period, and the reported k must be
+/// F0 / |mean of the P cycles' X1| within 1.3e-5 (measured 1.3e-6 on a response of five
+/// periods: the cycles run apart start their steps afresh). The last cycle alone is a factor
+/// 1.6 to 2.4 off there (3.9e7 to 1.6e8 against 9.5e7 N/m). Which subharmonic response a run
+/// settles on depends on its path (the band point's own run, with the physics bounds' limit
+/// of 515 cycles and extrapolation, was still beating between two cycles, 7.3e7 and 2.0e8 N/m,
+/// not repeating to 1e-3, after a change of the condensed tables' rounding; a response that
+/// does not repeat reports its last cycle), so the test runs long enough to settle and takes
+/// P from the response itself.
 #[test]
 fn a_point_at_its_cycle_limit_on_a_subharmonic_response_reports_the_response() {
     let p = screw_16mm();
@@ -49,10 +49,10 @@ fn a_point_at_its_cycle_limit_on_a_subharmonic_response_reports_the_response() {
         ..Default::default()
     };
     let setup = st::StiffnessSetup {
-        ringing_s: None,
         max_cycles: 1000,
+        chord: false,
         extrapolate: false,
-        ..st::with_physics_bounds(&model, &base).expect("bounds")
+        ..base
     };
     let (pt, mut y) = st::point_from(&model, f, &setup, &opts, None).expect("runs");
     assert!(!pt.converged, "{pt:?}");

@@ -221,8 +221,9 @@ enum Segment<'a> {
         b: &'a Row,
         d: f64,
     },
-    /// Inside the Hermite segment from node j, at t in [0, 1) of its length h (m), with the
-    /// segment's cubic.
+    /// Inside the Hermite segment from node j, at t in [0, 1] of its length h (m) (t = (d -
+    /// delta_j) / h by the cubic's 1 / h, which can round to 1 just below the next node),
+    /// with the segment's cubic.
     Inside {
         j: usize,
         a: &'a Row,
@@ -842,6 +843,66 @@ mod tests {
         }
         assert!(worst_f <= 4.5e-15, "force {worst_f:e}");
         assert!(worst_k <= 1.2e-14, "tangent {worst_k:e}");
+    }
+
+    /// The lookup's fast path (the hint's interval and its cubic) gives the values of the
+    /// search to the bit: on a clearance table (with its gap) and a preload's, every node solved,
+    /// at deflections at, between and just beside the nodes and beyond the ends, the force,
+    /// its partials and the elastic force and tangent with the hint on the interval found
+    /// (the fast path, once its cubic is made) equal those with the hint on every other
+    /// interval (the search).
+    #[test]
+    fn the_lookups_fast_path_is_the_search_to_the_bit() {
+        for (clearance, preload) in [(2e-5, 0.0), (0.0, 2000.0)] {
+            let p = elastic_at(clearance, preload);
+            let e = MachiningErrors::of(&p, 3, 1);
+            let law = roller_law(&p, &e, 0).unwrap();
+            for tab in [&law.screw, &law.nut] {
+                let t = tab.columns().unwrap();
+                let n = t.delta.len();
+                let mut ds = vec![t.delta[0] - 1e-9, t.delta[n - 1] + 1e-9];
+                for j in 0..n {
+                    ds.extend([t.delta[j], t.delta[j].next_up(), t.delta[j].next_down()]);
+                    if j + 1 < n {
+                        ds.push(0.5 * (t.delta[j] + t.delta[j + 1]));
+                        ds.push(t.delta[j] + 0.1 * (t.delta[j + 1] - t.delta[j]));
+                    }
+                }
+                let set = |h: usize| tab.hint.0.store(h, std::sync::atomic::Ordering::Relaxed);
+                let mut fast = 0;
+                for &d in &ds {
+                    for dd in [-3e-3, 0.0, 2e-2] {
+                        // The search sets the hint to the interval found and makes its cubic.
+                        set(usize::MAX);
+                        let by_search = tab.force_partials::<true>(d, dd);
+                        let el_search = {
+                            set(usize::MAX);
+                            tab.elastic_force_and_stiffness(d)
+                        };
+                        let found = tab.segment(d).interval();
+                        if let Some(j) = found {
+                            fast += usize::from(tab.hinted(d).is_some());
+                            set(j);
+                            assert_eq!(tab.force_partials::<true>(d, dd), by_search, "d {d:e}");
+                            set(j);
+                            assert_eq!(tab.elastic_force_and_stiffness(d), el_search, "d {d:e}");
+                        }
+                        for h in 0..n - 1 {
+                            if Some(h) == found {
+                                continue;
+                            }
+                            set(h);
+                            assert_eq!(
+                                tab.force_partials::<true>(d, dd),
+                                by_search,
+                                "d {d:e}, hint {h}"
+                            );
+                        }
+                    }
+                }
+                assert!(fast > ds.len(), "the fast path was taken {fast} times");
+            }
+        }
     }
 
     /// The lookup's interval is the unique one whatever the hint holds: for deflections at,
