@@ -1076,39 +1076,21 @@ mod tests {
             (SweepDirection::Down, 420.0, 300.0),
         ] {
             let plain = sweep_ordered(&model, &freqs, &setup, &opts, dir, None).unwrap();
+            let from = |first: RunFromRest| {
+                sweep_ordered_from(&model, &freqs, &setup, &opts, dir, None, Some(first)).unwrap()
+            };
             let (p0, y0) = point_from(&model, first_f, &setup, &opts, None).unwrap();
-            let reused =
-                sweep_ordered_from(&model, &freqs, &setup, &opts, dir, None, Some((&p0, &y0)))
-                    .unwrap();
-            assert_eq!(plain, reused, "{dir:?}");
+            assert_eq!(plain, from((&p0, &y0)), "{dir:?}");
             // The given run is the one taken: a marked copy comes back as the first point.
             let marked = StiffnessPoint { k: -1.0, ..p0 };
-            let taken = sweep_ordered_from(
-                &model,
-                &freqs,
-                &setup,
-                &opts,
-                dir,
-                None,
-                Some((&marked, &y0)),
-            )
-            .unwrap();
+            let taken = from((&marked, &y0));
             assert_eq!(taken[0], marked, "{dir:?}");
             assert_eq!(taken[1..], plain[1..], "{dir:?}");
             // Another frequency's run is not the sweep's first: a sweep from it would start
             // off its own rest state.
             let (p1, y1) = point_from(&model, other_f, &setup, &opts, None).unwrap();
             let marked = StiffnessPoint { k: -1.0, ..p1 };
-            let ignored = sweep_ordered_from(
-                &model,
-                &freqs,
-                &setup,
-                &opts,
-                dir,
-                None,
-                Some((&marked, &y1)),
-            )
-            .unwrap();
+            let ignored = from((&marked, &y1));
             assert_eq!(plain, ignored, "{dir:?}");
         }
     }

@@ -675,6 +675,18 @@ mod tests {
         .unwrap()
     }
 
+    /// Roller 0's laws of the default assembly on the elastic network with draw 1 of seed 3's
+    /// errors, at a clearance of 20 um (its table has the gap) and at a 2 kN preload.
+    fn clearance_and_preload_laws() -> Vec<RollerLaw> {
+        [(2e-5, 0.0), (0.0, 2000.0)]
+            .into_iter()
+            .map(|(clearance, preload)| {
+                let p = elastic_at(clearance, preload);
+                roller_law(&p, &MachiningErrors::of(&p, 3, 1), 0).unwrap()
+            })
+            .collect()
+    }
+
     /// The lookup's fast path (the hint's interval and its cubic) gives the values of the
     /// search to the bit: on a clearance table (with its gap) and a preload's, every node solved,
     /// at deflections at, between and just beside the nodes and beyond the ends, the force,
@@ -683,10 +695,7 @@ mod tests {
     /// interval (the search).
     #[test]
     fn the_lookups_fast_path_is_the_search_to_the_bit() {
-        for (clearance, preload) in [(2e-5, 0.0), (0.0, 2000.0)] {
-            let p = elastic_at(clearance, preload);
-            let e = MachiningErrors::of(&p, 3, 1);
-            let law = roller_law(&p, &e, 0).unwrap();
+        for law in clearance_and_preload_laws() {
             for tab in [&law.screw, &law.nut] {
                 let t = tab.columns().unwrap();
                 let n = t.delta.len();
@@ -741,10 +750,7 @@ mod tests {
     /// outside [delta_0, delta_last)), on a clearance table (with its gap) and a preload's.
     #[test]
     fn the_lookup_finds_the_same_interval_whatever_its_hint() {
-        for (clearance, preload) in [(2e-5, 0.0), (0.0, 2000.0)] {
-            let p = elastic_at(clearance, preload);
-            let e = MachiningErrors::of(&p, 3, 1);
-            let law = roller_law(&p, &e, 0).unwrap();
+        for law in clearance_and_preload_laws() {
             for tab in [&law.screw, &law.nut] {
                 let t = tab.columns().unwrap();
                 let n = t.delta.len();
