@@ -214,21 +214,163 @@ impl FlankLaw {
     ) -> (ThreadSetForce, ForcePartials) {
         let inv_ramp = 1.0 / self.ramp_m;
         let mut acc = Acc::default();
-        for &t in f.front {
-            let dp = z - t;
-            if dp <= 0.0 {
-                break; // ascending: no later front flank touches
-            }
-            self.flank::<PARTIALS>(dp, 1.0, zdot, inv_ramp, &mut acc);
-        }
-        for &t in f.back {
-            let dm = -z - t;
-            if dm <= 0.0 {
-                break;
-            }
-            self.flank::<PARTIALS>(dm, -1.0, zdot, inv_ramp, &mut acc);
-        }
+        let nf = f.front.iter().take_while(|&&t| z - t > 0.0).count();
+        let nb = f.back.iter().take_while(|&&t| -z - t > 0.0).count();
+        self.pairs::<PARTIALS>(&f.front[..nf], z, 1.0, zdot, inv_ramp, &mut acc);
+        self.pairs::<PARTIALS>(&f.back[..nb], -z, -1.0, zdot, inv_ramp, &mut acc);
         acc.finish()
+    }
+
+    /// The flanks of thresholds `ts` (every one in contact: penetration x - t > 0, x = dir z)
+    /// added to `acc` two at a time: one lane sums the flanks of even index, the other those of
+    /// odd index (an odd last flank joins the first lane), the lanes added at the end. The
+    /// per-flank law of [`Self::flank`]; its sums in that order on every machine (SSE2 on
+    /// x86_64, whose lane operations round as the scalar ones do, [`Self::pairs_scalar`]
+    /// elsewhere).
+    #[cfg(not(target_arch = "x86_64"))]
+    #[inline(always)]
+    fn pairs<const PARTIALS: bool>(
+        &self,
+        ts: &[f64],
+        x: f64,
+        dir: f64,
+        zdot: f64,
+        inv_ramp: f64,
+        acc: &mut Acc,
+    ) {
+        self.pairs_scalar::<PARTIALS>(ts, x, dir, zdot, inv_ramp, acc)
+    }
+
+    /// [`Self::pairs`] written lane by lane without intrinsics: the same operations in the
+    /// same order, so the same values (unit test `the_flank_pairs_are_the_scalar_lanes`).
+    #[cfg_attr(target_arch = "x86_64", allow(dead_code))]
+    fn pairs_scalar<const PARTIALS: bool>(
+        &self,
+        ts: &[f64],
+        x: f64,
+        dir: f64,
+        zdot: f64,
+        inv_ramp: f64,
+        acc: &mut Acc,
+    ) {
+        let v = dir * zdot;
+        let (cv, cv_ir) = (self.c * v, self.c * v * inv_ramp);
+        let (mut ax, mut el, mut dz, mut dzd, mut elz) =
+            ([0.0f64; 2], [0.0; 2], [0.0; 2], [0.0; 2], [0.0; 2]);
+        for (i, &t) in ts.iter().enumerate() {
+            let l = i % 2;
+            let d = x - t;
+            let sq = d.sqrt();
+            let e = self.k * d * sq;
+            let dr = d * inv_ramp;
+            let r = dr.min(1.0);
+            let load = e + cv * r;
+            let on = load > 0.0;
+            ax[l] += if on { load } else { 0.0 };
+            el[l] += e;
+            if PARTIALS {
+                let kt = 1.5 * self.k * sq;
+                let dzi = kt + if dr < 1.0 { cv_ir } else { 0.0 };
+                dz[l] += if on { dzi } else { 0.0 };
+                dzd[l] += if on { self.c * r } else { 0.0 };
+                elz[l] += kt;
+            }
+        }
+        acc.axial += dir * (ax[0] + ax[1]);
+        acc.elastic += el[0] + el[1];
+        if PARTIALS {
+            acc.d.axial_z += dz[0] + dz[1];
+            acc.d.axial_zdot += dzd[0] + dzd[1];
+            acc.d.elastic_z += dir * (elz[0] + elz[1]);
+        }
+    }
+
+    /// [`Self::pairs`] by SSE2 (part of the x86_64 baseline).
+    #[cfg(target_arch = "x86_64")]
+    #[inline(always)]
+    fn pairs<const PARTIALS: bool>(
+        &self,
+        ts: &[f64],
+        x: f64,
+        dir: f64,
+        zdot: f64,
+        inv_ramp: f64,
+        acc: &mut Acc,
+    ) {
+        use std::arch::x86_64::*;
+        let v = dir * zdot;
+        let (cv, cv_ir) = (self.c * v, self.c * v * inv_ramp);
+        let lanes = |a: __m128d| -> [f64; 2] {
+            let mut l = [0.0f64; 2];
+            // SAFETY: SSE2 is part of the x86_64 baseline; `l` has room for two doubles.
+            unsafe { _mm_storeu_pd(l.as_mut_ptr(), a) };
+            l
+        };
+        // SAFETY: SSE2 is part of the x86_64 baseline; every load reads ts[i], ts[i + 1] with
+        // i + 2 <= ts.len().
+        let (mut ax, mut el, mut dz, mut dzd, mut elz) = unsafe {
+            let (xv, kv, cvv, ir, one, zero) = (
+                _mm_set1_pd(x),
+                _mm_set1_pd(self.k),
+                _mm_set1_pd(cv),
+                _mm_set1_pd(inv_ramp),
+                _mm_set1_pd(1.0),
+                _mm_setzero_pd(),
+            );
+            let (kt15, cvirv, cc) = (
+                _mm_set1_pd(1.5 * self.k),
+                _mm_set1_pd(cv_ir),
+                _mm_set1_pd(self.c),
+            );
+            let (mut ax, mut el, mut dz, mut dzd, mut elz) = (zero, zero, zero, zero, zero);
+            let mut i = 0;
+            while i + 2 <= ts.len() {
+                let t = _mm_loadu_pd(ts.as_ptr().add(i));
+                let d = _mm_sub_pd(xv, t);
+                let sq = _mm_sqrt_pd(d);
+                let e = _mm_mul_pd(_mm_mul_pd(kv, d), sq);
+                let dr = _mm_mul_pd(d, ir);
+                let r = _mm_min_pd(dr, one);
+                let load = _mm_add_pd(e, _mm_mul_pd(cvv, r));
+                let on = _mm_cmpgt_pd(load, zero);
+                ax = _mm_add_pd(ax, _mm_and_pd(on, load));
+                el = _mm_add_pd(el, e);
+                if PARTIALS {
+                    let kt = _mm_mul_pd(kt15, sq);
+                    let dzi = _mm_add_pd(kt, _mm_and_pd(_mm_cmplt_pd(dr, one), cvirv));
+                    dz = _mm_add_pd(dz, _mm_and_pd(on, dzi));
+                    dzd = _mm_add_pd(dzd, _mm_and_pd(on, _mm_mul_pd(cc, r)));
+                    elz = _mm_add_pd(elz, kt);
+                }
+                i += 2;
+            }
+            (lanes(ax), lanes(el), lanes(dz), lanes(dzd), lanes(elz))
+        };
+        if ts.len() % 2 == 1 {
+            let d = x - ts[ts.len() - 1];
+            let sq = d.sqrt();
+            let e = self.k * d * sq;
+            let dr = d * inv_ramp;
+            let r = dr.min(1.0);
+            let load = e + cv * r;
+            let on = load > 0.0;
+            ax[0] += if on { load } else { 0.0 };
+            el[0] += e;
+            if PARTIALS {
+                let kt = 1.5 * self.k * sq;
+                let dzi = kt + if dr < 1.0 { cv_ir } else { 0.0 };
+                dz[0] += if on { dzi } else { 0.0 };
+                dzd[0] += if on { self.c * r } else { 0.0 };
+                elz[0] += kt;
+            }
+        }
+        acc.axial += dir * (ax[0] + ax[1]);
+        acc.elastic += el[0] + el[1];
+        if PARTIALS {
+            acc.d.axial_z += dz[0] + dz[1];
+            acc.d.axial_zdot += dzd[0] + dzd[1];
+            acc.d.elastic_z += dir * (elz[0] + elz[1]);
+        }
     }
 
     /// [`Self::elastic_force_and_stiffness`] of threads with split flanks (N, N/m).
@@ -357,6 +499,88 @@ impl FlankLaw {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The split flanks' sums two at a time: the SSE2 lanes give the scalar lanes' values bit
+    /// for bit (the same operations in the same order, so every machine gives the same
+    /// numbers), and both give the flank-by-flank sum of [`FlankLaw::flank`] to rounding (the
+    /// sums in another order): 2 000 random thread sets of 1 to 40 flanks per side, loading and
+    /// unloading rates up to 2 m/s (so that the damping unloads flanks), displacements inside
+    /// the damping ramp and far past it. Measured 4.4e-16 of 40 times the largest term (the
+    /// most terms a side sums); tolerance 4.4e-15.
+    #[test]
+    fn the_flank_pairs_are_the_scalar_lanes() {
+        use rand::{RngExt, SeedableRng};
+        let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(11);
+        let mut worst = 0.0f64;
+        for _ in 0..2000 {
+            let side = |rng: &mut rand::rngs::ChaCha8Rng| {
+                let n = rng.random_range(1..=40);
+                let mut v: Vec<f64> = (0..n).map(|_| rng.random_range(-2e-6..4e-6)).collect();
+                v.sort_by(f64::total_cmp);
+                v
+            };
+            let (front, back) = (side(&mut rng), side(&mut rng));
+            let z = rng.random_range(-5e-6..5e-6);
+            let zdot = rng.random_range(-2.0..2.0);
+            let ir = 1.0 / LAW.ramp_m;
+            let mf = front.iter().take_while(|&&t| z - t > 0.0).count();
+            let mb = back.iter().take_while(|&&t| -z - t > 0.0).count();
+            let run = |scalar: bool| {
+                let mut acc = Acc::default();
+                for (ts, x, dir) in [(&front[..mf], z, 1.0), (&back[..mb], -z, -1.0)] {
+                    if scalar {
+                        LAW.pairs_scalar::<true>(ts, x, dir, zdot, ir, &mut acc);
+                    } else {
+                        LAW.pairs::<true>(ts, x, dir, zdot, ir, &mut acc);
+                    }
+                }
+                acc
+            };
+            let (a, b) = (run(false), run(true));
+            assert_eq!(
+                [
+                    a.axial,
+                    a.elastic,
+                    a.d.axial_z,
+                    a.d.axial_zdot,
+                    a.d.elastic_z
+                ],
+                [
+                    b.axial,
+                    b.elastic,
+                    b.d.axial_z,
+                    b.d.axial_zdot,
+                    b.d.elastic_z
+                ]
+            );
+            let mut one = Acc::default();
+            let mut scale = Acc::default();
+            for (ts, x, dir) in [(&front[..mf], z, 1.0), (&back[..mb], -z, -1.0)] {
+                for &t in ts {
+                    LAW.flank::<true>(x - t, dir, zdot, ir, &mut one);
+                    let mut term = Acc::default();
+                    LAW.flank::<true>(x - t, dir, zdot, ir, &mut term);
+                    scale.axial = scale.axial.max(term.axial.abs());
+                    scale.elastic = scale.elastic.max(term.elastic.abs());
+                    scale.d.axial_z = scale.d.axial_z.max(term.d.axial_z.abs());
+                    scale.d.axial_zdot = scale.d.axial_zdot.max(term.d.axial_zdot.abs());
+                    scale.d.elastic_z = scale.d.elastic_z.max(term.d.elastic_z.abs());
+                }
+            }
+            for (x, y, s) in [
+                (a.axial, one.axial, scale.axial),
+                (a.elastic, one.elastic, scale.elastic),
+                (a.d.axial_z, one.d.axial_z, scale.d.axial_z),
+                (a.d.axial_zdot, one.d.axial_zdot, scale.d.axial_zdot),
+                (a.d.elastic_z, one.d.elastic_z, scale.d.elastic_z),
+            ] {
+                if s > 0.0 {
+                    worst = worst.max((x - y).abs() / (s * 40.0));
+                }
+            }
+        }
+        assert!(worst <= 4.4e-15, "{worst:e}");
+    }
 
     const LAW: FlankLaw = FlankLaw {
         k: 4e9,
