@@ -66,6 +66,64 @@ impl Acc {
     }
 }
 
+/// Two lanes of a thread set's flank sums ([`FlankLaw::pairs`]): axial load, elastic load and
+/// the three partials, each lane its own sum.
+struct Lanes<'a> {
+    law: &'a FlankLaw,
+    /// c v and c v / ramp (the damping's load and its slope in the ramp, v the flanks' rate).
+    cv: f64,
+    cv_ir: f64,
+    inv_ramp: f64,
+    /// [axial, elastic, d axial / dz, d axial / d zdot, d elastic / dz], each per lane.
+    sums: [[f64; 2]; 5],
+}
+
+impl<'a> Lanes<'a> {
+    fn new(law: &'a FlankLaw, v: f64, inv_ramp: f64) -> Lanes<'a> {
+        Lanes {
+            law,
+            cv: law.c * v,
+            cv_ir: law.c * v * inv_ramp,
+            inv_ramp,
+            sums: [[0.0; 2]; 5],
+        }
+    }
+
+    /// One flank at penetration `d` > 0 (m) into lane `l`: the operations of the SSE2 lanes,
+    /// one by one.
+    #[inline(always)]
+    fn add<const PARTIALS: bool>(&mut self, l: usize, d: f64) {
+        let sq = d.sqrt();
+        let e = self.law.k * d * sq;
+        let dr = d * self.inv_ramp;
+        let r = dr.min(1.0);
+        let load = e + self.cv * r;
+        let on = load > 0.0;
+        self.sums[0][l] += if on { load } else { 0.0 };
+        self.sums[1][l] += e;
+        if PARTIALS {
+            let kt = 1.5 * self.law.k * sq;
+            let dzi = kt + if dr < 1.0 { self.cv_ir } else { 0.0 };
+            self.sums[2][l] += if on { dzi } else { 0.0 };
+            self.sums[3][l] += if on { self.law.c * r } else { 0.0 };
+            self.sums[4][l] += kt;
+        }
+    }
+
+    /// The lanes added to `acc` for flanks of direction `dir`.
+    #[inline(always)]
+    fn finish<const PARTIALS: bool>(self, dir: f64, acc: &mut Acc) {
+        let s = |k: usize| self.sums[k][0] + self.sums[k][1];
+        acc.axial += dir * s(0);
+        acc.elastic += s(1);
+        if PARTIALS {
+            acc.d.axial_z += s(2);
+            acc.d.axial_zdot += s(3);
+            acc.d.elastic_z += dir * s(4);
+        }
+    }
+}
+
 impl FlankLaw {
     /// Axial force of the threads whose gaps are `gaps_sorted` (ascending, m) at interface
     /// displacement `z` (m) and rate `zdot` (m/s).
@@ -253,36 +311,11 @@ impl FlankLaw {
         inv_ramp: f64,
         acc: &mut Acc,
     ) {
-        let v = dir * zdot;
-        let (cv, cv_ir) = (self.c * v, self.c * v * inv_ramp);
-        let (mut ax, mut el, mut dz, mut dzd, mut elz) =
-            ([0.0f64; 2], [0.0; 2], [0.0; 2], [0.0; 2], [0.0; 2]);
+        let mut lanes = Lanes::new(self, dir * zdot, inv_ramp);
         for (i, &t) in ts.iter().enumerate() {
-            let l = i % 2;
-            let d = x - t;
-            let sq = d.sqrt();
-            let e = self.k * d * sq;
-            let dr = d * inv_ramp;
-            let r = dr.min(1.0);
-            let load = e + cv * r;
-            let on = load > 0.0;
-            ax[l] += if on { load } else { 0.0 };
-            el[l] += e;
-            if PARTIALS {
-                let kt = 1.5 * self.k * sq;
-                let dzi = kt + if dr < 1.0 { cv_ir } else { 0.0 };
-                dz[l] += if on { dzi } else { 0.0 };
-                dzd[l] += if on { self.c * r } else { 0.0 };
-                elz[l] += kt;
-            }
+            lanes.add::<PARTIALS>(i % 2, x - t);
         }
-        acc.axial += dir * (ax[0] + ax[1]);
-        acc.elastic += el[0] + el[1];
-        if PARTIALS {
-            acc.d.axial_z += dz[0] + dz[1];
-            acc.d.axial_zdot += dzd[0] + dzd[1];
-            acc.d.elastic_z += dir * (elz[0] + elz[1]);
-        }
+        lanes.finish::<PARTIALS>(dir, acc);
     }
 
     /// [`Self::pairs`] by SSE2 (part of the x86_64 baseline).
@@ -298,9 +331,8 @@ impl FlankLaw {
         acc: &mut Acc,
     ) {
         use std::arch::x86_64::*;
-        let v = dir * zdot;
-        let (cv, cv_ir) = (self.c * v, self.c * v * inv_ramp);
-        let lanes = |a: __m128d| -> [f64; 2] {
+        let mut lanes = Lanes::new(self, dir * zdot, inv_ramp);
+        let split = |a: __m128d| -> [f64; 2] {
             let mut l = [0.0f64; 2];
             // SAFETY: SSE2 is part of the x86_64 baseline; `l` has room for two doubles.
             unsafe { _mm_storeu_pd(l.as_mut_ptr(), a) };
@@ -308,18 +340,18 @@ impl FlankLaw {
         };
         // SAFETY: SSE2 is part of the x86_64 baseline; every load reads ts[i], ts[i + 1] with
         // i + 2 <= ts.len().
-        let (mut ax, mut el, mut dz, mut dzd, mut elz) = unsafe {
+        unsafe {
             let (xv, kv, cvv, ir, one, zero) = (
                 _mm_set1_pd(x),
                 _mm_set1_pd(self.k),
-                _mm_set1_pd(cv),
+                _mm_set1_pd(lanes.cv),
                 _mm_set1_pd(inv_ramp),
                 _mm_set1_pd(1.0),
                 _mm_setzero_pd(),
             );
             let (kt15, cvirv, cc) = (
                 _mm_set1_pd(1.5 * self.k),
-                _mm_set1_pd(cv_ir),
+                _mm_set1_pd(lanes.cv_ir),
                 _mm_set1_pd(self.c),
             );
             let (mut ax, mut el, mut dz, mut dzd, mut elz) = (zero, zero, zero, zero, zero);
@@ -344,33 +376,12 @@ impl FlankLaw {
                 }
                 i += 2;
             }
-            (lanes(ax), lanes(el), lanes(dz), lanes(dzd), lanes(elz))
-        };
+            lanes.sums = [split(ax), split(el), split(dz), split(dzd), split(elz)];
+        }
         if ts.len() % 2 == 1 {
-            let d = x - ts[ts.len() - 1];
-            let sq = d.sqrt();
-            let e = self.k * d * sq;
-            let dr = d * inv_ramp;
-            let r = dr.min(1.0);
-            let load = e + cv * r;
-            let on = load > 0.0;
-            ax[0] += if on { load } else { 0.0 };
-            el[0] += e;
-            if PARTIALS {
-                let kt = 1.5 * self.k * sq;
-                let dzi = kt + if dr < 1.0 { cv_ir } else { 0.0 };
-                dz[0] += if on { dzi } else { 0.0 };
-                dzd[0] += if on { self.c * r } else { 0.0 };
-                elz[0] += kt;
-            }
+            lanes.add::<PARTIALS>(0, x - ts[ts.len() - 1]);
         }
-        acc.axial += dir * (ax[0] + ax[1]);
-        acc.elastic += el[0] + el[1];
-        if PARTIALS {
-            acc.d.axial_z += dz[0] + dz[1];
-            acc.d.axial_zdot += dzd[0] + dzd[1];
-            acc.d.elastic_z += dir * (elz[0] + elz[1]);
-        }
+        lanes.finish::<PARTIALS>(dir, acc);
     }
 
     /// [`Self::elastic_force_and_stiffness`] of threads with split flanks (N, N/m).
