@@ -66,13 +66,24 @@ impl Acc {
     }
 }
 
+/// One flank's law ([`FlankLaw::flank_terms`]): load (N, negative where the damping would
+/// pull), its Hertz part (N), and d load / dz (N/m), d load / d zdot (N s/m), d Hertz / d(d)
+/// (N/m).
+#[derive(Default)]
+struct FlankTerms {
+    load: f64,
+    elastic: f64,
+    load_z: f64,
+    load_zdot: f64,
+    elastic_z: f64,
+}
+
 /// Two lanes of a thread set's flank sums ([`FlankLaw::pairs`]): axial load, elastic load and
 /// the three partials, each lane its own sum.
 struct Lanes<'a> {
     law: &'a FlankLaw,
-    /// c v and c v / ramp (the damping's load and its slope in the ramp, v the flanks' rate).
-    cv: f64,
-    cv_ir: f64,
+    /// The flanks' rate (m/s) and 1 / ramp (1/m).
+    v: f64,
     inv_ramp: f64,
     /// [axial, elastic, d axial / dz, d axial / d zdot, d elastic / dz], each per lane.
     sums: [[f64; 2]; 5],
@@ -82,31 +93,24 @@ impl<'a> Lanes<'a> {
     fn new(law: &'a FlankLaw, v: f64, inv_ramp: f64) -> Lanes<'a> {
         Lanes {
             law,
-            cv: law.c * v,
-            cv_ir: law.c * v * inv_ramp,
+            v,
             inv_ramp,
             sums: [[0.0; 2]; 5],
         }
     }
 
-    /// One flank at penetration `d` > 0 (m) into lane `l`: the operations of the SSE2 lanes,
-    /// one by one.
+    /// One flank at penetration `d` > 0 (m) into lane `l`: the law's terms, a pulling load
+    /// and its slopes counted as zero.
     #[inline(always)]
     fn add<const PARTIALS: bool>(&mut self, l: usize, d: f64) {
-        let sq = d.sqrt();
-        let e = self.law.k * d * sq;
-        let dr = d * self.inv_ramp;
-        let r = dr.min(1.0);
-        let load = e + self.cv * r;
-        let on = load > 0.0;
-        self.sums[0][l] += if on { load } else { 0.0 };
-        self.sums[1][l] += e;
+        let t = self.law.flank_terms::<PARTIALS>(d, self.v, self.inv_ramp);
+        let on = t.load > 0.0;
+        self.sums[0][l] += if on { t.load } else { 0.0 };
+        self.sums[1][l] += t.elastic;
         if PARTIALS {
-            let kt = 1.5 * self.law.k * sq;
-            let dzi = kt + if dr < 1.0 { self.cv_ir } else { 0.0 };
-            self.sums[2][l] += if on { dzi } else { 0.0 };
-            self.sums[3][l] += if on { self.law.c * r } else { 0.0 };
-            self.sums[4][l] += kt;
+            self.sums[2][l] += if on { t.load_z } else { 0.0 };
+            self.sums[3][l] += if on { t.load_zdot } else { 0.0 };
+            self.sums[4][l] += t.elastic_z;
         }
     }
 
@@ -161,9 +165,10 @@ impl FlankLaw {
     }
 
     /// One flank at penetration `d` > 0 (m) added to `acc`: Hertz plus the ramped damping, never
-    /// pulling (the one definition for both flanks of the symmetric and the split gaps). `dir`
-    /// is d(d)/dz: +1 for a front flank (pushing in +z), -1 for a back flank (pushing in -z), so
-    /// the flank's rate is `dir * zdot` and its axial force `dir` times its load.
+    /// pulling (the one definition for both flanks of the symmetric and the split gaps,
+    /// [`Self::flank_terms`]). `dir` is d(d)/dz: +1 for a front flank (pushing in +z), -1 for a
+    /// back flank (pushing in -z), so the flank's rate is `dir * zdot` and its axial force
+    /// `dir` times its load.
     #[inline(always)]
     fn flank<const PARTIALS: bool>(
         &self,
@@ -173,23 +178,41 @@ impl FlankLaw {
         inv_ramp: f64,
         acc: &mut Acc,
     ) {
-        let s = d.sqrt();
-        let el = self.k * d * s;
-        let ramp = (d * inv_ramp).min(1.0);
-        let v = dir * zdot;
-        let load = el + self.c * ramp * v;
-        if load > 0.0 {
-            acc.axial += dir * load;
+        let t = self.flank_terms::<PARTIALS>(d, dir * zdot, inv_ramp);
+        if t.load > 0.0 {
+            acc.axial += dir * t.load;
             if PARTIALS {
-                let dramp = if d * inv_ramp < 1.0 { inv_ramp } else { 0.0 };
-                acc.d.axial_z += 1.5 * self.k * s + self.c * dramp * v;
-                acc.d.axial_zdot += self.c * ramp;
+                acc.d.axial_z += t.load_z;
+                acc.d.axial_zdot += t.load_zdot;
             }
         }
-        acc.elastic += el;
+        acc.elastic += t.elastic;
         if PARTIALS {
-            acc.d.elastic_z += dir * (1.5 * self.k * s);
+            acc.d.elastic_z += dir * t.elastic_z;
         }
+    }
+
+    /// The per-flank law at penetration `d` > 0 (m) and flank rate `v` (m/s): the load
+    /// K d^(3/2) + c min(1, d / ramp) v (negative where the damping would pull), its Hertz
+    /// part, and with `PARTIALS` their slopes (zero without).
+    #[inline(always)]
+    fn flank_terms<const PARTIALS: bool>(&self, d: f64, v: f64, inv_ramp: f64) -> FlankTerms {
+        let s = d.sqrt();
+        let elastic = self.k * d * s;
+        let ramp = (d * inv_ramp).min(1.0);
+        let load = elastic + self.c * ramp * v;
+        let mut t = FlankTerms {
+            load,
+            elastic,
+            ..FlankTerms::default()
+        };
+        if PARTIALS {
+            let dramp = if d * inv_ramp < 1.0 { inv_ramp } else { 0.0 };
+            t.elastic_z = 1.5 * self.k * s;
+            t.load_z = t.elastic_z + self.c * dramp * v;
+            t.load_zdot = self.c * ramp;
+        }
+        t
     }
 
     /// Elastic force only (no damping) and its tangent stiffness dF/dz (N, N/m).
@@ -341,17 +364,18 @@ impl FlankLaw {
         // SAFETY: SSE2 is part of the x86_64 baseline; every load reads ts[i], ts[i + 1] with
         // i + 2 <= ts.len().
         unsafe {
-            let (xv, kv, cvv, ir, one, zero) = (
+            let (xv, kv, vv, ir, one, zero) = (
                 _mm_set1_pd(x),
                 _mm_set1_pd(self.k),
-                _mm_set1_pd(lanes.cv),
+                _mm_set1_pd(lanes.v),
                 _mm_set1_pd(inv_ramp),
                 _mm_set1_pd(1.0),
                 _mm_setzero_pd(),
             );
-            let (kt15, cvirv, cc) = (
+            // c / ramp v, the damping's slope inside the ramp, as `flank_terms` forms it.
+            let (kt15, cirv, cc) = (
                 _mm_set1_pd(1.5 * self.k),
-                _mm_set1_pd(lanes.cv_ir),
+                _mm_set1_pd(self.c * inv_ramp * lanes.v),
                 _mm_set1_pd(self.c),
             );
             let (mut ax, mut el, mut dz, mut dzd, mut elz) = (zero, zero, zero, zero, zero);
@@ -363,13 +387,13 @@ impl FlankLaw {
                 let e = _mm_mul_pd(_mm_mul_pd(kv, d), sq);
                 let dr = _mm_mul_pd(d, ir);
                 let r = _mm_min_pd(dr, one);
-                let load = _mm_add_pd(e, _mm_mul_pd(cvv, r));
+                let load = _mm_add_pd(e, _mm_mul_pd(_mm_mul_pd(cc, r), vv));
                 let on = _mm_cmpgt_pd(load, zero);
                 ax = _mm_add_pd(ax, _mm_and_pd(on, load));
                 el = _mm_add_pd(el, e);
                 if PARTIALS {
                     let kt = _mm_mul_pd(kt15, sq);
-                    let dzi = _mm_add_pd(kt, _mm_and_pd(_mm_cmplt_pd(dr, one), cvirv));
+                    let dzi = _mm_add_pd(kt, _mm_and_pd(_mm_cmplt_pd(dr, one), cirv));
                     dz = _mm_add_pd(dz, _mm_and_pd(on, dzi));
                     dzd = _mm_add_pd(dzd, _mm_and_pd(on, _mm_mul_pd(cc, r)));
                     elz = _mm_add_pd(elz, kt);

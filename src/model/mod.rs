@@ -491,43 +491,41 @@ impl Model {
             )
         });
         let mut aux = Aux::default();
-        // Each roller's elastic flank-load sums (screw, nut), for its friction in a second
-        // pass: the rollers' bristle rates (a square root and a division each) then run back to
-        // back, independent of each other, instead of each waiting behind its roller's contact
-        // laws. Every sum adds the same terms in the same order as one pass would.
-        const ON_STACK: usize = 8;
-        let mut stack = [(0.0f64, 0.0f64); ON_STACK];
-        let mut heap = Vec::new();
-        let elastic: &mut [(f64, f64)] = if self.rollers <= ON_STACK {
-            &mut stack[..self.rollers]
-        } else {
-            heap.resize(self.rollers, (0.0, 0.0));
-            &mut heap
-        };
-        for (k, el) in elastic.iter_mut().enumerate() {
-            let v_r = y[state::p_r(k)] / self.m_r;
-            let u_r = y[state::u_r(k)];
-            let (zs, zsd) =
-                region_b::displacement(y[state::U_S], v_s, theta_s, omega_s, lpr, u_r, v_r);
-            let (zn, znd) = region_d::displacement(u_r, v_r, y[state::U_N], v_n);
-            let (fs, fnut) = contacts(k, [zs, zsd, zn, znd]);
-            dy[state::u_r(k)] = v_r;
-            dy[state::p_r(k)] = region_c::momentum_rate(fs.axial, fnut.axial);
-            aux.sum_screw += fs.axial;
-            aux.sum_nut += fnut.axial;
-            *el = (fs.elastic_sum, fnut.elastic_sum);
-        }
-        for (k, &(e_s, e_n)) in elastic.iter().enumerate() {
-            match fr {
-                Some((f, v_slide, mu, sgn)) => {
-                    let n_s = e_s * self.normal_per_axial_screw;
-                    let n_n = e_n * self.normal_per_axial_nut;
-                    let rf = f.roller(y[state::beta(k)], v_slide, mu, sgn, n_s, n_n);
-                    dy[state::beta(k)] = rf.beta_rate;
-                    aux.friction_torque += rf.torque;
-                    aux.friction_force += rf.force;
+        // Rollers in blocks of eight: first each roller's contacts, its elastic flank-load sums
+        // (screw, nut) kept, then the block's friction, so that the rollers' bristle rates (a
+        // square root and a division each) run back to back, independent of each other,
+        // instead of each waiting behind its roller's contact laws. Every sum adds the same
+        // terms in the same order as one pass over the rollers would; nothing is allocated.
+        const BLOCK: usize = 8;
+        for first in (0..self.rollers).step_by(BLOCK) {
+            let block = first..(first + BLOCK).min(self.rollers);
+            let mut elastic = [(0.0f64, 0.0f64); BLOCK];
+            for k in block.clone() {
+                let v_r = y[state::p_r(k)] / self.m_r;
+                let u_r = y[state::u_r(k)];
+                let (zs, zsd) =
+                    region_b::displacement(y[state::U_S], v_s, theta_s, omega_s, lpr, u_r, v_r);
+                let (zn, znd) = region_d::displacement(u_r, v_r, y[state::U_N], v_n);
+                let (fs, fnut) = contacts(k, [zs, zsd, zn, znd]);
+                dy[state::u_r(k)] = v_r;
+                dy[state::p_r(k)] = region_c::momentum_rate(fs.axial, fnut.axial);
+                aux.sum_screw += fs.axial;
+                aux.sum_nut += fnut.axial;
+                elastic[k - first] = (fs.elastic_sum, fnut.elastic_sum);
+            }
+            for k in block {
+                let (e_s, e_n) = elastic[k - first];
+                match fr {
+                    Some((f, v_slide, mu, sgn)) => {
+                        let n_s = e_s * self.normal_per_axial_screw;
+                        let n_n = e_n * self.normal_per_axial_nut;
+                        let rf = f.roller(y[state::beta(k)], v_slide, mu, sgn, n_s, n_n);
+                        dy[state::beta(k)] = rf.beta_rate;
+                        aux.friction_torque += rf.torque;
+                        aux.friction_force += rf.force;
+                    }
+                    None => dy[state::beta(k)] = 0.0,
                 }
-                None => dy[state::beta(k)] = 0.0,
             }
         }
         let (dphi, dps) = self.rotation.rates(
