@@ -145,31 +145,22 @@ impl FlankLaw {
         z: f64,
         zdot: f64,
     ) -> (ThreadSetForce, ForcePartials) {
-        let reach = z.abs();
-        let inv_ramp = 1.0 / self.ramp_m;
-        let mut acc = Acc::default();
-        for &e in gaps_sorted {
-            if e >= reach {
-                break; // sorted: no later thread is in contact on either flank
-            }
-            let dp = z - e;
-            if dp > 0.0 {
-                self.flank::<PARTIALS>(dp, 1.0, zdot, inv_ramp, &mut acc);
-            }
-            let dm = -z - e;
-            if dm > 0.0 {
-                self.flank::<PARTIALS>(dm, -1.0, zdot, inv_ramp, &mut acc);
-            }
-        }
-        acc.finish()
+        // Both flanks of a thread share its gap: the split flanks with both lists the gaps.
+        self.force_partials_split::<PARTIALS>(
+            SplitFlanks {
+                front: gaps_sorted,
+                back: gaps_sorted,
+            },
+            z,
+            zdot,
+        )
     }
 
     /// One flank at penetration `d` > 0 (m) added to `acc`: Hertz plus the ramped damping, never
-    /// pulling (the one definition for both flanks of the symmetric and the split gaps,
-    /// [`Self::flank_terms`]). `dir` is d(d)/dz: +1 for a front flank (pushing in +z), -1 for a
-    /// back flank (pushing in -z), so the flank's rate is `dir * zdot` and its axial force
-    /// `dir` times its load.
-    #[inline(always)]
+    /// pulling ([`Self::flank_terms`]). `dir` is d(d)/dz: +1 for a front flank (pushing in +z),
+    /// -1 for a back flank (pushing in -z), so the flank's rate is `dir * zdot` and its axial
+    /// force `dir` times its load. The tests' flank-by-flank reference for the lanes.
+    #[cfg(test)]
     fn flank<const PARTIALS: bool>(
         &self,
         d: f64,
@@ -305,7 +296,7 @@ impl FlankLaw {
     /// The flanks of thresholds `ts` (every one in contact: penetration x - t > 0, x = dir z)
     /// added to `acc` two at a time: one lane sums the flanks of even index, the other those of
     /// odd index (an odd last flank joins the first lane), the lanes added at the end. The
-    /// per-flank law of [`Self::flank`]; its sums in that order on every machine (SSE2 on
+    /// per-flank law of [`Self::flank_terms`]; its sums in that order on every machine (SSE2 on
     /// x86_64, whose lane operations round as the scalar ones do, [`Self::pairs_scalar`]
     /// elsewhere).
     #[cfg(not(target_arch = "x86_64"))]
@@ -686,6 +677,64 @@ mod tests {
         }
         let du = LAW.potential(&gaps, b) - LAW.potential(&gaps, a);
         assert!((work - du).abs() < 1e-6 * du.abs(), "{work} {du}");
+    }
+
+    /// The paper's symmetric law (both flanks of a thread at its gap, summed in the split
+    /// flanks' lanes) against the law written out thread by thread here: front penetration
+    /// z - e, back -z - e, each flank's load max(0, K d^(3/2) + c min(1, d / ramp) (+-zdot)),
+    /// the Hertz parts summed whatever the damping, and the partials by hand. 2 000 random sets
+    /// of 1 to 40 threads with interference (negative gaps) and clearance, rates up to 2 m/s.
+    /// Measured 8.4e-16 of 40 times the largest term; tolerance 8.4e-15.
+    #[test]
+    fn the_symmetric_law_is_the_thread_by_thread_sum() {
+        use rand::{RngExt, SeedableRng};
+        let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(12);
+        let mut worst = 0.0f64;
+        for _ in 0..2000 {
+            let n = rng.random_range(1..=40);
+            let mut gaps: Vec<f64> = (0..n).map(|_| rng.random_range(-2e-6..4e-6)).collect();
+            gaps.sort_by(f64::total_cmp);
+            let z = rng.random_range(-5e-6..5e-6);
+            let zdot = rng.random_range(-2.0..2.0);
+            let (f, p) = LAW.force_partials::<true>(&gaps, z, zdot);
+            let mut want = [0.0f64; 5];
+            let mut scale = [0.0f64; 5];
+            for &e in &gaps {
+                for (d, dir) in [(z - e, 1.0), (-z - e, -1.0)] {
+                    if d <= 0.0 {
+                        continue;
+                    }
+                    let hertz = LAW.k * d.powf(1.5);
+                    let ramp = (d / LAW.ramp_m).min(1.0);
+                    let load = hertz + LAW.c * ramp * dir * zdot;
+                    let hertz_z = 1.5 * LAW.k * d.sqrt();
+                    let mut terms = [0.0, hertz, 0.0, 0.0, dir * hertz_z];
+                    if load > 0.0 {
+                        let ramp_z = if d < LAW.ramp_m {
+                            1.0 / LAW.ramp_m
+                        } else {
+                            0.0
+                        };
+                        terms[0] = dir * load;
+                        terms[2] = hertz_z + LAW.c * ramp_z * dir * zdot;
+                        terms[3] = LAW.c * ramp;
+                    }
+                    for k in 0..5 {
+                        want[k] += terms[k];
+                        scale[k] = scale[k].max(terms[k].abs());
+                    }
+                }
+            }
+            let got = [f.axial, f.elastic_sum, p.axial_z, p.axial_zdot, p.elastic_z];
+            for k in 0..5 {
+                if scale[k] > 0.0 {
+                    worst = worst.max((got[k] - want[k]).abs() / (40.0 * scale[k]));
+                } else {
+                    assert_eq!(got[k], 0.0);
+                }
+            }
+        }
+        assert!(worst <= 8.4e-15, "{worst:e}");
     }
 
     #[test]
