@@ -43,30 +43,17 @@ impl Equilibrium {
 }
 
 /// Finds the root of a non-decreasing function `f` (value and derivative) by a safeguarded
-/// Newton iteration, expanding a bracket around `x0` of half-width `scale` first.
+/// Newton iteration from `x0`: each value bounds the root on one side, Newton's step is taken
+/// where it falls inside the bracket so far (bisection where it does not), and toward a side not
+/// yet bounded it may go at most `scale` times 2^k at the k-th such step (the steps double where
+/// `f` is flat). So the points it evaluates stay within twice the root's distance from `x0` (the
+/// elastic laws are tables solved as far as a lookup reaches, network::condense); `None` when no
+/// sign change is found.
 fn monotone_root(f: impl Fn(f64) -> (f64, f64), x0: f64, scale: f64, ftol: f64) -> Option<f64> {
-    let (mut lo, mut hi) = (x0 - scale, x0 + scale);
-    let mut s = scale;
-    for _ in 0..200 {
-        if f(lo).0 <= 0.0 {
-            break;
-        }
-        s *= 2.0;
-        lo = x0 - s;
-    }
-    s = scale;
-    for _ in 0..200 {
-        if f(hi).0 >= 0.0 {
-            break;
-        }
-        s *= 2.0;
-        hi = x0 + s;
-    }
-    if f(lo).0 > 0.0 || f(hi).0 < 0.0 {
-        return None;
-    }
-    let mut x = 0.5 * (lo + hi);
-    for _ in 0..300 {
+    let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
+    let mut reach = scale;
+    let mut x = x0;
+    for _ in 0..500 {
         let (v, d) = f(x);
         if v.abs() <= ftol {
             return Some(x);
@@ -77,16 +64,36 @@ fn monotone_root(f: impl Fn(f64) -> (f64, f64), x0: f64, scale: f64, ftol: f64) 
             lo = x;
         }
         let newton = if d > 0.0 { x - v / d } else { f64::NAN };
-        x = if newton.is_finite() && newton > lo && newton < hi {
-            newton
+        x = if lo.is_finite() && hi.is_finite() {
+            if hi - lo <= 4.0 * f64::EPSILON * x.abs().max(1e-300) {
+                return Some(x);
+            }
+            if newton.is_finite() && newton > lo && newton < hi {
+                newton
+            } else {
+                0.5 * (lo + hi)
+            }
         } else {
-            0.5 * (lo + hi)
+            // One side still open: toward it by Newton's step, at most `reach`.
+            let dir = if v > 0.0 { -1.0 } else { 1.0 };
+            let step = if newton.is_finite() {
+                (newton - x).abs().min(reach)
+            } else {
+                reach
+            };
+            reach *= 2.0;
+            let next = x + dir * step;
+            if next == x {
+                // Newton's step is below the resolution of x: x is the root to rounding.
+                return Some(x);
+            }
+            if !next.is_finite() {
+                return None;
+            }
+            next
         };
-        if hi - lo <= 4.0 * f64::EPSILON * x.abs().max(1e-300) {
-            return Some(x);
-        }
     }
-    Some(x)
+    (lo.is_finite() && hi.is_finite()).then_some(x)
 }
 
 /// The middle of the zero set of a non-decreasing `f` (value and derivative): of the interval
@@ -114,7 +121,11 @@ fn roller_split(model: &Model, k: usize, w: f64, ftol: f64) -> Option<(f64, f64,
         let (fnut, kn) = model.nut_elastic(k, w - zs);
         (fs - fnut, ks + kn)
     };
-    let scale = 1e-6 + w.abs();
+    // The bracket grows from a hundredth of w around the even split: the elastic laws are
+    // tables whose nodes are solved as far as a lookup reaches (network::condense), and a first
+    // bracket as wide as w itself sent every split's lookups to 1.5 w on one interface and
+    // -0.5 w on the other, solving a fifth of the robust draws' table nodes for nothing.
+    let scale = 1e-12 + 1e-2 * w.abs();
     let zs = monotone_root(h, 0.5 * w, scale, ftol)?;
     let (fs, ks) = model.screw_elastic(k, zs);
     let (_, kn) = model.nut_elastic(k, w - zs);
@@ -274,4 +285,61 @@ pub fn steady_sliding(model: &Model, load_n: f64, omega: f64) -> Result<(Vec<f64
     let phi = phi0 + t_f / model.rotation.k1;
     y[state::PHI] = phi;
     Ok((y, phi - phi0))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::cell::RefCell;
+
+    /// A contact across a play of +-b: zero inside, K (|x| - b)^(3/2) outside, with its slope.
+    fn play(b: f64, k: f64) -> impl Fn(f64) -> (f64, f64) {
+        move |x: f64| {
+            let d = x.abs() - b;
+            if d <= 0.0 {
+                (0.0, 0.0)
+            } else {
+                (x.signum() * k * d * d.sqrt(), 1.5 * k * d.sqrt())
+            }
+        }
+    }
+
+    /// The root of K (x - b)^(3/2) = F across the play, from the play's centre and from either
+    /// side, against the hand formula b + (F / K)^(2/3); every point evaluated lies within twice
+    /// the root's distance from the start plus the first reach (the property the table lookups
+    /// rely on). The root stops at 1e-12 of the load: measured 1.1e-13 relative, tolerance
+    /// 1.1e-12.
+    #[test]
+    fn the_root_is_the_hand_formula_and_the_probes_stay_near_it() {
+        let (b, k) = (2e-5, 4e9);
+        for load in [1.0, 300.0, 3200.0, 16000.0, -800.0] {
+            for (x0, scale) in [(0.0, 1e-6 + b), (3e-5, 1e-7), (-1e-5, 1e-9)] {
+                let far = RefCell::new(0.0f64);
+                let f = |x: f64| {
+                    let mut m = far.borrow_mut();
+                    *m = m.max((x - x0).abs());
+                    let (v, d) = play(b, k)(x);
+                    (v - load, d)
+                };
+                let root = monotone_root(f, x0, scale, 1e-12 * load.abs()).unwrap();
+                let want = load.signum() * (b + (load.abs() / k).powf(2.0 / 3.0));
+                assert!(
+                    (root - want).abs() <= 1.1e-12 * want.abs(),
+                    "{root} vs {want}"
+                );
+                let bound = 2.0 * (want - x0).abs() + scale;
+                assert!(*far.borrow() <= bound, "{} beyond {bound}", far.borrow());
+            }
+        }
+    }
+
+    /// A function that never changes sign has no root: `None`, not a point.
+    #[test]
+    fn no_sign_change_is_no_root() {
+        assert_eq!(monotone_root(|_| (-1.0, 0.0), 0.0, 1e-6, 1e-9), None);
+        assert_eq!(
+            monotone_root(|x| (x.atan() + 2.0, 1.0 / (1.0 + x * x)), 0.0, 1.0, 1e-9),
+            None
+        );
+    }
 }

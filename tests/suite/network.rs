@@ -73,10 +73,12 @@ fn uniform_network_is_the_rigid_body_model() {
             let k_net = network::with_screw_path(&p, solve::stiffness(&net, &sol).unwrap());
             // measured 1.69e-12, tolerance 1.6e-11
             assert!(agrees(rel(k_net, k_ref), 1.6e-11), "{k_net} vs {k_ref}");
-            // measured 5.11e-14, tolerance 5.1e-13
+            // Both solvers stop at a force residual of 1e-12 of the load, which leaves the
+            // penetration of order 1e-12 of itself: measured 5.24e-13 (5000 N, 20 um, IT5),
+            // tolerance 5.2e-12.
             assert!(agrees(
                 rel(sol.max_penetration, eq.max_penetration_m),
-                5.1e-13
+                5.2e-12
             ));
         }
     }
