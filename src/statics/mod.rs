@@ -45,10 +45,11 @@ impl Equilibrium {
 /// Finds the root of a non-decreasing function `f` (value and derivative) by a safeguarded
 /// Newton iteration from `x0`: each value bounds the root on one side, Newton's step is taken
 /// where it falls inside the bracket so far (bisection where it does not), and toward a side not
-/// yet bounded it may go at most `scale` times 2^k at the k-th such step (the steps double where
-/// `f` is flat). So the points it evaluates stay within twice the root's distance from `x0` (the
-/// elastic laws are tables solved as far as a lookup reaches, network::condense); `None` when no
-/// sign change is found.
+/// yet bounded it goes by Newton's step, at most `scale` for the first such step and at most
+/// twice the step before for each later one (so the steps double where `f` is flat). Every
+/// point before such a step lies short of the root, so the points it evaluates stay within
+/// max(`scale`, 3 |root - x0|) of `x0` (the elastic laws are tables solved as far as a lookup
+/// reaches, network::condense); `None` when no sign change is found.
 fn monotone_root(f: impl Fn(f64) -> (f64, f64), x0: f64, scale: f64, ftol: f64) -> Option<f64> {
     let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
     let mut reach = scale;
@@ -81,7 +82,7 @@ fn monotone_root(f: impl Fn(f64) -> (f64, f64), x0: f64, scale: f64, ftol: f64) 
             } else {
                 reach
             };
-            reach *= 2.0;
+            reach = 2.0 * step;
             let next = x + dir * step;
             if next == x {
                 // Newton's step is below the resolution of x: x is the root to rounding.
@@ -305,15 +306,16 @@ mod tests {
     }
 
     /// The root of K (x - b)^(3/2) = F across the play, from the play's centre and from either
-    /// side, against the hand formula b + (F / K)^(2/3); every point evaluated lies within twice
-    /// the root's distance from the start plus the first reach (the property the table lookups
-    /// rely on). The root stops at 1e-12 of the load: measured 1.1e-13 relative, tolerance
+    /// side (one start far beyond the play on the other side, whose Newton steps along the far
+    /// branch end on the flat play), against the hand formula b + (F / K)^(2/3); every point
+    /// evaluated lies within max(first reach, 3 |root - start|) of the start (the property the
+    /// table lookups rely on). The root stops at 1e-12 of the load: measured 1.1e-13 relative, tolerance
     /// 1.1e-12.
     #[test]
     fn the_root_is_the_hand_formula_and_the_probes_stay_near_it() {
         let (b, k) = (2e-5, 4e9);
         for load in [1.0, 300.0, 3200.0, 16000.0, -800.0] {
-            for (x0, scale) in [(0.0, 1e-6 + b), (3e-5, 1e-7), (-1e-5, 1e-9)] {
+            for (x0, scale) in [(0.0, 1e-6 + b), (3e-5, 1e-7), (-1e-5, 1e-9), (-1e-4, 1e-9)] {
                 let far = RefCell::new(0.0f64);
                 let f = |x: f64| {
                     let mut m = far.borrow_mut();
@@ -327,7 +329,7 @@ mod tests {
                     (root - want).abs() <= 1.1e-12 * want.abs(),
                     "{root} vs {want}"
                 );
-                let bound = 2.0 * (want - x0).abs() + scale;
+                let bound = scale.max(3.0 * (want - x0).abs());
                 assert!(*far.borrow() <= bound, "{} beyond {bound}", far.borrow());
             }
         }
