@@ -78,7 +78,7 @@ struct FlankTerms {
     elastic_z: f64,
 }
 
-/// Two lanes of a thread set's flank sums ([`FlankLaw::pairs`]): axial load, elastic load and
+/// Two lanes of a thread set's flank sums ([`Lanes::pairs`]): axial load, elastic load and
 /// the three partials, each lane its own sum.
 struct Lanes<'a> {
     law: &'a FlankLaw,
@@ -111,6 +111,92 @@ impl<'a> Lanes<'a> {
             self.sums[2][l] += if on { t.load_z } else { 0.0 };
             self.sums[3][l] += if on { t.load_zdot } else { 0.0 };
             self.sums[4][l] += t.elastic_z;
+        }
+    }
+
+    /// The flanks of thresholds `ts` (every one in contact: penetration x - t > 0) added two at
+    /// a time: lane 0 sums the flanks of even index, lane 1 those of odd index (an odd last
+    /// flank joins lane 0). The per-flank law of [`FlankLaw::flank_terms`]; its sums in that
+    /// order on every machine (SSE2 on x86_64, whose lane operations round as the scalar ones
+    /// do, [`Self::pairs_scalar`] elsewhere).
+    #[inline(always)]
+    fn pairs<const PARTIALS: bool>(&mut self, ts: &[f64], x: f64) {
+        #[cfg(target_arch = "x86_64")]
+        self.pairs_sse2::<PARTIALS>(ts, x);
+        #[cfg(not(target_arch = "x86_64"))]
+        self.pairs_scalar::<PARTIALS>(ts, x);
+    }
+
+    /// [`Self::pairs`] written lane by lane without intrinsics: the same operations in the
+    /// same order, so the same values (unit test `the_flank_pairs_are_the_scalar_lanes`).
+    #[cfg_attr(target_arch = "x86_64", allow(dead_code))]
+    fn pairs_scalar<const PARTIALS: bool>(&mut self, ts: &[f64], x: f64) {
+        for (i, &t) in ts.iter().enumerate() {
+            self.add::<PARTIALS>(i % 2, x - t);
+        }
+    }
+
+    /// [`Self::pairs`] by SSE2 (part of the x86_64 baseline).
+    #[cfg(target_arch = "x86_64")]
+    #[inline(always)]
+    fn pairs_sse2<const PARTIALS: bool>(&mut self, ts: &[f64], x: f64) {
+        use std::arch::x86_64::*;
+        let law = self.law;
+        let split = |a: __m128d| -> [f64; 2] {
+            let mut l = [0.0f64; 2];
+            // SAFETY: SSE2 is part of the x86_64 baseline; `l` has room for two doubles.
+            unsafe { _mm_storeu_pd(l.as_mut_ptr(), a) };
+            l
+        };
+        // SAFETY: SSE2 is part of the x86_64 baseline; every load reads ts[i], ts[i + 1] with
+        // i + 2 <= ts.len().
+        let sums = unsafe {
+            let (xv, kv, vv, ir, one, zero) = (
+                _mm_set1_pd(x),
+                _mm_set1_pd(law.k),
+                _mm_set1_pd(self.v),
+                _mm_set1_pd(self.inv_ramp),
+                _mm_set1_pd(1.0),
+                _mm_setzero_pd(),
+            );
+            // c / ramp v, the damping's slope inside the ramp, as `flank_terms` forms it.
+            let (kt15, cirv, cc) = (
+                _mm_set1_pd(1.5 * law.k),
+                _mm_set1_pd(law.c * self.inv_ramp * self.v),
+                _mm_set1_pd(law.c),
+            );
+            let (mut ax, mut el, mut dz, mut dzd, mut elz) = (zero, zero, zero, zero, zero);
+            let mut i = 0;
+            while i + 2 <= ts.len() {
+                let t = _mm_loadu_pd(ts.as_ptr().add(i));
+                let d = _mm_sub_pd(xv, t);
+                let sq = _mm_sqrt_pd(d);
+                let e = _mm_mul_pd(_mm_mul_pd(kv, d), sq);
+                let dr = _mm_mul_pd(d, ir);
+                let r = _mm_min_pd(dr, one);
+                let load = _mm_add_pd(e, _mm_mul_pd(_mm_mul_pd(cc, r), vv));
+                let on = _mm_cmpgt_pd(load, zero);
+                ax = _mm_add_pd(ax, _mm_and_pd(on, load));
+                el = _mm_add_pd(el, e);
+                if PARTIALS {
+                    let kt = _mm_mul_pd(kt15, sq);
+                    let dzi = _mm_add_pd(kt, _mm_and_pd(_mm_cmplt_pd(dr, one), cirv));
+                    dz = _mm_add_pd(dz, _mm_and_pd(on, dzi));
+                    dzd = _mm_add_pd(dzd, _mm_and_pd(on, _mm_mul_pd(cc, r)));
+                    elz = _mm_add_pd(elz, kt);
+                }
+                i += 2;
+            }
+            [split(ax), split(el), split(dz), split(dzd), split(elz)]
+        };
+        // Into the lanes' sums (+0.0 on fresh lanes, and no SSE2 sum is -0.0, so on fresh lanes
+        // these are the sums themselves).
+        for (lane, sum) in self.sums.iter_mut().zip(sums) {
+            lane[0] += sum[0];
+            lane[1] += sum[1];
+        }
+        if ts.len() % 2 == 1 {
+            self.add::<PARTIALS>(0, x - ts[ts.len() - 1]);
         }
     }
 
@@ -154,33 +240,6 @@ impl FlankLaw {
             z,
             zdot,
         )
-    }
-
-    /// One flank at penetration `d` > 0 (m) added to `acc`: Hertz plus the ramped damping, never
-    /// pulling ([`Self::flank_terms`]). `dir` is d(d)/dz: +1 for a front flank (pushing in +z),
-    /// -1 for a back flank (pushing in -z), so the flank's rate is `dir * zdot` and its axial
-    /// force `dir` times its load. The tests' flank-by-flank reference for the lanes.
-    #[cfg(test)]
-    fn flank<const PARTIALS: bool>(
-        &self,
-        d: f64,
-        dir: f64,
-        zdot: f64,
-        inv_ramp: f64,
-        acc: &mut Acc,
-    ) {
-        let t = self.flank_terms::<PARTIALS>(d, dir * zdot, inv_ramp);
-        if t.load > 0.0 {
-            acc.axial += dir * t.load;
-            if PARTIALS {
-                acc.d.axial_z += t.load_z;
-                acc.d.axial_zdot += t.load_zdot;
-            }
-        }
-        acc.elastic += t.elastic;
-        if PARTIALS {
-            acc.d.elastic_z += dir * t.elastic_z;
-        }
     }
 
     /// The per-flank law at penetration `d` > 0 (m) and flank rate `v` (m/s): the load
@@ -288,115 +347,13 @@ impl FlankLaw {
         let mut acc = Acc::default();
         let nf = f.front.iter().take_while(|&&t| z - t > 0.0).count();
         let nb = f.back.iter().take_while(|&&t| -z - t > 0.0).count();
-        self.pairs::<PARTIALS>(&f.front[..nf], z, 1.0, zdot, inv_ramp, &mut acc);
-        self.pairs::<PARTIALS>(&f.back[..nb], -z, -1.0, zdot, inv_ramp, &mut acc);
+        // Each side's flanks in contact (penetration x - t, x = dir z), at the rate dir zdot.
+        for (ts, x, dir) in [(&f.front[..nf], z, 1.0), (&f.back[..nb], -z, -1.0)] {
+            let mut lanes = Lanes::new(self, dir * zdot, inv_ramp);
+            lanes.pairs::<PARTIALS>(ts, x);
+            lanes.finish::<PARTIALS>(dir, &mut acc);
+        }
         acc.finish()
-    }
-
-    /// The flanks of thresholds `ts` (every one in contact: penetration x - t > 0, x = dir z)
-    /// added to `acc` two at a time: one lane sums the flanks of even index, the other those of
-    /// odd index (an odd last flank joins the first lane), the lanes added at the end. The
-    /// per-flank law of [`Self::flank_terms`]; its sums in that order on every machine (SSE2 on
-    /// x86_64, whose lane operations round as the scalar ones do, [`Self::pairs_scalar`]
-    /// elsewhere).
-    #[cfg(not(target_arch = "x86_64"))]
-    #[inline(always)]
-    fn pairs<const PARTIALS: bool>(
-        &self,
-        ts: &[f64],
-        x: f64,
-        dir: f64,
-        zdot: f64,
-        inv_ramp: f64,
-        acc: &mut Acc,
-    ) {
-        self.pairs_scalar::<PARTIALS>(ts, x, dir, zdot, inv_ramp, acc)
-    }
-
-    /// [`Self::pairs`] written lane by lane without intrinsics: the same operations in the
-    /// same order, so the same values (unit test `the_flank_pairs_are_the_scalar_lanes`).
-    #[cfg_attr(target_arch = "x86_64", allow(dead_code))]
-    fn pairs_scalar<const PARTIALS: bool>(
-        &self,
-        ts: &[f64],
-        x: f64,
-        dir: f64,
-        zdot: f64,
-        inv_ramp: f64,
-        acc: &mut Acc,
-    ) {
-        let mut lanes = Lanes::new(self, dir * zdot, inv_ramp);
-        for (i, &t) in ts.iter().enumerate() {
-            lanes.add::<PARTIALS>(i % 2, x - t);
-        }
-        lanes.finish::<PARTIALS>(dir, acc);
-    }
-
-    /// [`Self::pairs`] by SSE2 (part of the x86_64 baseline).
-    #[cfg(target_arch = "x86_64")]
-    #[inline(always)]
-    fn pairs<const PARTIALS: bool>(
-        &self,
-        ts: &[f64],
-        x: f64,
-        dir: f64,
-        zdot: f64,
-        inv_ramp: f64,
-        acc: &mut Acc,
-    ) {
-        use std::arch::x86_64::*;
-        let mut lanes = Lanes::new(self, dir * zdot, inv_ramp);
-        let split = |a: __m128d| -> [f64; 2] {
-            let mut l = [0.0f64; 2];
-            // SAFETY: SSE2 is part of the x86_64 baseline; `l` has room for two doubles.
-            unsafe { _mm_storeu_pd(l.as_mut_ptr(), a) };
-            l
-        };
-        // SAFETY: SSE2 is part of the x86_64 baseline; every load reads ts[i], ts[i + 1] with
-        // i + 2 <= ts.len().
-        unsafe {
-            let (xv, kv, vv, ir, one, zero) = (
-                _mm_set1_pd(x),
-                _mm_set1_pd(self.k),
-                _mm_set1_pd(lanes.v),
-                _mm_set1_pd(inv_ramp),
-                _mm_set1_pd(1.0),
-                _mm_setzero_pd(),
-            );
-            // c / ramp v, the damping's slope inside the ramp, as `flank_terms` forms it.
-            let (kt15, cirv, cc) = (
-                _mm_set1_pd(1.5 * self.k),
-                _mm_set1_pd(self.c * inv_ramp * lanes.v),
-                _mm_set1_pd(self.c),
-            );
-            let (mut ax, mut el, mut dz, mut dzd, mut elz) = (zero, zero, zero, zero, zero);
-            let mut i = 0;
-            while i + 2 <= ts.len() {
-                let t = _mm_loadu_pd(ts.as_ptr().add(i));
-                let d = _mm_sub_pd(xv, t);
-                let sq = _mm_sqrt_pd(d);
-                let e = _mm_mul_pd(_mm_mul_pd(kv, d), sq);
-                let dr = _mm_mul_pd(d, ir);
-                let r = _mm_min_pd(dr, one);
-                let load = _mm_add_pd(e, _mm_mul_pd(_mm_mul_pd(cc, r), vv));
-                let on = _mm_cmpgt_pd(load, zero);
-                ax = _mm_add_pd(ax, _mm_and_pd(on, load));
-                el = _mm_add_pd(el, e);
-                if PARTIALS {
-                    let kt = _mm_mul_pd(kt15, sq);
-                    let dzi = _mm_add_pd(kt, _mm_and_pd(_mm_cmplt_pd(dr, one), cirv));
-                    dz = _mm_add_pd(dz, _mm_and_pd(on, dzi));
-                    dzd = _mm_add_pd(dzd, _mm_and_pd(on, _mm_mul_pd(cc, r)));
-                    elz = _mm_add_pd(elz, kt);
-                }
-                i += 2;
-            }
-            lanes.sums = [split(ax), split(el), split(dz), split(dzd), split(elz)];
-        }
-        if ts.len() % 2 == 1 {
-            lanes.add::<PARTIALS>(0, x - ts[ts.len() - 1]);
-        }
-        lanes.finish::<PARTIALS>(dir, acc);
     }
 
     /// [`Self::elastic_force_and_stiffness`] of threads with split flanks (N, N/m).
@@ -526,9 +483,24 @@ impl FlankLaw {
 mod tests {
     use super::*;
 
+    /// One flank at penetration `d` > 0 (m) added to `acc` ([`FlankLaw::flank_terms`], a pulling
+    /// load and its slopes left out): the flank-by-flank reference for the lanes. `dir` is
+    /// d(d)/dz: +1 for a front flank, -1 for a back flank, so the flank's rate is `dir * zdot`
+    /// and its axial force `dir` times its load.
+    fn flank(law: &FlankLaw, d: f64, dir: f64, zdot: f64, inv_ramp: f64, acc: &mut Acc) {
+        let t = law.flank_terms::<true>(d, dir * zdot, inv_ramp);
+        if t.load > 0.0 {
+            acc.axial += dir * t.load;
+            acc.d.axial_z += t.load_z;
+            acc.d.axial_zdot += t.load_zdot;
+        }
+        acc.elastic += t.elastic;
+        acc.d.elastic_z += dir * t.elastic_z;
+    }
+
     /// The split flanks' sums two at a time: the SSE2 lanes give the scalar lanes' values bit
     /// for bit (the same operations in the same order, so every machine gives the same
-    /// numbers), and both give the flank-by-flank sum of [`FlankLaw::flank`] to rounding (the
+    /// numbers), and both give the flank-by-flank sum of [`flank`] to rounding (the
     /// sums in another order): 2 000 random thread sets of 1 to 40 flanks per side, loading and
     /// unloading rates up to 2 m/s (so that the damping unloads flanks), displacements inside
     /// the damping ramp and far past it. Measured 4.4e-16 of 40 times the largest term (the
@@ -554,11 +526,13 @@ mod tests {
             let run = |scalar: bool| {
                 let mut acc = Acc::default();
                 for (ts, x, dir) in [(&front[..mf], z, 1.0), (&back[..mb], -z, -1.0)] {
+                    let mut lanes = Lanes::new(&LAW, dir * zdot, ir);
                     if scalar {
-                        LAW.pairs_scalar::<true>(ts, x, dir, zdot, ir, &mut acc);
+                        lanes.pairs_scalar::<true>(ts, x);
                     } else {
-                        LAW.pairs::<true>(ts, x, dir, zdot, ir, &mut acc);
+                        lanes.pairs::<true>(ts, x);
                     }
+                    lanes.finish::<true>(dir, &mut acc);
                 }
                 acc
             };
@@ -583,9 +557,9 @@ mod tests {
             let mut scale = Acc::default();
             for (ts, x, dir) in [(&front[..mf], z, 1.0), (&back[..mb], -z, -1.0)] {
                 for &t in ts {
-                    LAW.flank::<true>(x - t, dir, zdot, ir, &mut one);
+                    flank(&LAW, x - t, dir, zdot, ir, &mut one);
                     let mut term = Acc::default();
-                    LAW.flank::<true>(x - t, dir, zdot, ir, &mut term);
+                    flank(&LAW, x - t, dir, zdot, ir, &mut term);
                     scale.axial = scale.axial.max(term.axial.abs());
                     scale.elastic = scale.elastic.max(term.elastic.abs());
                     scale.d.axial_z = scale.d.axial_z.max(term.d.axial_z.abs());
@@ -746,9 +720,13 @@ mod tests {
             back: &gaps,
         };
         for (z, zd) in [(-4e-6, 0.3), (-1e-7, -0.2), (2.5e-6, 1.0), (7e-6, 0.0)] {
+            // The symmetric force is now the split one with both lists the gaps, so these two
+            // agree by construction; `the_symmetric_law_is_the_thread_by_thread_sum` checks the
+            // force against the law written out. The elastic force, potential and counts below
+            // are still separate code.
             let (a, pa) = LAW.force_partials::<true>(&gaps, z, zd);
             let (b, pb) = LAW.force_partials_split::<true>(same, z, zd);
-            // The same terms summed in another order: measured 0 to 2e-16, tolerance 1e-14.
+            // Measured 0 to 2e-16 (the force 0: one code path), tolerance 1e-14.
             let close = |x: f64, y: f64| (x - y).abs() <= 1e-14 * x.abs().max(y.abs()).max(1.0);
             assert!(close(a.axial, b.axial) && close(a.elastic_sum, b.elastic_sum));
             assert!(close(pa.axial_z, pb.axial_z) && close(pa.axial_zdot, pb.axial_zdot));

@@ -707,26 +707,26 @@ pub fn sweep_ordered(
     dir: SweepDirection,
     progress: Option<&indicatif::ProgressBar>,
 ) -> Result<Vec<StiffnessPoint>> {
-    sweep_ordered_from(model, freqs, setup, opts, dir, progress, None)
+    sweep_ordered_from(model, freqs, setup, opts, dir, progress, &|_| None)
 }
 
 /// A point run from the static equilibrium with its final state (at forcing phase 0): what
 /// [`point_from`] returns without a start.
 pub type RunFromRest<'a> = (&'a StiffnessPoint, &'a [f64]);
 
-/// [`sweep_ordered`] whose first point (the lowest frequency up, the highest down) is `first`
-/// where that is the run of the sweep's first frequency from the static equilibrium of the
-/// same model, setup and options (the independent point of a stiffness study at that
-/// frequency): a sweep starts there from rest too, so the run would repeat it bit for bit
-/// (issue 27 item 3). A `first` of another frequency is not used.
-pub fn sweep_ordered_from(
+/// [`sweep_ordered`] whose first point (the lowest frequency up, the highest down) is
+/// `from_rest(f)` at that frequency f where it gives one: a run from the static equilibrium of
+/// the same model, setup and options (the independent point of a stiffness study at f). A
+/// sweep starts there from rest too, so its own run would repeat it bit for bit (issue 27 item
+/// 3). A run whose frequency is not f is not used.
+pub fn sweep_ordered_from<'r>(
     model: &Model,
     freqs: &[f64],
     setup: &StiffnessSetup,
     opts: &Options,
     dir: SweepDirection,
     progress: Option<&indicatif::ProgressBar>,
-    first: Option<RunFromRest>,
+    from_rest: &dyn Fn(f64) -> Option<RunFromRest<'r>>,
 ) -> Result<Vec<StiffnessPoint>> {
     let mut fs = freqs.to_vec();
     fs.sort_by(f64::total_cmp);
@@ -736,8 +736,9 @@ pub fn sweep_ordered_from(
     let mut state: Option<Vec<f64>> = None;
     let mut out = Vec::with_capacity(fs.len());
     for f in fs {
-        let (p, y) = match (first, &state) {
-            (Some((p, y)), None) if p.f == f => (*p, y.to_vec()),
+        let first = state.is_none().then(|| from_rest(f)).flatten();
+        let (p, y) = match first {
+            Some((p, y)) if p.f == f => (*p, y.to_vec()),
             _ => point_from(model, f, setup, opts, state.as_deref())?,
         };
         state = Some(y);
@@ -1077,7 +1078,8 @@ mod tests {
         ] {
             let plain = sweep_ordered(&model, &freqs, &setup, &opts, dir, None).unwrap();
             let from = |first: RunFromRest| {
-                sweep_ordered_from(&model, &freqs, &setup, &opts, dir, None, Some(first)).unwrap()
+                sweep_ordered_from(&model, &freqs, &setup, &opts, dir, None, &|_| Some(first))
+                    .unwrap()
             };
             let (p0, y0) = point_from(&model, first_f, &setup, &opts, None).unwrap();
             assert_eq!(plain, from((&p0, &y0)), "{dir:?}");

@@ -99,7 +99,6 @@ fn sweep(
     pb: &ProgressBar,
     ran: Option<&StiffnessCurve>,
 ) -> std::result::Result<Vec<StiffnessPoint>, String> {
-    let first = ran.and_then(|c| first_from_rest(c, freqs, setup, dir));
     st::sweep_ordered_from(
         model,
         freqs,
@@ -107,28 +106,22 @@ fn sweep(
         &default_options(model),
         dir,
         Some(pb),
-        first,
+        &|f| ran.and_then(|c| run_from_rest(c, setup, f)),
     )
     .map_err(|e| e.to_string().replace('\n', " "))
 }
 
-/// The run of the stiffness curve `c` at the first frequency of a sweep over `freqs` in
-/// direction `dir` with `setup`, with its final state, where `c` ran it with that setup: the
-/// sweep's own first run (from the static equilibrium of the same model) would repeat it.
-fn first_from_rest<'c>(
+/// The run of the stiffness curve `c` at frequency `f` (Hz) with its final state, where `c`
+/// ran it with `setup`: a sweep's first run (from the static equilibrium of the same model)
+/// would repeat it.
+fn run_from_rest<'c>(
     c: &'c StiffnessCurve,
-    freqs: &[f64],
     setup: &StiffnessSetup,
-    dir: SweepDirection,
+    f: f64,
 ) -> Option<st::RunFromRest<'c>> {
     if c.setup != *setup {
         return None;
     }
-    let fs = freqs.iter().copied();
-    let f = match dir {
-        SweepDirection::Up => fs.fold(f64::INFINITY, f64::min),
-        SweepDirection::Down => fs.fold(f64::NEG_INFINITY, f64::max),
-    };
     let p = c.points.iter().find(|q| q.f == f)?;
     let (_, y) = c.final_states.iter().find(|(g, _)| *g == f)?;
     Some((p, y.as_slice()))

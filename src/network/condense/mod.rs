@@ -687,6 +687,21 @@ mod tests {
             .collect()
     }
 
+    /// Deflections (m) at, just beside, between (the middle and a tenth in) and beyond the
+    /// table's nodes `delta`.
+    fn probes(delta: &[f64]) -> Vec<f64> {
+        let n = delta.len();
+        let mut ds = vec![delta[0] - 1e-9, delta[n - 1] + 1e-9];
+        for j in 0..n {
+            ds.extend([delta[j], delta[j].next_up(), delta[j].next_down()]);
+            if j + 1 < n {
+                ds.push(0.5 * (delta[j] + delta[j + 1]));
+                ds.push(delta[j] + 0.1 * (delta[j + 1] - delta[j]));
+            }
+        }
+        ds
+    }
+
     /// The lookup's fast path (the hint's interval and its cubic) gives the values of the
     /// search to the bit: on a clearance table (with its gap) and a preload's, every node solved,
     /// at deflections at, between and just beside the nodes and beyond the ends, the force,
@@ -699,14 +714,7 @@ mod tests {
             for tab in [&law.screw, &law.nut] {
                 let t = tab.columns().unwrap();
                 let n = t.delta.len();
-                let mut ds = vec![t.delta[0] - 1e-9, t.delta[n - 1] + 1e-9];
-                for j in 0..n {
-                    ds.extend([t.delta[j], t.delta[j].next_up(), t.delta[j].next_down()]);
-                    if j + 1 < n {
-                        ds.push(0.5 * (t.delta[j] + t.delta[j + 1]));
-                        ds.push(t.delta[j] + 0.1 * (t.delta[j + 1] - t.delta[j]));
-                    }
-                }
+                let ds = probes(&t.delta);
                 let set = |h: usize| tab.hint.0.store(h, std::sync::atomic::Ordering::Relaxed);
                 let mut fast = 0;
                 for &d in &ds {
@@ -745,7 +753,7 @@ mod tests {
     }
 
     /// The lookup's interval is the unique one whatever the hint holds: for deflections at,
-    /// between, just beside and outside the nodes (and NaN), with the hint set to every interval
+    /// between, just beside and outside the nodes (and NaN; [`probes`]), with the hint set to every interval
     /// first, `interval` returns what a linear scan written here finds (the last node <= d, none
     /// outside [delta_0, delta_last)), on a clearance table (with its gap) and a preload's.
     #[test]
@@ -760,15 +768,8 @@ mod tests {
                     }
                     (0..n - 1).rev().find(|&j| t.delta[j] <= d)
                 };
-                let mut ds = vec![f64::NAN, t.delta[0] - 1e-9, t.delta[n - 1] + 1e-9];
-                for j in 0..n {
-                    ds.push(t.delta[j]);
-                    ds.push(t.delta[j].next_up());
-                    ds.push(t.delta[j].next_down());
-                    if j + 1 < n {
-                        ds.push(0.5 * (t.delta[j] + t.delta[j + 1]));
-                    }
-                }
+                let mut ds = probes(&t.delta);
+                ds.push(f64::NAN);
                 for h in 0..n - 1 {
                     for &d in &ds {
                         tab.hint.0.store(h, std::sync::atomic::Ordering::Relaxed);
