@@ -753,9 +753,10 @@ mod tests {
     }
 
     /// The lookup's interval is the unique one whatever the hint holds: for deflections at,
-    /// between, just beside and outside the nodes (and NaN; [`probes`]), with the hint set to every interval
-    /// first, `interval` returns what a linear scan written here finds (the last node <= d, none
-    /// outside [delta_0, delta_last)), on a clearance table (with its gap) and a preload's.
+    /// between, just beside and outside the nodes (and NaN; [`probes`]), with the hint set to
+    /// every interval first, `interval` returns what a linear scan written here finds (the last
+    /// node <= d, none outside [delta_0, delta_last)), on a clearance table (with its gap) and a
+    /// preload's.
     #[test]
     fn the_lookup_finds_the_same_interval_whatever_its_hint() {
         for law in clearance_and_preload_laws() {
